@@ -1,0 +1,62 @@
+# camrl: deep-RL camera-drone control on a DDS actor-learner architecture.
+cmake_minimum_required(VERSION 3.20)
+project(camrl LANGUAGES C CXX VERSION 0.1.0)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(CAMRL_PORTABLE "Build for a generic x86-64 CPU instead of -march=native" OFF)
+option(CAMRL_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(CAMRL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+if(NOT CAMRL_PORTABLE)
+  add_compile_options(-march=native)
+endif()
+set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
+
+include(cmake/Dependencies.cmake)
+
+if(CAMRL_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+endif()
+
+# camrl_add_test(NAME SOURCES... LIBS ...): one GoogleTest executable under ctest.
+function(camrl_add_test name)
+  if(NOT CAMRL_BUILD_TESTS)
+    return()
+  endif()
+  cmake_parse_arguments(T "" "" "SOURCES;LIBS;LABELS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  gtest_discover_tests(${name}
+    WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
+    PROPERTIES ENVIRONMENT "CAMRL_SOURCE_DIR=${CMAKE_SOURCE_DIR};CAMRL_BIN=${CMAKE_BINARY_DIR}/bin/camrl"
+               LABELS "${T_LABELS}"
+    DISCOVERY_TIMEOUT 60)
+endfunction()
+
+add_subdirectory(idl)
+add_subdirectory(common)
+add_subdirectory(replay)
+add_subdirectory(learner)
+add_subdirectory(actor)
+add_subdirectory(tests)
+
+# The single user-facing executable: build/bin/camrl with subcommands.
+add_library(camrl_cli_commands INTERFACE)
+target_link_libraries(camrl_cli_commands INTERFACE
+  camrl_data_cli camrl_env_cli camrl_nn_cli camrl_transport_cli
+  camrl_replay_cli camrl_learner_cli camrl_actor_cli camrl_run_cli)
+add_executable(camrl common/cli/main.cc)
+target_link_libraries(camrl PRIVATE camrl_cli_commands)

@@ -1,0 +1,2 @@
+add_library(camrl_actor_cli actor_command.cc)
+target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base)

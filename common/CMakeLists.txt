@@ -1,0 +1,16 @@
+# common/: libraries shared by every role. Each subfolder is one library with its own
+# dependency boundary (nn: Eigen only; transport: the only DDS user; data/env: OpenCV).
+add_library(camrl_status status.cc)
+target_include_directories(camrl_status PUBLIC ${CMAKE_SOURCE_DIR})
+
+add_library(camrl_cli_base cli/exit.cc)
+target_link_libraries(camrl_cli_base PUBLIC camrl_status CLI11::CLI11)
+
+add_subdirectory(data)
+add_subdirectory(env)
+add_subdirectory(nn)
+add_subdirectory(config)
+add_subdirectory(transport)
+
+add_library(camrl_run_cli cli/run_command.cc)
+target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base)

@@ -1,0 +1,36 @@
+// The subcommands of `camrl`. Each component owns the registration of its own commands;
+// main.cc only calls these. A command's callback turns a Status into a one-line error
+// message and a non-zero exit code through cli::Exit.
+#ifndef CAMRL_COMMON_CLI_COMMANDS_H_
+#define CAMRL_COMMON_CLI_COMMANDS_H_
+
+#include <CLI/CLI.hpp>
+
+#include "common/status.h"
+
+namespace camrl::cli {
+
+// Thrown from a command callback to end the program with `code` (0 = success). main
+// catches it; this is the one place the CLI uses an exception, because CLI11 callbacks
+// cannot return a value.
+struct ExitRequest {
+  int code;
+};
+
+// Prints "camrl <command>: <status message>" to stderr and requests exit code 1 when
+// `status` is not OK; does nothing when it is.
+void ExitOnError(const std::string& command, const Status& status);
+
+void AddDatasetCommand(CLI::App& app);         // common/data: dataset synth|sheet
+void AddEvalCommand(CLI::App& app);            // common/env: eval
+void AddBenchEnvCommand(CLI::App& bench);      // common/env: bench env
+void AddBenchNnCommand(CLI::App& bench);       // common/nn: bench nn
+void AddBenchTransportCommand(CLI::App& bench);// common/transport: bench transport
+void AddReplayCommand(CLI::App& app);          // replay: replay
+void AddLearnerCommand(CLI::App& app);         // learner: learner
+void AddActorCommand(CLI::App& app);           // actor: actor
+void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
+
+}  // namespace camrl::cli
+
+#endif  // CAMRL_COMMON_CLI_COMMANDS_H_

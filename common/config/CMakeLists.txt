@@ -1,0 +1,1 @@
+# Configuration (protobuf text format): owned by the distributed-system work.

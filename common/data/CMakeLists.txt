@@ -1,0 +1,2 @@
+add_library(camrl_data_cli dataset_command.cc)
+target_link_libraries(camrl_data_cli PUBLIC camrl_cli_base)

@@ -1,0 +1,2 @@
+add_library(camrl_env_cli eval_command.cc bench_env_command.cc)
+target_link_libraries(camrl_env_cli PUBLIC camrl_cli_base)

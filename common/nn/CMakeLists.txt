@@ -1,0 +1,2 @@
+add_library(camrl_nn_cli bench_nn_command.cc)
+target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base)

@@ -1,0 +1,2 @@
+add_library(camrl_transport_cli bench_transport_command.cc)
+target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base)

@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Installs every Debian package camrl needs (when missing) and builds an optimised
+# Release into build/ (build/bin/camrl). Idempotent: with everything present it only
+# runs an incremental build.
+#
+#   deploy/setup.sh              install what is missing, configure, build
+#   CAMRL_PORTABLE=1 deploy/setup.sh   build for a generic x86-64 CPU (no -march=native)
+#   CAMRL_BUILD_DIR=dir deploy/setup.sh  build somewhere else than build/
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config git
+  cyclonedds-dev cyclonedds-tools
+  libeigen3-dev
+  libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  protobuf-compiler libprotobuf-dev
+  libgtest-dev libgmock-dev
+  libcli11-dev nlohmann-json3-dev
+  iproute2 openssl procps
+  clang libclang-rt-14-dev
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if ((${#missing[@]})); then
+  if [[ $(id -u) -ne 0 ]]; then
+    echo "setup.sh: missing packages: ${missing[*]}; run as root (or install them) first" >&2
+    exit 1
+  fi
+  echo "setup.sh: installing ${#missing[@]} package(s): ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+else
+  echo "setup.sh: all ${#PACKAGES[@]} packages present"
+fi
+
+BUILD_DIR=${CAMRL_BUILD_DIR:-build}
+PORTABLE=OFF
+[[ "${CAMRL_PORTABLE:-0}" == 1 ]] && PORTABLE=ON
+if [[ ! -f "$BUILD_DIR/build.ninja" ]]; then
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCAMRL_PORTABLE=$PORTABLE >/dev/null
+fi
+jobs=$(nproc)
+echo "setup.sh: building into $BUILD_DIR/ ($jobs jobs)"
+cmake --build "$BUILD_DIR" -j "$jobs"
+echo "setup.sh: done: $BUILD_DIR/bin/camrl"

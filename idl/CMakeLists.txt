@@ -1,0 +1,1 @@
+# idl/: protobuf messages (checkpoints, configs) and DDS types (compiled by idlc).

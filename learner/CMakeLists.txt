@@ -1,0 +1,2 @@
+add_library(camrl_learner_cli learner_command.cc)
+target_link_libraries(camrl_learner_cli PUBLIC camrl_cli_base)

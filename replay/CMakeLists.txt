@@ -1,0 +1,2 @@
+add_library(camrl_replay_cli replay_command.cc)
+target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base)

@@ -1,0 +1,1 @@
+# tests/: multi-process tests (real processes on loopback, one DDS domain id each).
