@@ -1,0 +1,81 @@
+// An agent maps a batch of observations to a batch of actions. The evaluation protocol and
+// the actors call agents through this interface only, so a learned agent (a network from
+// the NN code) plugs in without camrl_env depending on it.
+#ifndef CAMRL_COMMON_ENV_AGENT_H_
+#define CAMRL_COMMON_ENV_AGENT_H_
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/env/env.h"
+#include "common/status.h"
+
+namespace camrl::env {
+
+// A batch of n observations, entry i of every array for episode i.
+struct AgentInput {
+  EnvKind kind = EnvKind::kDcs;
+  int n = 0;
+  const float* tensors = nullptr;       // n * kFrameBytes, mean-subtracted (network input)
+  const std::uint8_t* frames = nullptr; // n * kFrameBytes, uint8 BGR HWC
+  const EnvState* states = nullptr;     // n true states (only the oracle may look)
+};
+
+class Agent {
+ public:
+  virtual ~Agent() = default;
+  virtual std::string name() const = 0;
+  // Writes input.n actions. A non-OK status (e.g. a network failure) ends the evaluation.
+  virtual Status Act(const AgentInput& input, Action* actions) = 0;
+};
+
+// Never moves (the paper's "Stay" baseline).
+std::unique_ptr<Agent> MakeStayAgent();
+// Reads the true state: discrete kinds take the action whose next state has the least
+// error (stay on ties); ccs-cont moves proportionally straight to the target (a = delta/20,
+// clamped to [-1, 1]). An upper bound and a check of the geometry.
+std::unique_ptr<Agent> MakeOracleAgent();
+
+// What `camrl eval --agent NAME ...` passes to a factory.
+struct AgentArgs {
+  EnvKind kind = EnvKind::kDcs;
+  std::string checkpoint;  // --checkpoint PATH (empty when not given)
+  std::uint64_t seed = 0;  // --seed
+};
+using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;
+
+// The agents a command offers, by name. Not a global: a command builds its own.
+class AgentRegistry {
+ public:
+  // A later Add of the same name replaces the earlier one.
+  void Add(const std::string& name, const std::string& help, AgentFactory factory);
+  // NotFound naming the known agents when `name` is not registered.
+  StatusOr<std::unique_ptr<Agent>> Create(const std::string& name, const AgentArgs& args) const;
+  std::vector<std::string> Names() const;
+  // "stay: never moves\noracle: ..." for --help.
+  std::string Help() const;
+
+ private:
+  struct Entry {
+    std::string help;
+    AgentFactory factory;
+  };
+  std::map<std::string, Entry> entries_;
+};
+
+// Adds "stay" and "oracle".
+void AddBuiltinAgents(AgentRegistry* registry);
+
+// THE HOOK FOR LEARNED AGENTS. `camrl eval` calls AddBuiltinAgents and then
+// AddLearnedAgents. The definition comes from the CMake target `camrl_learned_agents` when a
+// component defines one (e.g. the learner registering "dqn" and "ddpg", reading
+// args.checkpoint); otherwise from common/env/no_learned_agents.cc, which adds nothing.
+void AddLearnedAgents(AgentRegistry* registry);
+
+}  // namespace camrl::env
+
+#endif  // CAMRL_COMMON_ENV_AGENT_H_

@@ -1,0 +1,70 @@
+// The images the simulators step through, prepared once from a loaded Dataset and shared
+// (read-only) by every environment of a process.
+//
+// DCS uses the 64x64 face crops of the 7 x 13 grid (tilt -60..+60, pan -90..+90).
+// CCS uses the 256x256 scenes of the 5 x 7 grid (tilt -30..+30, pan -45..+45), each with
+// its background colour (the per-channel mean of the 5x5 patch at rows/cols 5..9) painted
+// over its left 5 columns and bottom 2 rows, as the authors' code does (SPEC.md section 3).
+#ifndef CAMRL_COMMON_ENV_ENV_DATA_H_
+#define CAMRL_COMMON_ENV_ENV_DATA_H_
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/data/dataset.h"
+#include "common/frame.h"
+#include "common/status.h"
+
+namespace camrl::env {
+
+// DCS grid (SPEC.md section 2).
+constexpr int kDcsTilts[7] = {-60, -30, -15, 0, 15, 30, 60};
+constexpr int kDcsPans[13] = {-90, -75, -60, -45, -30, -15, 0, 15, 30, 45, 60, 75, 90};
+constexpr int kDcsNumTilts = 7;
+constexpr int kDcsNumPans = 13;
+// CCS poses (SPEC.md section 3).
+constexpr int kCcsTilts[5] = {-30, -15, 0, 15, 30};
+constexpr int kCcsPans[7] = {-45, -30, -15, 0, 15, 30, 45};
+constexpr int kCcsNumPoses = 5 * 7;
+
+struct CcsImage {
+  int tilt = 0, pan = 0;
+  std::vector<std::uint8_t> scene;     // 256x256x3 BGR, background-painted as above
+  std::array<std::uint8_t, 3> background{};  // B, G, R
+  float face_cx = 0, face_cy = 0;      // face-box centre in scene pixels
+};
+
+struct EnvSubject {
+  int person = 0, series = 0;
+  // faces[t * kDcsNumPans + p] is the crop at (kDcsTilts[t], kDcsPans[p]);
+  // each kFrameBytes. Empty when prepared without DCS.
+  std::vector<std::array<std::uint8_t, kFrameBytes>> faces;  // kDcsNumTilts * kDcsNumPans
+  // ccs[i] for i = tilt_index * 7 + pan_index over kCcsTilts x kCcsPans. Empty without CCS.
+  std::vector<CcsImage> ccs;
+
+  const std::uint8_t* Face(int tilt_index, int pan_index) const {
+    return faces[tilt_index * kDcsNumPans + pan_index].data();
+  }
+};
+
+struct EnvData {
+  std::vector<int> persons;
+  std::vector<EnvSubject> subjects;
+  bool has_dcs = false;
+  bool has_ccs = false;
+};
+
+struct EnvDataOptions {
+  bool dcs = true;  // prepare the DCS faces (needs Dataset faces)
+  bool ccs = true;  // prepare the CCS scenes (needs Dataset scenes of the CCS poses)
+};
+
+// FailedPrecondition when the dataset has no subjects or lacks the images asked for.
+StatusOr<std::shared_ptr<const EnvData>> PrepareEnvData(const data::Dataset& dataset,
+                                                        const EnvDataOptions& options = {});
+
+}  // namespace camrl::env
+
+#endif  // CAMRL_COMMON_ENV_ENV_DATA_H_
