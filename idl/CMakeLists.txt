@@ -1,1 +1,17 @@
 # idl/: protobuf messages (checkpoints, configs) and DDS types (compiled by idlc).
+
+# ---- BEGIN transport/config block (owner: DDS transport + configuration) ----
+# DDS wire types, compiled to C by idlc. Only camrl_transport may link camrl_idl_dds.
+idlc_generate(TARGET camrl_idl_dds FILES ${CMAKE_CURRENT_SOURCE_DIR}/camrl.idl
+              DEFAULT_EXTENSIBILITY final)
+
+# The experiment configuration message: generates ${CMAKE_BINARY_DIR}/idl/config.pb.{h,cc},
+# included as "idl/config.pb.h".
+add_library(camrl_proto_config)
+protobuf_generate(TARGET camrl_proto_config
+                  PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/config.proto
+                  IMPORT_DIRS ${CMAKE_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
+target_include_directories(camrl_proto_config PUBLIC ${CMAKE_BINARY_DIR})
+target_link_libraries(camrl_proto_config PUBLIC protobuf::libprotobuf)
+# ---- END transport/config block ----
