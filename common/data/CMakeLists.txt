@@ -1,2 +1,9 @@
+# camrl_data: the HPID loader, the synthetic data generator and the contact sheet. OpenCV
+# stays inside (PRIVATE): users see only plain byte buffers.
+add_library(camrl_data dataset.cc hpid_names.cc)
+target_link_libraries(camrl_data PUBLIC camrl_status PRIVATE camrl_opencv Threads::Threads)
+
 add_library(camrl_data_cli dataset_command.cc)
-target_link_libraries(camrl_data_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_data_cli PUBLIC camrl_cli_base PRIVATE camrl_data)
+
+camrl_add_test(dataset_test SOURCES dataset_test.cc LIBS camrl_data camrl_opencv)
