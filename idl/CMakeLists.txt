@@ -10,8 +10,20 @@ idlc_generate(TARGET camrl_idl_dds FILES ${CMAKE_CURRENT_SOURCE_DIR}/camrl.idl
 add_library(camrl_proto_config)
 protobuf_generate(TARGET camrl_proto_config
                   PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/config.proto
-                  IMPORT_DIRS ${CMAKE_SOURCE_DIR}
-                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR}/idl)
 target_include_directories(camrl_proto_config PUBLIC ${CMAKE_BINARY_DIR})
 target_link_libraries(camrl_proto_config PUBLIC protobuf::libprotobuf)
 # ---- END transport/config block ----
+
+# ---- BEGIN NN checkpoint block (owner: NN engine, common/nn) ----
+# Checkpoints and weight payloads: ${CMAKE_BINARY_DIR}/idl/checkpoint.pb.{h,cc}, included
+# as "idl/checkpoint.pb.h". Only camrl_checkpoint links it.
+add_library(camrl_proto_checkpoint)
+protobuf_generate(TARGET camrl_proto_checkpoint
+                  PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint.proto
+                  IMPORT_DIRS ${CMAKE_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
+target_include_directories(camrl_proto_checkpoint PUBLIC ${CMAKE_BINARY_DIR})
+target_link_libraries(camrl_proto_checkpoint PUBLIC protobuf::libprotobuf)
+# ---- END NN checkpoint block ----

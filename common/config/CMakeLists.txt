@@ -1,1 +1,3 @@
-# Configuration (protobuf text format): owned by the distributed-system work.
+# Configuration (protobuf text format): parse + validate ExperimentConfig.
+add_library(camrl_config config.cc)
+target_link_libraries(camrl_config PUBLIC camrl_status camrl_proto_config)

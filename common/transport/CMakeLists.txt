@@ -1,4 +1,23 @@
 # common/transport: the ONLY code that includes DDS headers or idlc-generated code.
-# (implementation in progress; the client API headers are in place)
+# camrl_messages: the plain message structs + validation, DDS-free (replay core, fuzzers).
+add_library(camrl_messages messages.cc validate.cc)
+target_link_libraries(camrl_messages PUBLIC camrl_status)
+
+add_library(camrl_transport
+  dds_config.cc
+  dds_entity.cc
+  participant.cc
+  wire_convert.cc
+  chunk_channel.cc
+  weights_channel.cc
+  sample_channel.cc
+  stats_channel.cc
+  control_channel.cc)
+target_link_libraries(camrl_transport
+  PUBLIC camrl_messages camrl_status Threads::Threads
+  PRIVATE camrl_idl_dds CycloneDDS::ddsc)
+target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${CMAKE_SOURCE_DIR}")
+
 add_library(camrl_transport_cli bench_transport_command.cc)
-target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
+  PRIVATE nlohmann_json::nlohmann_json)

@@ -1,0 +1,259 @@
+#include "common/config/config.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <cctype>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace camrl::config {
+namespace {
+
+// Collects the first parse error as "name:line:col: message" (protobuf counts from 0).
+class ErrorCollector : public google::protobuf::io::ErrorCollector {
+ public:
+  explicit ErrorCollector(std::string name) : name_(std::move(name)) {}
+  void AddError(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {
+    if (first_.empty()) first_ = Where(line, column) + message;
+  }
+  void AddWarning(int line, google::protobuf::io::ColumnNumber column, const std::string& message) override {}
+  const std::string& first() const { return first_; }
+
+ private:
+  std::string Where(int line, int column) const {
+    return name_ + ":" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + ": ";
+  }
+  std::string name_;
+  std::string first_;
+};
+
+Status Field(const std::string& field, const std::string& problem) {
+  return InvalidArgumentError(field + ": " + problem);
+}
+
+std::string Num(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+bool OneOf(const std::string& v, std::initializer_list<const char*> options) {
+  for (const char* o : options) {
+    if (v == o) return true;
+  }
+  return false;
+}
+
+std::string List(std::initializer_list<const char*> options) {
+  std::string out;
+  for (const char* o : options) out += (out.empty() ? "" : ", ") + std::string(o);
+  return out;
+}
+
+Status CheckChoice(const std::string& field, const std::string& value, std::initializer_list<const char*> options) {
+  if (OneOf(value, options)) return Status::Ok();
+  return Field(field, "unknown value '" + value + "' (expected one of: " + List(options) + ")");
+}
+
+Status CheckRange(const std::string& field, double v, double lo, double hi, bool lo_open = false) {
+  if (!std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo)) {
+    return Field(field, Num(v) + " is outside " + (lo_open ? "(" : "[") + Num(lo) + ", " + Num(hi) + "]");
+  }
+  return Status::Ok();
+}
+
+Status CheckPersons(const std::string& field, const std::vector<int>& persons) {
+  std::set<int> seen;
+  for (int p : persons) {
+    if (p < 1 || p > 15) return Field(field, "person " + std::to_string(p) + " is outside 1..15");
+    if (!seen.insert(p).second) return Field(field, "person " + std::to_string(p) + " is listed twice");
+  }
+  return Status::Ok();
+}
+
+Status ValidateReplay(const ExperimentConfig& c) {
+  const ReplayConfig& r = c.replay();
+  if (r.capacity() < 1) return Field("replay.capacity", "must be >= 1");
+  if (r.capacity() < r.min_size_to_sample()) {
+    return Field("replay.capacity", std::to_string(r.capacity()) + " is smaller than replay.min_size_to_sample " +
+                                        std::to_string(r.min_size_to_sample()) + " (sampling could never start)");
+  }
+  if (r.min_size_to_sample() < 1) return Field("replay.min_size_to_sample", "must be >= 1");
+  if (r.chunk_length() < 1 || r.chunk_length() > 1000) {
+    return Field("replay.chunk_length", std::to_string(r.chunk_length()) + " is outside 1..1000");
+  }
+  if (r.capacity() < r.chunk_length()) {
+    return Field("replay.capacity", "smaller than one chunk (replay.chunk_length " + std::to_string(r.chunk_length()) + ")");
+  }
+  CAMRL_RETURN_IF_ERROR(CheckRange("replay.samples_per_insert", r.samples_per_insert(), 0, 1e6));
+  if (r.samples_per_insert() > 0) {
+    // The limiter lets inserts run ahead of samples and samples run ahead of inserts by at
+    // most error_buffer (in sampled transitions). A whole chunk must fit on one side and a
+    // whole batch on the other, or each waits for the other forever (Reverb's rule).
+    const double chunk = r.samples_per_insert() * r.chunk_length();
+    const double batch = c.learner().batch();
+    const double need = std::max(chunk, batch);
+    if (!std::isfinite(r.error_buffer()) || r.error_buffer() < need) {
+      return Field("replay.error_buffer",
+                   Num(r.error_buffer()) + " is too small for samples_per_insert " + Num(r.samples_per_insert()) +
+                       ": it must be >= max(samples_per_insert x chunk_length = " + Num(chunk) +
+                       ", learner.batch = " + Num(batch) + ") or inserts and samples can block each other forever");
+    }
+  }
+  CAMRL_RETURN_IF_ERROR(CheckRange("replay.stats_every_s", r.stats_every_s(), 0, 3600, true));
+  return Status::Ok();
+}
+
+Status ValidateLearner(const ExperimentConfig& c) {
+  const LearnerConfig& l = c.learner();
+  CAMRL_RETURN_IF_ERROR(CheckChoice("learner.algorithm", l.algorithm(), {"ddqn", "ddpg"}));
+  const bool continuous = c.env().kind() == "ccs-cont";
+  if (l.algorithm() == "ddpg" && !continuous) {
+    return Field("learner.algorithm", "ddpg needs env.kind ccs-cont (got '" + c.env().kind() + "')");
+  }
+  if (l.algorithm() == "ddqn" && continuous) {
+    return Field("learner.algorithm", "ddqn needs a discrete env.kind (dcs or ccs), not ccs-cont");
+  }
+  if (l.batch() < 1 || l.batch() > 4096) return Field("learner.batch", std::to_string(l.batch()) + " is outside 1..4096");
+  if (l.batch() > c.replay().min_size_to_sample()) {
+    return Field("learner.batch", std::to_string(l.batch()) + " is larger than replay.min_size_to_sample " +
+                                      std::to_string(c.replay().min_size_to_sample()));
+  }
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.gamma", l.gamma(), 0, 0.9999));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.lr", l.lr(), 0, 10, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.critic_lr", l.critic_lr(), 0, 10, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.tau", l.tau(), 0, 1, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.huber_delta", l.huber_delta(), 0, 1e6, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.dropout", l.dropout(), 0, 0.95));
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.grad_clip", l.grad_clip(), 0, 1e9));
+  if (l.total_updates() < 1) return Field("learner.total_updates", "must be >= 1");
+  if (l.publish_weights_every() < 1) return Field("learner.publish_weights_every", "must be >= 1");
+  if (l.eval_episodes() < 1) return Field("learner.eval_episodes", "must be >= 1");
+  if (l.requests_in_flight() < 1 || l.requests_in_flight() > 64) {
+    return Field("learner.requests_in_flight", std::to_string(l.requests_in_flight()) + " is outside 1..64");
+  }
+  CAMRL_RETURN_IF_ERROR(CheckChoice("learner.activation", l.activation(), {"elu", "relu"}));
+  CAMRL_RETURN_IF_ERROR(
+      CheckChoice("learner.regularisation", l.regularisation(), {"batchnorm", "none", "dropout", "batchnorm+dropout"}));
+  CAMRL_RETURN_IF_ERROR(CheckChoice("learner.optimizer", l.optimizer(), {"rmsprop", "adam"}));
+  return Status::Ok();
+}
+
+Status ValidateActor(const ExperimentConfig& c) {
+  const ActorConfig& a = c.actor();
+  if (a.num_envs() < 1 || a.num_envs() > 1024) return Field("actor.num_envs", std::to_string(a.num_envs()) + " is outside 1..1024");
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.epsilon_start", a.epsilon_start(), 0, 1));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.epsilon_end", a.epsilon_end(), 0, 1));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.apex_base", a.apex_base(), 0, 1, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.apex_alpha", a.apex_alpha(), 0, 100));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_start", a.noise_start(), 0, 10));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_end", a.noise_end(), 0, 10));
+  if (a.weights_poll_every() < 1) return Field("actor.weights_poll_every", "must be >= 1");
+  return Status::Ok();
+}
+
+}  // namespace
+
+std::vector<int> TrainPersons(const ExperimentConfig& c) {
+  if (c.data().train_persons_size() == 0) return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  return std::vector<int>(c.data().train_persons().begin(), c.data().train_persons().end());
+}
+
+std::vector<int> TestPersons(const ExperimentConfig& c) {
+  if (c.data().test_persons_size() == 0) return {11, 12, 13, 14, 15};
+  return std::vector<int>(c.data().test_persons().begin(), c.data().test_persons().end());
+}
+
+int NumActions(const ExperimentConfig& c) {
+  if (c.env().kind() == "dcs") return 5;
+  if (c.env().kind() == "ccs") return 7;
+  return 0;
+}
+
+int ActionDim(const ExperimentConfig& c) { return c.env().kind() == "ccs-cont" ? 3 : 0; }
+
+Status Validate(const ExperimentConfig& c) {
+  if (c.name().empty()) return Field("name", "is empty");
+  for (char ch : c.name()) {
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') {
+      return Field("name", "'" + c.name() + "': only letters, digits, '_', '-', '.' are allowed");
+    }
+  }
+  if (c.domain_id() > 230) return Field("domain_id", std::to_string(c.domain_id()) + " is outside 0..230");
+
+  const DataConfig& d = c.data();
+  if (!d.synthetic() && d.dir().empty()) {
+    return Field("data.dir", "is empty and data.synthetic is false: say where the images are");
+  }
+  if (d.synthetic_persons() < 1 || d.synthetic_persons() > 15) {
+    return Field("data.synthetic_persons", std::to_string(d.synthetic_persons()) + " is outside 1..15");
+  }
+  const std::vector<int> train = TrainPersons(c), test = TestPersons(c);
+  CAMRL_RETURN_IF_ERROR(CheckPersons("data.train_persons", train));
+  CAMRL_RETURN_IF_ERROR(CheckPersons("data.test_persons", test));
+  for (int p : test) {
+    for (int q : train) {
+      if (p == q) return Field("data.test_persons", "person " + std::to_string(p) + " is also in data.train_persons");
+    }
+  }
+  if (d.synthetic()) {
+    for (int p : train) {
+      if (p > static_cast<int>(d.synthetic_persons())) {
+        return Field("data.train_persons", "person " + std::to_string(p) + " exceeds data.synthetic_persons " +
+                                               std::to_string(d.synthetic_persons()));
+      }
+    }
+  }
+
+  const EnvConfig& e = c.env();
+  CAMRL_RETURN_IF_ERROR(CheckChoice("env.kind", e.kind(), {"dcs", "ccs", "ccs-cont"}));
+  CAMRL_RETURN_IF_ERROR(CheckChoice("env.reward", e.reward(), {"plain", "clipped", "hint"}));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.e_thres", e.e_thres(), 0, 1, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.a_p", e.a_p(), 0, 100));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.a_r", e.a_r(), 0, 100));
+
+  CAMRL_RETURN_IF_ERROR(ValidateReplay(c));
+  CAMRL_RETURN_IF_ERROR(ValidateLearner(c));
+  CAMRL_RETURN_IF_ERROR(ValidateActor(c));
+
+  const RunConfig& r = c.run();
+  if (r.actors() < 1 || r.actors() > 64) return Field("run.actors", std::to_string(r.actors()) + " is outside 1..64");
+  CAMRL_RETURN_IF_ERROR(CheckChoice("run.restart_policy", r.restart_policy(), {"never", "on-failure"}));
+  CAMRL_RETURN_IF_ERROR(CheckRange("run.restart_backoff_s", r.restart_backoff_s(), 0, 3600));
+  CAMRL_RETURN_IF_ERROR(CheckRange("run.stop_timeout_s", r.stop_timeout_s(), 0, 3600, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("run.progress_every_s", r.progress_every_s(), 0, 3600, true));
+  return Status::Ok();
+}
+
+StatusOr<ExperimentConfig> ParseConfig(const std::string& text, const std::string& name) {
+  ExperimentConfig config;
+  google::protobuf::TextFormat::Parser parser;
+  ErrorCollector errors(name);
+  parser.RecordErrorsTo(&errors);
+  if (!parser.ParseFromString(text, &config)) {
+    return InvalidArgumentError(errors.first().empty() ? name + ": cannot parse" : errors.first());
+  }
+  Status s = Validate(config);
+  if (!s.ok()) return InvalidArgumentError(name + ": " + s.message());
+  return config;
+}
+
+StatusOr<ExperimentConfig> LoadConfig(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return DataLossError(path + ": read error");
+  return ParseConfig(text.str(), path);
+}
+
+std::string ToText(const ExperimentConfig& config) {
+  std::string out;
+  google::protobuf::TextFormat::PrintToString(config, &out);
+  return out;
+}
+
+}  // namespace camrl::config

@@ -1,0 +1,75 @@
+#include "common/transport/participant.h"
+
+#include <cctype>
+
+#include "common/transport/dds_config.h"
+#include "common/transport/participant_impl.h"
+
+namespace camrl::transport {
+
+Participant::Impl::~Impl() {
+  topics.clear();
+  subscriber.Reset();
+  publisher.Reset();
+  participant.Reset();
+}
+
+StatusOr<dds_entity_t> Participant::Impl::Topic(const dds_topic_descriptor_t* desc,
+                                                const std::string& name) {
+  std::lock_guard<std::mutex> lock(mu);
+  auto it = topics.find(name);
+  if (it != topics.end()) return it->second.get();
+  CAMRL_ASSIGN_OR_RETURN(Entity topic, MakeEntity(dds_create_topic(participant.get(), desc, name.c_str(),
+                                                                  nullptr, nullptr),
+                                                 "create topic " + name));
+  const dds_entity_t handle = topic.get();
+  topics.emplace(name, std::move(topic));
+  return handle;
+}
+
+StatusOr<Entity> Participant::Impl::CreateWriter(const dds_topic_descriptor_t* desc,
+                                                 const std::string& topic, const dds_qos_t* qos) {
+  CAMRL_ASSIGN_OR_RETURN(dds_entity_t t, Topic(desc, topic));
+  return MakeEntity(dds_create_writer(publisher.get(), t, qos, nullptr), "create writer on " + topic);
+}
+
+StatusOr<Entity> Participant::Impl::CreateReader(const dds_topic_descriptor_t* desc,
+                                                 const std::string& topic, const dds_qos_t* qos) {
+  CAMRL_ASSIGN_OR_RETURN(dds_entity_t t, Topic(desc, topic));
+  return MakeEntity(dds_create_reader(subscriber.get(), t, qos, nullptr), "create reader on " + topic);
+}
+
+StatusOr<Participant> Participant::Create(std::uint32_t domain_id, const std::string& experiment) {
+  if (experiment.empty()) return InvalidArgumentError("experiment name is empty");
+  for (char c : experiment) {
+    if (!std::isalnum(static_cast<unsigned char>(c)) && c != '_' && c != '-' && c != '.') {
+      return InvalidArgumentError("experiment name '" + experiment +
+                                  "': only letters, digits, '_', '-', '.' are allowed");
+    }
+  }
+  if (domain_id > 230) {
+    return InvalidArgumentError("DDS domain id " + std::to_string(domain_id) + " is out of range 0..230");
+  }
+  const std::string uri = ConfigureDdsEnvironment();
+  auto impl = std::make_shared<Impl>();
+  impl->domain_id = domain_id;
+  impl->experiment = experiment;
+  const dds_entity_t p = dds_create_participant(domain_id, nullptr, nullptr);
+  if (p < 0) {
+    return DdsStatus(p, "cannot create a DDS participant on domain " + std::to_string(domain_id) +
+                            " (CYCLONEDDS_URI=" + (uri.empty() ? "<defaults>" : uri) +
+                            "; Cyclone's log above says why)");
+  }
+  impl->participant = Entity(p);
+  Qos qos(dds_create_qos());
+  dds_qset_partition1(qos.get(), experiment.c_str());
+  CAMRL_ASSIGN_OR_RETURN(impl->publisher, MakeEntity(dds_create_publisher(p, qos.get(), nullptr), "create publisher"));
+  CAMRL_ASSIGN_OR_RETURN(impl->subscriber,
+                         MakeEntity(dds_create_subscriber(p, qos.get(), nullptr), "create subscriber"));
+  return Participant(std::move(impl));
+}
+
+std::uint32_t Participant::domain_id() const { return impl_->domain_id; }
+const std::string& Participant::experiment() const { return impl_->experiment; }
+
+}  // namespace camrl::transport
