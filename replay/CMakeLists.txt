@@ -1,2 +1,10 @@
+# replay/: the replay-buffer service. camrl_replay_core knows nothing of DDS (only the plain
+# message structs); camrl_replay_service glues it to the transport.
+add_library(camrl_replay_core replay_table.cc rate_limiter.cc)
+target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threads::Threads)
+
 add_library(camrl_replay_cli replay_command.cc)
 target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base)
+
+camrl_add_test(replay_table_test SOURCES replay_table_test.cc LIBS camrl_replay_core)
+camrl_add_test(rate_limiter_test SOURCES rate_limiter_test.cc LIBS camrl_replay_core)
