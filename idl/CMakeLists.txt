@@ -22,8 +22,8 @@ target_link_libraries(camrl_proto_config PUBLIC protobuf::libprotobuf)
 add_library(camrl_proto_checkpoint)
 protobuf_generate(TARGET camrl_proto_checkpoint
                   PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint.proto
-                  IMPORT_DIRS ${CMAKE_SOURCE_DIR}
-                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR})
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR}/idl)
 target_include_directories(camrl_proto_checkpoint PUBLIC ${CMAKE_BINARY_DIR})
 target_link_libraries(camrl_proto_checkpoint PUBLIC protobuf::libprotobuf)
 # ---- END NN checkpoint block ----

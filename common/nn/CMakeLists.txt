@@ -1,2 +1,21 @@
+# common/nn: the NN engine. camrl_nn depends on Eigen and the standard library only
+# (plus camrl_status); protobuf stays in camrl_checkpoint.
+add_library(camrl_nn
+  tensor.cc params.cc layers.cc conv.cc trunk.cc network.cc losses.cc optimizer.cc
+  learner_state.cc ddqn_learner.cc ddpg_learner.cc pose_regressor.cc)
+target_link_libraries(camrl_nn PUBLIC camrl_status Eigen3::Eigen)
+
+add_library(camrl_checkpoint checkpoint/checkpoint.cc)
+target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_proto_checkpoint)
+
 add_library(camrl_nn_cli bench_nn_command.cc)
-target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base camrl_nn camrl_checkpoint)
+
+#camrl_add_test(nn_layers_test SOURCES layers_test.cc LIBS camrl_nn LABELS nn)
+#camrl_add_test(nn_network_test SOURCES network_test.cc LIBS camrl_nn LABELS nn)
+#camrl_add_test(nn_optimizer_test SOURCES optimizer_test.cc LIBS camrl_nn LABELS nn)
+#camrl_add_test(nn_learner_test SOURCES learner_test.cc LIBS camrl_nn LABELS nn)
+#camrl_add_test(nn_checkpoint_test SOURCES checkpoint/checkpoint_test.cc
+#               LIBS camrl_checkpoint camrl_nn LABELS nn)
+# GCC 12 false positives inside Eigen's AVX-512 intrinsics.
+target_compile_options(camrl_nn PRIVATE -Wno-maybe-uninitialized)

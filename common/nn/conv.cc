@@ -1,0 +1,92 @@
+// im2col / col2im for the [channels x pixels] (NHWC) layout, and the reference conv.
+#include <cstring>
+
+#include "common/frame.h"
+#include "common/nn/layers.h"
+#include "common/status.h"
+
+namespace camrl::nn {
+
+void Im2Col(const ConvGeometry& g, const float* x, float* cols) {
+  const int oh = g.oh(), ow = g.ow();
+  const int run = g.k * g.cin;  // one kernel row is contiguous in NHWC
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      float* col = cols + (std::size_t(oy) * ow + ox) * g.patch();
+      for (int ky = 0; ky < g.k; ++ky) {
+        const float* src =
+            x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
+        std::memcpy(col + ky * run, src, sizeof(float) * run);
+      }
+    }
+}
+
+void Im2ColFrame(const ConvGeometry& g, const std::uint8_t* frame, float* cols) {
+  CAMRL_CHECK(g.cin == kFrameChannels && g.h == kFrameSide && g.w == kFrameSide);
+  const int oh = g.oh(), ow = g.ow();
+  const int run = g.k * g.cin;
+  float mean[64];
+  for (int i = 0; i < run; ++i) mean[i] = kChannelMean[i % 3];
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      float* col = cols + (std::size_t(oy) * ow + ox) * g.patch();
+      for (int ky = 0; ky < g.k; ++ky) {
+        const std::uint8_t* src =
+            frame + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * 3;
+        float* dst = col + ky * run;
+        for (int i = 0; i < run; ++i) dst[i] = static_cast<float>(src[i]) - mean[i];
+      }
+    }
+}
+
+void Col2ImAdd(const ConvGeometry& g, const float* dcols, float* dx) {
+  const int oh = g.oh(), ow = g.ow();
+  const int run = g.k * g.cin;
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      const float* col = dcols + (std::size_t(oy) * ow + ox) * g.patch();
+      for (int ky = 0; ky < g.k; ++ky) {
+        float* dst =
+            dx + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
+        const float* src = col + ky * run;
+        for (int i = 0; i < run; ++i) dst[i] += src[i];
+      }
+    }
+}
+
+void ConvForward(const ConvGeometry& g, const float* w, const float* b, const float* x, int n,
+                 float* y) {
+  const int opix = g.oh() * g.ow();
+  Matrix cols(g.patch(), opix);
+  ConstMatrixMap wm(w, g.cout, g.patch());
+  ConstVectorMap bm(b, g.cout);
+  for (int s = 0; s < n; ++s) {
+    Im2Col(g, x + std::size_t(s) * g.h * g.w * g.cin, cols.data());
+    MatrixMap ym(y + std::size_t(s) * opix * g.cout, g.cout, opix);
+    ym.noalias() = wm * cols;
+    ym.colwise() += bm;
+  }
+}
+
+void ConvBackward(const ConvGeometry& g, const float* w, const float* x, const float* dy,
+                  int n, float* dw, float* db, float* dx) {
+  const int opix = g.oh() * g.ow();
+  const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
+  Matrix cols(g.patch(), opix), dcols(g.patch(), opix);
+  ConstMatrixMap wm(w, g.cout, g.patch());
+  MatrixMap dwm(dw, g.cout, g.patch());
+  VectorMap dbm(db, g.cout);
+  if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
+  for (int s = 0; s < n; ++s) {
+    ConstMatrixMap dym(dy + std::size_t(s) * opix * g.cout, g.cout, opix);
+    Im2Col(g, x + s * in_size, cols.data());
+    dwm.noalias() += dym * cols.transpose();
+    dbm += dym.rowwise().sum();
+    if (dx != nullptr) {
+      dcols.noalias() = wm.transpose() * dym;
+      Col2ImAdd(g, dcols.data(), dx + s * in_size);
+    }
+  }
+}
+
+}  // namespace camrl::nn

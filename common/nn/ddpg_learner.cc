@@ -1,0 +1,101 @@
+#include "common/nn/ddpg_learner.h"
+
+#include "common/nn/losses.h"
+
+namespace camrl::nn {
+
+DdpgLearner::DdpgLearner(const DdpgOptions& options)
+    : options_(options),
+      online_(std::make_unique<ActorCritic>(options.network, options.seed)),
+      target_(std::make_unique<ActorCritic>(options.network, options.seed)),
+      actor_opt_(options.actor_optimizer, online_->actor_begin(), online_->params().size()),
+      critic_opt_(options.critic_optimizer, 0, online_->actor_begin()),
+      rng_(options.seed ^ 0x9e3779b97f4a7c15ULL) {}
+
+DdpgLearner::~DdpgLearner() = default;
+
+DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
+  const int n = batch.size;
+  const int dims = options_.network.action_dims;
+  CAMRL_CHECK(n > 0 && batch.obs && batch.actions && batch.rewards && batch.next_obs &&
+              batch.discounts);
+  DdpgStats stats;
+
+  // TD target from the target actor-critic (inference mode), trunk shared by both heads.
+  {
+    const Matrix& f = target_->ForwardTrunk(Observations::Frames(batch.next_obs, n),
+                                            Mode::kInference, nullptr);
+    const Matrix next_a = target_->ForwardActor(f);
+    const Matrix& q_next = target_->ForwardCritic(f, next_a);
+    y_.resize(1, n);
+    for (int i = 0; i < n; ++i) y_(0, i) = batch.rewards[i] + batch.discounts[i] * q_next(0, i);
+  }
+
+  online_->params().ZeroGrad();
+  features_ = online_->ForwardTrunk(Observations::Frames(batch.obs, n), Mode::kTrain, &rng_);
+
+  // Actor: d(-mean Q(s, mu(s)))/d(mu) through the critic, into the actor head only.
+  {
+    const Matrix& mu = online_->ForwardActor(features_);
+    const Matrix& q_mu = online_->ForwardCritic(features_, mu);
+    stats.mean_policy_q = q_mu.mean();
+    d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
+    online_->BackwardCritic(d_q_, /*accumulate_params=*/false, nullptr, &d_actions_);
+    online_->BackwardActor(d_actions_);
+  }
+
+  // Critic: MSE (or Huber) of Q(s, a) against y, into the critic head and the trunk.
+  {
+    actions_ = ConstMatrixMap(batch.actions, dims, n);
+    const Matrix& q = online_->ForwardCritic(features_, actions_);
+    stats.mean_q = q.mean();
+    Matrix grad;
+    stats.critic_loss =
+        options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
+    online_->BackwardCritic(grad, /*accumulate_params=*/true, &d_features_, nullptr);
+    online_->BackwardTrunk(d_features_);
+  }
+
+  critic_opt_.Step(&online_->params());
+  actor_opt_.Step(&online_->params());
+  target_->SoftUpdateFrom(*online_, options_.tau);
+  ++step_;
+  return stats;
+}
+
+void DdpgLearner::Act(const Observations& obs, float* actions) { online_->Act(obs, actions); }
+
+LearnerState DdpgLearner::Snapshot() const {
+  LearnerState s;
+  s.algorithm = "ddpg";
+  s.networks.push_back(CaptureWeights(*online_, "online"));
+  s.networks.push_back(CaptureWeights(*target_, "target"));
+  s.optimizers.push_back(actor_opt_.Save());
+  s.optimizers.push_back(critic_opt_.Save());
+  s.learner_step = step_;
+  s.rng_state = rng_.State();
+  return s;
+}
+
+Status DdpgLearner::Restore(const LearnerState& state) {
+  CAMRL_RETURN_IF_ERROR(CheckLearnerState(state, "ddpg", 2, 2));
+  ActorCritic online(options_.network, 0), target(options_.network, 0);
+  CAMRL_RETURN_IF_ERROR(ApplyWeights(state.networks[0], &online).WithContext("online"));
+  CAMRL_RETURN_IF_ERROR(ApplyWeights(state.networks[1], &target).WithContext("target"));
+  Optimizer actor = actor_opt_, critic = critic_opt_;
+  if (!actor.Load(state.optimizers[0]))
+    return InvalidArgumentError("actor optimizer state does not match this learner");
+  if (!critic.Load(state.optimizers[1]))
+    return InvalidArgumentError("critic optimizer state does not match this learner");
+  Rng rng;
+  if (!rng.Restore(state.rng_state)) return InvalidArgumentError("bad rng_state");
+  online_->CopyFrom(online);
+  target_->CopyFrom(target);
+  actor_opt_ = actor;
+  critic_opt_ = critic;
+  rng_ = rng;
+  step_ = state.learner_step;
+  return Status::Ok();
+}
+
+}  // namespace camrl::nn

@@ -1,0 +1,81 @@
+// DDPG update rule (Lillicrap et al.; SPEC.md section 5), transport-independent.
+//
+// Per Update(batch), all gradients taken at the same parameters (before either step):
+//   critic: y = r + discount * Q'(s', mu'(s')) from the target network (inference mode);
+//           loss = MSE(Q(s, a) - y); gradients into the critic head AND the shared trunk.
+//   actor:  maximise Q(s, mu(s)): d(-mean Q)/d(action) through the critic's action input,
+//           back through the actor head only (see ActorCritic for why the trunk is not).
+//   then one RMSProp step each (actor lr 1e-4, critic lr 1e-2) and the soft target update.
+// The trunk is run once on s in training mode and its features serve both heads.
+#ifndef CAMRL_COMMON_NN_DDPG_LEARNER_H_
+#define CAMRL_COMMON_NN_DDPG_LEARNER_H_
+
+#include <cstdint>
+#include <memory>
+
+#include "common/nn/learner_state.h"
+#include "common/nn/network.h"
+#include "common/nn/optimizer.h"
+#include "common/status.h"
+
+namespace camrl::nn {
+
+struct DdpgOptions {
+  ActorCriticOptions network;
+  OptimizerOptions actor_optimizer;                 // RMSProp lr 1e-4
+  OptimizerOptions critic_optimizer = [] {          // RMSProp lr 1e-2
+    OptimizerOptions o;
+    o.learning_rate = 1e-2f;
+    return o;
+  }();
+  float tau = 1e-3f;        // soft update of the target actor-critic after every update
+  bool huber_critic = false;  // false: MSE critic loss (keras-rl); true: Huber delta 1
+  std::uint64_t seed = 1;
+};
+
+struct DdpgBatch {
+  const std::uint8_t* obs = nullptr;       // [size x kFrameBytes]
+  const float* actions = nullptr;          // [size x action_dims] row-major, in [-1, 1]
+  const float* rewards = nullptr;          // [size]
+  const std::uint8_t* next_obs = nullptr;  // [size x kFrameBytes]
+  const float* discounts = nullptr;        // [size]
+  int size = 0;
+};
+
+struct DdpgStats {
+  float critic_loss = 0.f;
+  float mean_q = 0.f;        // mean Q(s, a) of the batch actions
+  float mean_policy_q = 0.f; // mean Q(s, mu(s)) (what the actor maximises)
+};
+
+class DdpgLearner {
+ public:
+  explicit DdpgLearner(const DdpgOptions& options);
+  ~DdpgLearner();
+
+  DdpgStats Update(const DdpgBatch& batch);
+  // Deterministic policy of the online actor (inference mode), row-major [n x dims].
+  void Act(const Observations& obs, float* actions);
+
+  ActorCritic& online() { return *online_; }
+  ActorCritic& target() { return *target_; }
+  std::int64_t step() const { return step_; }
+  Rng& rng() { return rng_; }
+  const DdpgOptions& options() const { return options_; }
+
+  // Checkpoint: algorithm "ddpg", networks {online, target}, optimizers {actor, critic}.
+  LearnerState Snapshot() const;
+  Status Restore(const LearnerState& state);
+
+ private:
+  DdpgOptions options_;
+  std::unique_ptr<ActorCritic> online_, target_;
+  Optimizer actor_opt_, critic_opt_;
+  Rng rng_;
+  std::int64_t step_ = 0;
+  Matrix actions_, y_, d_q_, d_actions_, d_features_, features_;
+};
+
+}  // namespace camrl::nn
+
+#endif  // CAMRL_COMMON_NN_DDPG_LEARNER_H_

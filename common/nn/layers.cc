@@ -1,0 +1,177 @@
+#include "common/nn/layers.h"
+
+#include <cmath>
+
+#include "common/status.h"
+
+namespace camrl::nn {
+
+// ---------------- Dense ----------------
+
+Dense::Dense(ParamSet* params, const std::string& name, int in, int out) : in_(in), out_(out) {
+  w_ = params->Add(name + "/kernel", {in, out});
+  b_ = params->Add(name + "/bias", {out});
+}
+
+void Dense::InitGlorot(ParamSet* params, Rng* rng) const {
+  const float limit = std::sqrt(6.f / static_cast<float>(in_ + out_));
+  float* w = params->data(w_);
+  for (int i = 0; i < in_ * out_; ++i) w[i] = rng->Uniform(-limit, limit);
+  std::fill(params->data(b_), params->data(b_) + out_, 0.f);
+}
+
+void Dense::InitNormal(ParamSet* params, Rng* rng, float stddev) const {
+  float* w = params->data(w_);
+  for (int i = 0; i < in_ * out_; ++i) w[i] = rng->Normal(0.f, stddev);
+  std::fill(params->data(b_), params->data(b_) + out_, 0.f);
+}
+
+void Dense::Forward(const ParamSet& params, const Matrix& x, Matrix* y) const {
+  CAMRL_CHECK(x.rows() == in_);
+  ConstMatrixMap w(params.data(w_), out_, in_);
+  ConstVectorMap b(params.data(b_), out_);
+  y->resize(out_, x.cols());
+  y->noalias() = w * x;
+  y->colwise() += b;
+}
+
+void Dense::Backward(ParamSet* params, const Matrix& x, const Matrix& dy, Matrix* dx,
+                     bool accumulate_params) const {
+  CAMRL_CHECK(dy.rows() == out_ && dy.cols() == x.cols());
+  if (accumulate_params) {
+    MatrixMap dw(params->grad(w_), out_, in_);
+    VectorMap db(params->grad(b_), out_);
+    dw.noalias() += dy * x.transpose();
+    db += dy.rowwise().sum();
+  }
+  if (dx != nullptr) {
+    ConstMatrixMap w(params->data(w_), out_, in_);
+    dx->resize(in_, dy.cols());
+    dx->noalias() = w.transpose() * dy;
+  }
+}
+
+// ---------------- activations ----------------
+
+Act ToAct(Activation a) { return a == Activation::kElu ? Act::kElu : Act::kRelu; }
+
+void ActivationForward(Act act, float* x, std::size_t n) {
+  Eigen::Map<Eigen::ArrayXf> a(x, static_cast<Eigen::Index>(n));
+  switch (act) {
+    case Act::kElu: a = (a > 0.f).select(a, a.min(0.f).exp() - 1.f); break;
+    case Act::kRelu: a = a.max(0.f); break;
+    case Act::kTanh: a = a.tanh(); break;
+    case Act::kLinear: break;
+  }
+}
+
+void ActivationForward(Act act, Matrix* x) {
+  ActivationForward(act, x->data(), static_cast<std::size_t>(x->size()));
+}
+
+void ActivationBackward(Act act, const Matrix& y, Matrix* dy) {
+  CAMRL_CHECK(y.size() == dy->size());
+  auto d = dy->array();
+  auto a = y.array();
+  switch (act) {
+    case Act::kElu: d = (a > 0.f).select(d, d * (a + 1.f)); break;
+    case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
+    case Act::kTanh: d = d * (1.f - a * a); break;
+    case Act::kLinear: break;
+  }
+}
+
+// ---------------- max pooling ----------------
+
+void MaxPoolForward(int c, int h, int w, int n, const float* x, float* y,
+                    std::vector<std::int32_t>* argmax) {
+  const int ph = h / 2, pw = w / 2;
+  argmax->resize(std::size_t(c) * n * ph * pw);
+  std::int32_t* am = argmax->data();
+  for (int s = 0; s < n; ++s)
+    for (int py = 0; py < ph; ++py)
+      for (int px = 0; px < pw; ++px) {
+        const std::size_t out = (std::size_t(s) * ph * pw + py * pw + px) * c;
+        const std::size_t p00 = (std::size_t(s) * h * w + 2 * py * w + 2 * px) * c;
+        const std::size_t cand[4] = {p00, p00 + c, p00 + std::size_t(w) * c,
+                                     p00 + std::size_t(w) * c + c};
+        for (int ch = 0; ch < c; ++ch) {
+          std::size_t best = cand[0] + ch;
+          for (int q = 1; q < 4; ++q)
+            if (x[cand[q] + ch] > x[best]) best = cand[q] + ch;
+          y[out + ch] = x[best];
+          am[out + ch] = static_cast<std::int32_t>(best);
+        }
+      }
+}
+
+void MaxPoolBackward(std::size_t x_size, const std::vector<std::int32_t>& argmax,
+                     const float* dy, float* dx) {
+  std::fill(dx, dx + x_size, 0.f);
+  for (std::size_t i = 0; i < argmax.size(); ++i) dx[argmax[i]] += dy[i];
+}
+
+// ---------------- batch norm ----------------
+
+void BatchNormForward(Mode mode, float momentum, float eps, const float* gamma,
+                      const float* beta, float* running_mean, float* running_var, Matrix* x,
+                      BatchNormCache* cache) {
+  const int c = static_cast<int>(x->rows());
+  const double count = static_cast<double>(x->cols());
+  ConstVectorMap g(gamma, c), b(beta, c);
+  VectorMap rm(running_mean, c), rv(running_var, c);
+  if (mode == Mode::kTrain) {
+    cache->mean = x->rowwise().mean();
+    Vector var = (x->colwise() - cache->mean).array().square().rowwise().mean();
+    cache->inv_std = (var.array() + eps).rsqrt();
+    const float unbias = count > 1 ? static_cast<float>(count / (count - 1)) : 1.f;
+    rm = momentum * rm + (1.f - momentum) * cache->mean;
+    rv = momentum * rv + (1.f - momentum) * unbias * var;
+  } else {
+    cache->mean = rm;
+    cache->inv_std = (rv.array() + eps).rsqrt();
+  }
+  cache->xhat = (x->colwise() - cache->mean).array().colwise() * cache->inv_std.array();
+  *x = (cache->xhat.array().colwise() * g.array()).colwise() + b.array();
+}
+
+void BatchNormBackward(Mode mode, const float* gamma, const BatchNormCache& cache, Matrix* d,
+                       float* dgamma, float* dbeta) {
+  const int c = static_cast<int>(d->rows());
+  ConstVectorMap g(gamma, c);
+  VectorMap dg(dgamma, c), db(dbeta, c);
+  dg += (d->array() * cache.xhat.array()).rowwise().sum().matrix();
+  db += d->rowwise().sum();
+  Matrix dxhat = d->array().colwise() * g.array();
+  if (mode == Mode::kTrain) {
+    Vector m1 = dxhat.rowwise().mean();
+    Vector m2 = (dxhat.array() * cache.xhat.array()).rowwise().mean();
+    dxhat = dxhat - (cache.xhat.array().colwise() * m2.array()).matrix();
+    dxhat.colwise() -= m1;
+  }
+  *d = dxhat.array().colwise() * cache.inv_std.array();
+}
+
+// ---------------- dropout ----------------
+
+void DropoutForward(float rate, Rng* rng, std::vector<float>* mask, float* x, std::size_t n) {
+  mask->resize(n);
+  const float keep_scale = 1.f / (1.f - rate);
+  // 16 random bits per element: 4 elements per 64-bit draw.
+  const std::uint32_t threshold = static_cast<std::uint32_t>(rate * 65536.f);
+  std::size_t i = 0;
+  while (i < n) {
+    std::uint64_t r = rng->Next();
+    for (int q = 0; q < 4 && i < n; ++q, ++i, r >>= 16) {
+      const float m = (r & 0xffff) < threshold ? 0.f : keep_scale;
+      (*mask)[i] = m;
+      x[i] *= m;
+    }
+  }
+}
+
+void DropoutBackward(const std::vector<float>& mask, float* d, std::size_t n) {
+  for (std::size_t i = 0; i < n; ++i) d[i] *= mask[i];
+}
+
+}  // namespace camrl::nn

@@ -1,0 +1,173 @@
+#include "common/nn/network.h"
+
+#include <cstring>
+
+#include "common/nn/layers.h"
+#include "common/nn/trunk.h"
+#include "common/status.h"
+
+namespace camrl::nn {
+
+const char* ActivationName(Activation a) { return a == Activation::kElu ? "elu" : "relu"; }
+
+const char* RegularizationName(Regularization r) {
+  switch (r) {
+    case Regularization::kNone: return "none";
+    case Regularization::kDropout: return "dropout";
+    case Regularization::kBatchNorm: return "bn";
+    case Regularization::kBatchNormDropout: return "bn_dropout";
+  }
+  return "?";
+}
+
+namespace {
+// Only what changes the parameter layout goes into the signature (dropout rate, BN
+// momentum do not: weights stay interchangeable).
+std::string TrunkSignature(const TrunkOptions& t) {
+  return std::string("act=") + ActivationName(t.activation) +
+         ",reg=" + RegularizationName(t.regularization) + ",in=64x64x3";
+}
+}  // namespace
+
+Network::~Network() = default;
+
+std::uint64_t Network::signature_hash() const {
+  return Fnv1a64(signature_.data(), signature_.size());
+}
+
+void Network::CopyFrom(const Network& other) {
+  CAMRL_CHECK(other.signature_ == signature_);
+  params_.values() = other.params_.values();
+  buffers_.values() = other.buffers_.values();
+}
+
+void Network::SoftUpdateFrom(const Network& source, float tau) {
+  CAMRL_CHECK(source.signature_ == signature_);
+  PolyakUpdate(source.params_.values(), tau, &params_.values());
+  PolyakUpdate(source.buffers_.values(), tau, &buffers_.values());
+}
+
+// ---------------- QNetwork ----------------
+
+QNetwork::QNetwork(const QNetworkOptions& options, std::uint64_t seed) : options_(options) {
+  CAMRL_CHECK(options.outputs > 0);
+  signature_ = "q_net(outputs=" + std::to_string(options.outputs) + "," +
+               TrunkSignature(options.trunk) + ")";
+  trunk_ = std::make_unique<Trunk>(&params_, &buffers_, options.trunk);
+  fc1_ = std::make_unique<Dense>(&params_, "fc2", Trunk::kFeatures, 64);
+  fc2_ = std::make_unique<Dense>(&params_, "q", 64, options.outputs);
+  Rng rng(seed);
+  trunk_->Init(&params_, &buffers_, &rng);
+  fc1_->InitGlorot(&params_, &rng);
+  fc2_->InitGlorot(&params_, &rng);
+}
+
+QNetwork::~QNetwork() = default;
+
+const Matrix& QNetwork::Forward(const Observations& obs, Mode mode, Rng* rng) {
+  const Matrix& f = trunk_->Forward(&params_, &buffers_, obs, mode, rng);
+  fc1_->Forward(params_, f, &h1_);
+  ActivationForward(ToAct(options_.trunk.activation), &h1_);
+  fc2_->Forward(params_, h1_, &out_);
+  return out_;
+}
+
+void QNetwork::Backward(const Matrix& d_out) {
+  fc2_->Backward(&params_, h1_, d_out, &d_h1_);
+  ActivationBackward(ToAct(options_.trunk.activation), h1_, &d_h1_);
+  // Reads the trunk's cached features through fc1's input: the same matrix Forward used.
+  fc1_->Backward(&params_, trunk_features(), d_h1_, &d_trunk_);
+  trunk_->Backward(&params_, d_trunk_);
+}
+
+void QNetwork::Predict(const Observations& obs, float* out) {
+  const Matrix& q = Forward(obs, Mode::kInference, nullptr);
+  // [outputs x n] column-major == [n x outputs] row-major.
+  std::memcpy(out, q.data(), sizeof(float) * q.size());
+}
+
+const Matrix& QNetwork::trunk_features() const { return trunk_->features(); }
+
+// ---------------- ActorCritic ----------------
+
+ActorCritic::ActorCritic(const ActorCriticOptions& options, std::uint64_t seed)
+    : options_(options) {
+  CAMRL_CHECK(options.action_dims > 0);
+  signature_ = "actor_critic(actions=" + std::to_string(options.action_dims) + "," +
+               TrunkSignature(options.trunk) + ")";
+  trunk_ = std::make_unique<Trunk>(&params_, &buffers_, options.trunk);
+  critic_fc1_ = std::make_unique<Dense>(&params_, "critic_fc",
+                                        Trunk::kFeatures + options.action_dims, 64);
+  critic_fc2_ = std::make_unique<Dense>(&params_, "critic_q", 64, 1);
+  actor_begin_ = params_.size();
+  actor_fc1_ = std::make_unique<Dense>(&params_, "actor_fc", Trunk::kFeatures, 64);
+  actor_fc2_ = std::make_unique<Dense>(&params_, "actor_out", 64, options.action_dims);
+  Rng rng(seed);
+  trunk_->Init(&params_, &buffers_, &rng);
+  critic_fc1_->InitGlorot(&params_, &rng);
+  critic_fc2_->InitNormal(&params_, &rng, options.output_init_stddev);
+  actor_fc1_->InitGlorot(&params_, &rng);
+  actor_fc2_->InitNormal(&params_, &rng, options.output_init_stddev);
+}
+
+ActorCritic::~ActorCritic() = default;
+
+const Matrix& ActorCritic::ForwardTrunk(const Observations& obs, Mode mode, Rng* rng) {
+  return trunk_->Forward(&params_, &buffers_, obs, mode, rng);
+}
+
+const Matrix& ActorCritic::ForwardActor(const Matrix& features) {
+  actor_fc1_->Forward(params_, features, &actor_h_);
+  ActivationForward(ToAct(options_.trunk.activation), &actor_h_);
+  actor_fc2_->Forward(params_, actor_h_, &actor_out_);
+  ActivationForward(Act::kTanh, &actor_out_);
+  actor_in_ = &features;
+  return actor_out_;
+}
+
+const Matrix& ActorCritic::ForwardCritic(const Matrix& features, const Matrix& actions) {
+  CAMRL_CHECK(actions.rows() == options_.action_dims && actions.cols() == features.cols());
+  critic_in_.resize(features.rows() + actions.rows(), features.cols());
+  critic_in_.topRows(features.rows()) = features;
+  critic_in_.bottomRows(actions.rows()) = actions;
+  critic_fc1_->Forward(params_, critic_in_, &critic_h_);
+  ActivationForward(ToAct(options_.trunk.activation), &critic_h_);
+  critic_fc2_->Forward(params_, critic_h_, &critic_q_);
+  return critic_q_;
+}
+
+void ActorCritic::BackwardCritic(const Matrix& d_q, bool accumulate_params, Matrix* d_features,
+                                 Matrix* d_actions) {
+  critic_fc2_->Backward(&params_, critic_h_, d_q, &d_critic_h_, accumulate_params);
+  ActivationBackward(ToAct(options_.trunk.activation), critic_h_, &d_critic_h_);
+  critic_fc1_->Backward(&params_, critic_in_, d_critic_h_, &d_critic_in_, accumulate_params);
+  const Eigen::Index f = Trunk::kFeatures;
+  if (d_features != nullptr) *d_features = d_critic_in_.topRows(f);
+  if (d_actions != nullptr) *d_actions = d_critic_in_.bottomRows(options_.action_dims);
+}
+
+void ActorCritic::BackwardActor(const Matrix& d_actions) {
+  CAMRL_CHECK(actor_in_ != nullptr);
+  d_actor_pre_ = d_actions;
+  ActivationBackward(Act::kTanh, actor_out_, &d_actor_pre_);
+  actor_fc2_->Backward(&params_, actor_h_, d_actor_pre_, &d_actor_h_);
+  ActivationBackward(ToAct(options_.trunk.activation), actor_h_, &d_actor_h_);
+  actor_fc1_->Backward(&params_, *actor_in_, d_actor_h_, nullptr);
+}
+
+void ActorCritic::BackwardTrunk(const Matrix& d_features) { trunk_->Backward(&params_, d_features); }
+
+void ActorCritic::Act(const Observations& obs, float* out) {
+  const Matrix& f = ForwardTrunk(obs, Mode::kInference, nullptr);
+  const Matrix& a = ForwardActor(f);
+  std::memcpy(out, a.data(), sizeof(float) * a.size());
+}
+
+void ActorCritic::CriticValues(const Observations& obs, const float* actions, float* out) {
+  const Matrix& f = ForwardTrunk(obs, Mode::kInference, nullptr);
+  Matrix a = ConstMatrixMap(actions, options_.action_dims, obs.n);
+  const Matrix& q = ForwardCritic(f, a);
+  std::memcpy(out, q.data(), sizeof(float) * q.size());
+}
+
+}  // namespace camrl::nn

@@ -1,0 +1,168 @@
+// The paper's networks (SPEC.md section 5, Table 1) and what they share.
+//
+// Trunk: conv 5x5/2,16 -> [BN] -> act -> maxpool 2 -> [dropout]      (15x15x16)
+//        conv 3x3,32   -> [BN] -> act -> maxpool 2 -> [dropout]      (6x6x32)
+//        conv 3x3,64   -> [BN] -> act -> maxpool 2 -> [dropout]      (2x2x64)
+//        flatten -> FC 128 act
+// QNetwork:    trunk -> FC 64 act -> FC n linear         (also the pose regressor, n = 2)
+// ActorCritic: trunk -> actor  FC 64 act -> FC 3 tanh
+//                    -> critic concat(trunk, action) -> FC 64 act -> FC 1 linear
+//
+// Input: n observations, either uint8 frames (common/frame.h layout; the mean subtraction
+// is fused into the first convolution) or float tensors already mean-subtracted
+// (FramesToTensor). Outputs are column-major [outputs x n] (one column per sample).
+//
+// A network object caches the activations of its last Forward for Backward, so it is NOT
+// thread-safe, and the input of a training Forward must stay valid until its Backward.
+#ifndef CAMRL_COMMON_NN_NETWORK_H_
+#define CAMRL_COMMON_NN_NETWORK_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/nn/params.h"
+#include "common/nn/tensor.h"
+
+namespace camrl::nn {
+
+enum class Activation { kElu, kRelu };  // paper: ELU; the authors' code: ReLU
+enum class Regularization {             // paper Table 6 variants
+  kNone,
+  kDropout,           // dropout after each conv block
+  kBatchNorm,         // batch norm after each conv (the paper's choice)
+  kBatchNormDropout,  // both
+};
+
+const char* ActivationName(Activation a);          // "elu" | "relu"
+const char* RegularizationName(Regularization r);  // "none" | "dropout" | "bn" | "bn_dropout"
+
+struct TrunkOptions {
+  Activation activation = Activation::kElu;                 // paper: ELU
+  Regularization regularization = Regularization::kBatchNorm;  // paper: batch norm
+  float dropout_rate = 0.2f;    // fraction dropped, when dropout is on
+  float bn_momentum = 0.99f;    // running = momentum * running + (1 - momentum) * batch
+  float bn_epsilon = 1e-3f;     // Keras default
+};
+
+// Input of a forward pass: exactly one of frames / tensors is non-null.
+struct Observations {
+  const std::uint8_t* frames = nullptr;  // n * kFrameBytes uint8, HWC BGR
+  const float* tensors = nullptr;        // n * kFrameBytes float, mean-subtracted
+  int n = 0;
+  static Observations Frames(const std::uint8_t* f, int n) { return {f, nullptr, n}; }
+  static Observations Tensors(const float* t, int n) { return {nullptr, t, n}; }
+};
+
+class Trunk;  // conv blocks + FC 128 (network_trunk.h)
+class Dense;  // fully connected layer (layers.h)
+
+// What checkpoints and weight broadcasts need from any network.
+class Network {
+ public:
+  virtual ~Network();
+  // Human-readable architecture, e.g. "q_net(outputs=7,act=elu,reg=bn,in=64x64x3)". Two
+  // networks with the same signature have identical parameter layouts.
+  const std::string& signature() const { return signature_; }
+  std::uint64_t signature_hash() const;
+  ParamSet& params() { return params_; }    // trainable tensors (+ gradients)
+  const ParamSet& params() const { return params_; }
+  ParamSet& buffers() { return buffers_; }  // batch-norm running mean / variance
+  const ParamSet& buffers() const { return buffers_; }
+  // Copies parameters and buffers from a network with the same signature (CHECKed).
+  void CopyFrom(const Network& other);
+  // Polyak: this = tau * source + (1 - tau) * this, for parameters AND running statistics
+  // (keras-rl's soft update averages every weight, the BN moving statistics included).
+  void SoftUpdateFrom(const Network& source, float tau);
+
+ protected:
+  std::string signature_;
+  ParamSet params_;
+  ParamSet buffers_;
+};
+
+struct QNetworkOptions {
+  int outputs = 7;  // actions: 5 for DCS, 7 for CCS; 2 for the pose regressor
+  TrunkOptions trunk;
+};
+
+class QNetwork : public Network {
+ public:
+  // Glorot-uniform kernels, zero biases, BN gamma 1 / beta 0 / running (0, 1).
+  QNetwork(const QNetworkOptions& options, std::uint64_t seed);
+  ~QNetwork() override;
+
+  // Returns [outputs x n]. `rng` is used by dropout in kTrain (may be null otherwise).
+  const Matrix& Forward(const Observations& obs, Mode mode, Rng* rng);
+  // Accumulates d(loss)/d(params) into params().grads() for the last Forward (kTrain or
+  // kInference). d_out: [outputs x n].
+  void Backward(const Matrix& d_out);
+  // Inference-mode outputs, row-major [n x outputs] into `out` (actors, evaluation).
+  void Predict(const Observations& obs, float* out);
+
+  const QNetworkOptions& options() const { return options_; }
+
+ private:
+  const Matrix& trunk_features() const;
+  QNetworkOptions options_;
+  std::unique_ptr<Trunk> trunk_;
+  std::unique_ptr<Dense> fc1_, fc2_;
+  Matrix h1_, out_, d_h1_, d_trunk_;  // head caches
+};
+
+struct ActorCriticOptions {
+  int action_dims = 3;               // CCS continuous: (dx, dy, dz) in [-1, 1]
+  TrunkOptions trunk;
+  float output_init_stddev = 1e-3f;  // N(0, 0.001) init of both last layers (SPEC.md)
+};
+
+// Actor and critic sharing the trunk. Training split (documented choice): the trunk is
+// trained by the critic's TD loss only; the actor's policy gradient updates the actor head
+// only (the trunk features are an input to it). Keeping one loss per parameter makes the
+// two learning rates (actor 1e-4, critic 1e-2) well defined for every weight.
+class ActorCritic : public Network {
+ public:
+  ActorCritic(const ActorCriticOptions& options, std::uint64_t seed);
+  ~ActorCritic() override;
+
+  // Inference-mode policy, row-major [n x action_dims] in [-1, 1].
+  void Act(const Observations& obs, float* out);
+  // Inference-mode critic Q(s, a); actions row-major [n x action_dims], out [n].
+  void CriticValues(const Observations& obs, const float* actions, float* out);
+
+  // ---- training pieces (DdpgLearner) ----
+  // Trunk features [128 x n] of obs, cached for BackwardTrunk.
+  const Matrix& ForwardTrunk(const Observations& obs, Mode mode, Rng* rng);
+  // Actor head on features: [action_dims x n], cached for BackwardActor (which reads
+  // `features` again: keep it alive and unchanged until then).
+  const Matrix& ForwardActor(const Matrix& features);
+  // Critic head on (features, actions [action_dims x n]): [1 x n], cached for BackwardCritic.
+  const Matrix& ForwardCritic(const Matrix& features, const Matrix& actions);
+  // Backprop d_q [1 x n] through the critic head of the last ForwardCritic. Accumulates
+  // critic-head gradients when accumulate_params, and returns d/d(features) and
+  // d/d(actions) through *d_features / *d_actions (either may be null).
+  void BackwardCritic(const Matrix& d_q, bool accumulate_params, Matrix* d_features,
+                      Matrix* d_actions);
+  // Backprop d_actions through the actor head (accumulates actor-head gradients only).
+  void BackwardActor(const Matrix& d_actions);
+  // Backprop d_features through the trunk of the last ForwardTrunk.
+  void BackwardTrunk(const Matrix& d_features);
+
+  // Parameter ranges in params(): [0, actor_begin()) = trunk + critic head (critic
+  // optimizer), [actor_begin(), size) = actor head (actor optimizer).
+  std::size_t actor_begin() const { return actor_begin_; }
+  const ActorCriticOptions& options() const { return options_; }
+
+ private:
+  ActorCriticOptions options_;
+  std::unique_ptr<Trunk> trunk_;
+  std::unique_ptr<Dense> critic_fc1_, critic_fc2_, actor_fc1_, actor_fc2_;
+  std::size_t actor_begin_ = 0;
+  const Matrix* actor_in_ = nullptr;  // features of the last ForwardActor
+  Matrix critic_in_, critic_h_, critic_q_, actor_h_, actor_out_;
+  Matrix d_critic_h_, d_critic_in_, d_actor_h_, d_actor_pre_;
+};
+
+}  // namespace camrl::nn
+
+#endif  // CAMRL_COMMON_NN_NETWORK_H_

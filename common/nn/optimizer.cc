@@ -1,0 +1,73 @@
+#include "common/nn/optimizer.h"
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "common/status.h"
+
+namespace camrl::nn {
+
+const char* OptimizerKindName(OptimizerKind k) {
+  return k == OptimizerKind::kRmsProp ? "rmsprop" : "adam";
+}
+
+Optimizer::Optimizer(const OptimizerOptions& options, std::size_t begin, std::size_t end)
+    : options_(options), begin_(begin), end_(end) {
+  CAMRL_CHECK(begin <= end);
+  s1_.assign(end - begin, 0.f);
+  if (options.kind == OptimizerKind::kAdam) s2_.assign(end - begin, 0.f);
+}
+
+float GradNorm(const ParamSet& params, std::size_t begin, std::size_t end) {
+  Eigen::Map<const Eigen::ArrayXf> g(params.grads().data() + begin, Eigen::Index(end - begin));
+  return std::sqrt(g.square().sum());
+}
+
+float Optimizer::Step(ParamSet* params) {
+  CAMRL_CHECK(end_ <= params->size());
+  const Eigen::Index n = Eigen::Index(end_ - begin_);
+  Eigen::Map<Eigen::ArrayXf> p(params->values().data() + begin_, n);
+  Eigen::Map<Eigen::ArrayXf> g(params->grads().data() + begin_, n);
+  const float norm = std::sqrt(g.square().sum());
+  if (options_.clip_norm > 0.f && norm > options_.clip_norm) g *= options_.clip_norm / norm;
+  ++step_;
+  const float lr = options_.learning_rate, eps = options_.epsilon;
+  Eigen::Map<Eigen::ArrayXf> s1(s1_.data(), n);
+  if (options_.kind == OptimizerKind::kRmsProp) {
+    const float rho = options_.rho;
+    s1 = rho * s1 + (1.f - rho) * g.square();
+    p -= lr * g / (s1.sqrt() + eps);
+  } else {
+    Eigen::Map<Eigen::ArrayXf> s2(s2_.data(), n);
+    const float b1 = options_.beta1, b2 = options_.beta2;
+    s1 = b1 * s1 + (1.f - b1) * g;
+    s2 = b2 * s2 + (1.f - b2) * g.square();
+    const float t = static_cast<float>(step_);
+    const float lr_t = lr * std::sqrt(1.f - std::pow(b2, t)) / (1.f - std::pow(b1, t));
+    p -= lr_t * s1 / (s2.sqrt() + eps);
+  }
+  return norm;
+}
+
+OptimizerState Optimizer::Save() const {
+  OptimizerState s;
+  s.kind = OptimizerKindName(options_.kind);
+  s.step = step_;
+  s.slots.push_back(s1_);
+  if (options_.kind == OptimizerKind::kAdam) s.slots.push_back(s2_);
+  return s;
+}
+
+bool Optimizer::Load(const OptimizerState& state) {
+  if (state.kind != OptimizerKindName(options_.kind)) return false;
+  const std::size_t want = options_.kind == OptimizerKind::kAdam ? 2 : 1;
+  if (state.slots.size() != want) return false;
+  for (const auto& slot : state.slots)
+    if (slot.size() != end_ - begin_) return false;
+  step_ = state.step;
+  s1_ = state.slots[0];
+  if (want == 2) s2_ = state.slots[1];
+  return true;
+}
+
+}  // namespace camrl::nn

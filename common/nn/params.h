@@ -1,0 +1,57 @@
+// ParamSet: every tensor of a network in ONE contiguous float array (and a parallel
+// gradient array), addressed by offset. Optimizer steps, gradient-norm clipping, Polyak
+// averaging and serialisation are then single loops over flat memory.
+#ifndef CAMRL_COMMON_NN_PARAMS_H_
+#define CAMRL_COMMON_NN_PARAMS_H_
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace camrl::nn {
+
+struct TensorInfo {
+  std::string name;            // e.g. "conv1/kernel"
+  std::vector<int> shape;      // Keras order, e.g. kernel (kh, kw, cin, cout)
+  std::size_t offset = 0;      // into ParamSet::values()
+  std::size_t size = 0;        // product of shape
+};
+
+class ParamSet {
+ public:
+  // Registers a zero-initialised tensor and returns its offset. Offsets stay valid; raw
+  // pointers from data() do not survive a later Add().
+  std::size_t Add(const std::string& name, const std::vector<int>& shape);
+
+  float* data(std::size_t offset) { return values_.data() + offset; }
+  const float* data(std::size_t offset) const { return values_.data() + offset; }
+  float* grad(std::size_t offset) { return grads_.data() + offset; }
+  const float* grad(std::size_t offset) const { return grads_.data() + offset; }
+
+  std::vector<float>& values() { return values_; }
+  const std::vector<float>& values() const { return values_; }
+  std::vector<float>& grads() { return grads_; }
+  const std::vector<float>& grads() const { return grads_; }
+  const std::vector<TensorInfo>& tensors() const { return tensors_; }
+  std::size_t size() const { return values_.size(); }
+
+  void ZeroGrad();
+  // Finds a tensor by name; nullptr if absent.
+  const TensorInfo* Find(const std::string& name) const;
+
+ private:
+  std::vector<TensorInfo> tensors_;
+  std::vector<float> values_;
+  std::vector<float> grads_;
+};
+
+// target = tau * source + (1 - tau) * target over [begin, end) of two equally built sets.
+void PolyakUpdate(const std::vector<float>& source, float tau, std::vector<float>* target);
+
+// 64-bit FNV-1a of a string (architecture signatures, checksums).
+std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t seed = 0xcbf29ce484222325ULL);
+
+}  // namespace camrl::nn
+
+#endif  // CAMRL_COMMON_NN_PARAMS_H_

@@ -1,0 +1,257 @@
+#include "common/nn/trunk.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "common/frame.h"
+#include "common/status.h"
+
+namespace camrl::nn {
+
+ConvBlock::ConvBlock(ParamSet* params, ParamSet* buffers, const std::string& name,
+                     const ConvGeometry& geometry, const TrunkOptions& options)
+    : geometry_(geometry),
+      options_(options),
+      bn_(options.regularization == Regularization::kBatchNorm ||
+          options.regularization == Regularization::kBatchNormDropout),
+      dropout_(options.regularization == Regularization::kDropout ||
+               options.regularization == Regularization::kBatchNormDropout),
+      act_(ToAct(options.activation)) {
+  const ConvGeometry& g = geometry_;
+  w_ = params->Add(name + "/kernel", {g.k, g.k, g.cin, g.cout});
+  b_ = params->Add(name + "/bias", {g.cout});
+  if (bn_) {
+    gamma_ = params->Add(name + "_bn/gamma", {g.cout});
+    beta_ = params->Add(name + "_bn/beta", {g.cout});
+    rmean_ = buffers->Add(name + "_bn/moving_mean", {g.cout});
+    rvar_ = buffers->Add(name + "_bn/moving_variance", {g.cout});
+  }
+}
+
+void ConvBlock::Init(ParamSet* params, ParamSet* buffers, Rng* rng) const {
+  const ConvGeometry& g = geometry_;
+  const float fan_in = float(g.k * g.k * g.cin), fan_out = float(g.k * g.k * g.cout);
+  const float limit = std::sqrt(6.f / (fan_in + fan_out));
+  float* w = params->data(w_);
+  for (int i = 0; i < g.cout * g.patch(); ++i) w[i] = rng->Uniform(-limit, limit);
+  std::fill(params->data(b_), params->data(b_) + g.cout, 0.f);
+  if (bn_) {
+    std::fill(params->data(gamma_), params->data(gamma_) + g.cout, 1.f);
+    std::fill(params->data(beta_), params->data(beta_) + g.cout, 0.f);
+    std::fill(buffers->data(rmean_), buffers->data(rmean_) + g.cout, 0.f);
+    std::fill(buffers->data(rvar_), buffers->data(rvar_) + g.cout, 1.f);
+  }
+}
+
+void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
+                        const std::uint8_t* frames, int n, Mode mode, Rng* rng, float* out) {
+  const ConvGeometry& g = geometry_;
+  const int c = g.cout, oh = g.oh(), ow = g.ow(), opix = oh * ow;
+  const int ph = pooled_h(), pw = pooled_w();
+  const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
+  mode_ = mode;
+  n_ = n;
+  x_ = x;
+  frames_ = frames;
+  y_.resize(std::size_t(c) * n * opix);
+  cols_.resize(std::size_t(g.patch()) * opix);
+  ConstMatrixMap w(params->data(w_), c, g.patch());
+  ConstVectorMap b(params->data(b_), c);
+  MatrixMap cols(cols_.data(), g.patch(), opix);
+  for (int s = 0; s < n; ++s) {
+    if (frames != nullptr)
+      Im2ColFrame(g, frames + s * kFrameBytes, cols_.data());
+    else
+      Im2Col(g, x + s * in_size, cols_.data());
+    MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
+    ys.noalias() = w * cols;
+    ys.colwise() += b;
+  }
+
+  // Per-channel affine z = scale * y + shift that BN (or nothing) applies.
+  ConstMatrixMap y(y_.data(), c, std::size_t(n) * opix);
+  if (bn_) {
+    ConstVectorMap gamma(params->data(gamma_), c), beta(params->data(beta_), c);
+    VectorMap rm(buffers->data(rmean_), c), rv(buffers->data(rvar_), c);
+    if (mode == Mode::kTrain) {
+      const double count = double(n) * opix;
+      mean_ = y.rowwise().mean();
+      Vector var = (y.colwise() - mean_).array().square().rowwise().mean();
+      inv_std_ = (var.array() + options_.bn_epsilon).rsqrt();
+      const float unbias = count > 1 ? float(count / (count - 1)) : 1.f;
+      const float mom = options_.bn_momentum;
+      rm = mom * rm + (1.f - mom) * mean_;
+      rv = mom * rv + (1.f - mom) * unbias * var;
+    } else {
+      mean_ = rm;
+      inv_std_ = (rv.array() + options_.bn_epsilon).rsqrt();
+    }
+    scale_ = gamma.array() * inv_std_.array();
+    shift_ = beta.array() - mean_.array() * scale_.array();
+  } else {
+    scale_ = Vector::Ones(c);
+    shift_ = Vector::Zero(c);
+  }
+
+  // Signed pooling on the raw conv output, then the affine map (see trunk.h).
+  const std::size_t pooled = std::size_t(c) * n * ph * pw;
+  argmax_.resize(pooled);
+  a_.resize(pooled);
+  const float* yd = y_.data();
+  for (int s = 0; s < n; ++s)
+    for (int py = 0; py < ph; ++py)
+      for (int px = 0; px < pw; ++px) {
+        const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
+        const std::int32_t p00 =
+            std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
+        const std::int32_t cand[4] = {p00, p00 + c, p00 + ow * c, p00 + ow * c + c};
+        for (int ch = 0; ch < c; ++ch) {
+          const float sc = scale_[ch];
+          std::int32_t best = cand[0] + ch;
+          float bv = sc * yd[best];
+          for (int q = 1; q < 4; ++q) {
+            const float v = sc * yd[cand[q] + ch];
+            if (v > bv) {
+              bv = v;
+              best = cand[q] + ch;
+            }
+          }
+          argmax_[o + ch] = best;
+          a_[o + ch] = bv + shift_[ch];
+        }
+      }
+  ActivationForward(act_, a_.data(), pooled);
+  std::memcpy(out, a_.data(), sizeof(float) * pooled);
+  if (dropout_ && mode == Mode::kTrain) {
+    CAMRL_CHECK(rng != nullptr);
+    DropoutForward(options_.dropout_rate, rng, &mask_, out, pooled);
+  }
+}
+
+void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
+  const ConvGeometry& g = geometry_;
+  const int c = g.cout, opix = g.oh() * g.ow();
+  const int n = n_;
+  const std::size_t pooled = a_.size();
+  const std::size_t total = std::size_t(c) * n * opix;
+  const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
+
+  // dz on the pooled elements: through dropout and the activation.
+  std::vector<float>& dz = dcols_;  // reused scratch, resized below for the conv part
+  dz.assign(d_out, d_out + pooled);
+  if (dropout_ && mode_ == Mode::kTrain) DropoutBackward(mask_, dz.data(), pooled);
+  {
+    Eigen::Map<Eigen::ArrayXf> d(dz.data(), Eigen::Index(pooled));
+    Eigen::Map<const Eigen::ArrayXf> a(a_.data(), Eigen::Index(pooled));
+    switch (act_) {
+      case Act::kElu: d = (a > 0.f).select(d, d * (a + 1.f)); break;
+      case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
+      default: break;
+    }
+  }
+
+  dy_.resize(total);
+  const float* yd = y_.data();
+  if (bn_) {
+    VectorMap dgamma(params->grad(gamma_), c), dbeta(params->grad(beta_), c);
+    ConstVectorMap gamma(params->data(gamma_), c);
+    Vector sum_dz = Vector::Zero(c), sum_dz_xhat = Vector::Zero(c);
+    for (std::size_t i = 0; i < pooled; i += c)
+      for (int ch = 0; ch < c; ++ch) {
+        const float xhat = (yd[argmax_[i + ch]] - mean_[ch]) * inv_std_[ch];
+        sum_dz[ch] += dz[i + ch];
+        sum_dz_xhat[ch] += dz[i + ch] * xhat;
+      }
+    dgamma += sum_dz_xhat;
+    dbeta += sum_dz;
+    if (mode_ == Mode::kTrain) {
+      // dy = inv_std * (dxhat - mean(dxhat) - xhat * mean(dxhat * xhat)), dxhat sparse.
+      const float inv_count = 1.f / float(std::size_t(n) * opix);
+      Vector m1 = gamma.array() * sum_dz.array() * inv_count;
+      Vector m2 = gamma.array() * sum_dz_xhat.array() * inv_count;
+      Vector slope = -(inv_std_.array() * inv_std_.array() * m2.array());
+      Vector offset = -inv_std_.array() * m1.array() - slope.array() * mean_.array();
+      ConstMatrixMap y(yd, c, std::size_t(n) * opix);
+      MatrixMap dy(dy_.data(), c, std::size_t(n) * opix);
+      dy = (y.array().colwise() * slope.array()).colwise() + offset.array();
+    } else {
+      std::fill(dy_.begin(), dy_.end(), 0.f);
+    }
+  } else {
+    std::fill(dy_.begin(), dy_.end(), 0.f);
+  }
+  for (std::size_t i = 0; i < pooled; i += c)
+    for (int ch = 0; ch < c; ++ch) dy_[argmax_[i + ch]] += scale_[ch] * dz[i + ch];
+
+  // Conv backward, one sample at a time (im2col recomputed, stays in cache).
+  ConstMatrixMap w(params->data(w_), c, g.patch());
+  MatrixMap dw(params->grad(w_), c, g.patch());
+  VectorMap db(params->grad(b_), c);
+  cols_.resize(std::size_t(g.patch()) * opix);
+  dcols_.resize(std::size_t(g.patch()) * opix);
+  MatrixMap cols(cols_.data(), g.patch(), opix);
+  MatrixMap dcols(dcols_.data(), g.patch(), opix);
+  if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
+  for (int s = 0; s < n; ++s) {
+    ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
+    if (frames_ != nullptr)
+      Im2ColFrame(g, frames_ + s * kFrameBytes, cols_.data());
+    else
+      Im2Col(g, x_ + s * in_size, cols_.data());
+    dw.noalias() += dys * cols.transpose();
+    db += dys.rowwise().sum();
+    if (dx != nullptr) {
+      dcols.noalias() = w.transpose() * dys;
+      Col2ImAdd(g, dcols_.data(), dx + s * in_size);
+    }
+  }
+}
+
+// ---------------- Trunk ----------------
+
+Trunk::Trunk(ParamSet* params, ParamSet* buffers, const TrunkOptions& options)
+    : options_(options),
+      fc_([&]() -> Dense {
+        // Blocks register first so parameter order follows the forward pass.
+        const ConvGeometry g1{kFrameSide, kFrameSide, kFrameChannels, 5, 2, 16};
+        const ConvGeometry g2{15, 15, 16, 3, 1, 32};
+        const ConvGeometry g3{6, 6, 32, 3, 1, 64};
+        blocks_.emplace_back(params, buffers, "conv1", g1, options);
+        blocks_.emplace_back(params, buffers, "conv2", g2, options);
+        blocks_.emplace_back(params, buffers, "conv3", g3, options);
+        return Dense(params, "fc1", 2 * 2 * 64, kFeatures);
+      }()),
+      act_(ToAct(options.activation)) {}
+
+void Trunk::Init(ParamSet* params, ParamSet* buffers, Rng* rng) const {
+  for (const ConvBlock& b : blocks_) b.Init(params, buffers, rng);
+  fc_.InitGlorot(params, rng);
+}
+
+const Matrix& Trunk::Forward(ParamSet* params, ParamSet* buffers, const Observations& obs,
+                             Mode mode, Rng* rng) {
+  const int n = obs.n;
+  CAMRL_CHECK(n > 0 && ((obs.frames != nullptr) != (obs.tensors != nullptr)));
+  out1_.resize(blocks_[0].out_size(n));
+  out2_.resize(blocks_[1].out_size(n));
+  flat_.resize(256, n);
+  blocks_[0].Forward(params, buffers, obs.tensors, obs.frames, n, mode, rng, out1_.data());
+  blocks_[1].Forward(params, buffers, out1_.data(), nullptr, n, mode, rng, out2_.data());
+  blocks_[2].Forward(params, buffers, out2_.data(), nullptr, n, mode, rng, flat_.data());
+  fc_.Forward(*params, flat_, &features_);
+  ActivationForward(act_, &features_);
+  return features_;
+}
+
+void Trunk::Backward(ParamSet* params, const Matrix& d_features) {
+  d_pre_ = d_features;
+  ActivationBackward(act_, features_, &d_pre_);
+  fc_.Backward(params, flat_, d_pre_, &d_flat_);
+  d2_.resize(out2_.size());
+  d1_.resize(out1_.size());
+  blocks_[2].Backward(params, d_flat_.data(), d2_.data());
+  blocks_[1].Backward(params, d2_.data(), d1_.data());
+  blocks_[0].Backward(params, d1_.data(), nullptr);
+}
+
+}  // namespace camrl::nn

@@ -1,0 +1,88 @@
+// The fused conv block and the trunk (conv x3 + FC 128) shared by every network.
+//
+// ConvBlock fuses conv -> [BN] -> act -> maxpool -> [dropout]. Because BN is a per-channel
+// affine map (monotone, direction = sign of gamma) and ELU/ReLU are non-decreasing,
+//   maxpool(act(bn(y))) == act(bn(signed_pool(y)))
+// where signed_pool takes the max of y where gamma >= 0 and the min where gamma < 0. So
+// the block pools the raw conv output first and runs BN-apply and the activation on a
+// quarter of the elements; the backward pass uses the same identity (BN's batch-statistic
+// terms stay dense, the rest is sparse). The im2col buffer holds ONE sample at a time so
+// it stays in L2 cache; the first block reads uint8 frames and subtracts the mean inside
+// im2col.
+#ifndef CAMRL_COMMON_NN_TRUNK_H_
+#define CAMRL_COMMON_NN_TRUNK_H_
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/nn/layers.h"
+#include "common/nn/network.h"
+
+namespace camrl::nn {
+
+class ConvBlock {
+ public:
+  ConvBlock(ParamSet* params, ParamSet* buffers, const std::string& name,
+            const ConvGeometry& geometry, const TrunkOptions& options);
+  void Init(ParamSet* params, ParamSet* buffers, Rng* rng) const;
+
+  // Input: float x [cin x n*h*w] or, when frames != null (first block), uint8 frames.
+  // Output: [cout x n*(oh/2)*(ow/2)].
+  void Forward(ParamSet* params, ParamSet* buffers, const float* x,
+               const std::uint8_t* frames, int n, Mode mode, Rng* rng, float* out);
+  // d_out [cout x n*pooled]; accumulates param grads; writes dx unless null.
+  void Backward(ParamSet* params, const float* d_out, float* dx);
+
+  int pooled_h() const { return geometry_.oh() / 2; }
+  int pooled_w() const { return geometry_.ow() / 2; }
+  std::size_t out_size(int n) const {
+    return std::size_t(geometry_.cout) * n * pooled_h() * pooled_w();
+  }
+  const ConvGeometry& geometry() const { return geometry_; }
+
+ private:
+  ConvGeometry geometry_;
+  TrunkOptions options_;
+  bool bn_, dropout_;
+  Act act_;
+  std::size_t w_, b_, gamma_ = 0, beta_ = 0, rmean_ = 0, rvar_ = 0;
+  // Cache of the last forward.
+  Mode mode_ = Mode::kInference;
+  int n_ = 0;
+  const float* x_ = nullptr;
+  const std::uint8_t* frames_ = nullptr;
+  std::vector<float> y_;                 // conv output + bias [cout x n*oh*ow]
+  std::vector<std::int32_t> argmax_;     // per pooled element: index into y_
+  std::vector<float> a_;                 // pooled activations (before dropout)
+  std::vector<float> mask_;              // dropout mask
+  Vector mean_, inv_std_, scale_, shift_;
+  std::vector<float> cols_, dcols_, dy_;
+};
+
+// conv blocks + flatten + FC 128 act. Output features [128 x n].
+class Trunk {
+ public:
+  static constexpr int kFeatures = 128;
+  Trunk(ParamSet* params, ParamSet* buffers, const TrunkOptions& options);
+  void Init(ParamSet* params, ParamSet* buffers, Rng* rng) const;
+  const Matrix& Forward(ParamSet* params, ParamSet* buffers, const Observations& obs,
+                        Mode mode, Rng* rng);
+  // d_features [128 x n]; accumulates grads of every trunk parameter.
+  void Backward(ParamSet* params, const Matrix& d_features);
+  const Matrix& features() const { return features_; }
+
+ private:
+  TrunkOptions options_;
+  std::vector<ConvBlock> blocks_;
+  Dense fc_;
+  Act act_;
+  std::vector<float> out1_, out2_;  // block outputs
+  Matrix flat_, features_;          // block 3 output [256 x n], FC output
+  std::vector<float> d1_, d2_;
+  Matrix d_flat_, d_pre_;
+};
+
+}  // namespace camrl::nn
+
+#endif  // CAMRL_COMMON_NN_TRUNK_H_
