@@ -1,0 +1,116 @@
+#include "common/config/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+
+namespace camrl::config {
+namespace {
+
+std::string SourceDir() {
+  const char* s = std::getenv("CAMRL_SOURCE_DIR");
+  return s ? s : ".";
+}
+
+const char* kMinimal = "name: \"t\"\ndata { synthetic: true }\n";
+
+TEST(ConfigTest, DefaultsAreThePapers) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->replay().capacity(), 10000u);
+  EXPECT_EQ(c->replay().min_size_to_sample(), 500u);
+  EXPECT_FLOAT_EQ(c->replay().samples_per_insert(), 32.f);
+  EXPECT_EQ(c->learner().batch(), 32u);
+  EXPECT_FLOAT_EQ(c->learner().gamma(), 0.95f);
+  EXPECT_FLOAT_EQ(c->learner().lr(), 1e-4f);
+  EXPECT_FLOAT_EQ(c->learner().tau(), 0.001f);
+  EXPECT_EQ(c->actor().epsilon_steps(), 95000u);
+  EXPECT_FLOAT_EQ(c->env().e_thres(), 0.2f);
+  EXPECT_FLOAT_EQ(c->env().a_p(), 0.5f);
+  EXPECT_FLOAT_EQ(c->env().a_r(), 0.2f);
+  EXPECT_EQ(TrainPersons(*c), (std::vector<int>{1, 2, 3, 4, 5, 6, 7, 8, 9, 10}));
+  EXPECT_EQ(TestPersons(*c), (std::vector<int>{11, 12, 13, 14, 15}));
+  EXPECT_EQ(NumActions(*c), 5);
+}
+
+TEST(ConfigTest, SyntaxErrorsNameFileLineAndColumn) {
+  auto c = ParseConfig("name: \"t\"\nreplay {\n  capacity: -3\n}\n", "x.pbtxt");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().message().rfind("x.pbtxt:3:", 0), 0u) << c.status().message();
+}
+
+TEST(ConfigTest, UnknownFieldIsAnError) {
+  auto c = ParseConfig("name: \"t\"\nlearner { batchsize: 3 }\n", "y.pbtxt");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("y.pbtxt:2:"), std::string::npos) << c.status().message();
+  EXPECT_NE(c.status().message().find("batchsize"), std::string::npos) << c.status().message();
+}
+
+void ExpectInvalid(const std::string& extra, const std::string& field) {
+  auto c = ParseConfig(std::string(kMinimal) + extra, "z.pbtxt");
+  ASSERT_FALSE(c.ok()) << extra;
+  EXPECT_EQ(c.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(c.status().message().find(field), std::string::npos) << c.status().message();
+}
+
+TEST(ConfigTest, RejectsUnknownEnvKind) { ExpectInvalid("env { kind: \"dsc\" }", "env.kind"); }
+TEST(ConfigTest, RejectsUnknownReward) { ExpectInvalid("env { reward: \"shaped\" }", "env.reward"); }
+TEST(ConfigTest, RejectsCapacityBelowMinSize) {
+  ExpectInvalid("replay { capacity: 100 min_size_to_sample: 500 }", "replay.capacity");
+}
+TEST(ConfigTest, RejectsDeadlockingSamplesPerInsert) {
+  ExpectInvalid("replay { samples_per_insert: 32 error_buffer: 100 chunk_length: 10 }", "replay.error_buffer");
+}
+TEST(ConfigTest, RejectsAlgorithmThatDoesNotMatchEnv) {
+  ExpectInvalid("env { kind: \"dcs\" } learner { algorithm: \"ddpg\" }", "learner.algorithm");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddqn\" }", "learner.algorithm");
+}
+TEST(ConfigTest, RejectsOverlappingSplits) {
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true train_persons: [1, 2] test_persons: [2, 3] }\n", "o");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("data.test_persons"), std::string::npos) << c.status().message();
+}
+TEST(ConfigTest, RejectsBadExperimentName) {
+  auto c = ParseConfig("name: \"a b\"\ndata { synthetic: true }\n", "n.pbtxt");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("name"), std::string::npos);
+}
+TEST(ConfigTest, RejectsMissingDataDir) {
+  auto c = ParseConfig("name: \"t\"\n", "d.pbtxt");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("data.dir"), std::string::npos);
+}
+
+TEST(ConfigTest, MissingFileIsNotFound) {
+  auto c = LoadConfig("/nonexistent/c.pbtxt");
+  ASSERT_FALSE(c.ok());
+  EXPECT_EQ(c.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(c.status().message().find("/nonexistent/c.pbtxt"), std::string::npos);
+}
+
+TEST(ConfigTest, EveryShippedConfigLoads) {
+  for (const char* name : {"default", "dcs_plain", "dcs_clipped", "dcs_hint", "dcs_hint_dev", "ccs_plain",
+                           "ccs_clipped", "ccs_hint", "ccs_cont_hint"}) {
+    const std::string path = SourceDir() + "/deploy/configs/" + name + ".pbtxt";
+    auto c = LoadConfig(path);
+    ASSERT_TRUE(c.ok()) << c.status().ToString();
+    EXPECT_EQ(c->name(), name);
+  }
+  auto cont = LoadConfig(SourceDir() + "/deploy/configs/ccs_cont_hint.pbtxt");
+  ASSERT_TRUE(cont.ok());
+  EXPECT_EQ(cont->learner().algorithm(), "ddpg");
+  EXPECT_EQ(ActionDim(*cont), 3);
+  EXPECT_FLOAT_EQ(cont->learner().critic_lr(), 1e-2f);
+}
+
+TEST(ConfigTest, TextRoundTrip) {
+  auto c = ParseConfig(std::string(kMinimal) + "learner { total_updates: 77 }", "r");
+  ASSERT_TRUE(c.ok());
+  auto again = ParseConfig(ToText(*c), "r2");
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(again->learner().total_updates(), 77u);
+}
+
+}  // namespace
+}  // namespace camrl::config
