@@ -1,2 +1,21 @@
+# camrl_env: the simulators (DCS, CCS, CCS continuous), rewards, VecEnv, agents and the
+# evaluation protocol. Depends on the data model only; no OpenCV on the stepping path.
+add_library(camrl_env
+  reward.cc env_data.cc env.cc dcs_env.cc ccs_env.cc crop_resize.cc vec_env.cc agent.cc
+  evaluate.cc)
+target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_json::nlohmann_json)
+
+# The learned-agent hook (agent.h, AddLearnedAgents): a component that defines the target
+# camrl_learned_agents provides it; otherwise this default adds nothing.
+add_library(camrl_no_learned_agents no_learned_agents.cc)
+target_link_libraries(camrl_no_learned_agents PUBLIC camrl_env)
+
 add_library(camrl_env_cli eval_command.cc bench_env_command.cc)
-target_link_libraries(camrl_env_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_env_cli
+  PUBLIC camrl_cli_base
+  PRIVATE camrl_env camrl_data camrl_opencv nlohmann_json::nlohmann_json
+          $<IF:$<TARGET_EXISTS:camrl_learned_agents>,camrl_learned_agents,camrl_no_learned_agents>)
+
+camrl_add_test(env_test SOURCES reward_test.cc dcs_test.cc ccs_test.cc vec_env_test.cc
+               LIBS camrl_env camrl_opencv)
+camrl_add_test(evaluate_test SOURCES evaluate_test.cc LIBS camrl_env camrl_data)

@@ -1,0 +1,84 @@
+#include "common/env/agent.h"
+
+#include <algorithm>
+
+namespace camrl::env {
+namespace {
+
+class StayAgent final : public Agent {
+ public:
+  std::string name() const override { return "stay"; }
+  Status Act(const AgentInput& in, Action* actions) override {
+    for (int i = 0; i < in.n; ++i) actions[i] = Action::Discrete(0);  // continuous {0,0,0}
+    return Status::Ok();
+  }
+};
+
+class OracleAgent final : public Agent {
+ public:
+  std::string name() const override { return "oracle"; }
+  Status Act(const AgentInput& in, Action* actions) override {
+    if (in.states == nullptr) return InvalidArgumentError("the oracle needs the true states");
+    for (int i = 0; i < in.n; ++i) {
+      const EnvState& s = in.states[i];
+      if (IsContinuous(in.kind)) {
+        auto toward = [](double delta) { return static_cast<float>(std::clamp(delta / 20.0, -1.0, 1.0)); };
+        actions[i] = Action::Continuous(toward(s.fx - s.cx), toward(s.fy - s.cy),
+                                        toward(kCcsTargetZoom - s.z));
+        continue;
+      }
+      int best = 0;
+      float best_error = StateError(in.kind, NextState(in.kind, s, Action::Discrete(0)));
+      for (int a = 1; a < NumDiscreteActions(in.kind); ++a) {
+        float e = StateError(in.kind, NextState(in.kind, s, Action::Discrete(a)));
+        if (e < best_error) {
+          best_error = e;
+          best = a;
+        }
+      }
+      actions[i] = Action::Discrete(best);
+    }
+    return Status::Ok();
+  }
+};
+
+}  // namespace
+
+std::unique_ptr<Agent> MakeStayAgent() { return std::make_unique<StayAgent>(); }
+std::unique_ptr<Agent> MakeOracleAgent() { return std::make_unique<OracleAgent>(); }
+
+void AgentRegistry::Add(const std::string& name, const std::string& help, AgentFactory factory) {
+  entries_[name] = Entry{help, std::move(factory)};
+}
+
+StatusOr<std::unique_ptr<Agent>> AgentRegistry::Create(const std::string& name,
+                                                       const AgentArgs& args) const {
+  auto it = entries_.find(name);
+  if (it == entries_.end()) {
+    std::string known;
+    for (const auto& [n, e] : entries_) known += (known.empty() ? "" : ", ") + n;
+    return NotFoundError("unknown agent '" + name + "' (known: " + known + ")");
+  }
+  return it->second.factory(args);
+}
+
+std::vector<std::string> AgentRegistry::Names() const {
+  std::vector<std::string> names;
+  for (const auto& [n, e] : entries_) names.push_back(n);
+  return names;
+}
+
+std::string AgentRegistry::Help() const {
+  std::string out;
+  for (const auto& [n, e] : entries_) out += (out.empty() ? "" : "\n") + n + ": " + e.help;
+  return out;
+}
+
+void AddBuiltinAgents(AgentRegistry* registry) {
+  registry->Add("stay", "never moves (the paper's Stay baseline)",
+                [](const AgentArgs&) -> StatusOr<std::unique_ptr<Agent>> { return MakeStayAgent(); });
+  registry->Add("oracle", "greedy on the true error (an upper bound; uses the true state)",
+                [](const AgentArgs&) -> StatusOr<std::unique_ptr<Agent>> { return MakeOracleAgent(); });
+}
+
+}  // namespace camrl::env

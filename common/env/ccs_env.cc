@@ -1,0 +1,69 @@
+#include <cstring>
+
+#include "common/env/rng.h"
+#include "common/env/simulators.h"
+
+namespace camrl::env {
+
+const CropResizer& CcsResizer() {
+  static const CropResizer resizer(kCcsMinZoom, kCcsMaxZoom);  // immutable after init
+  return resizer;
+}
+
+CcsEnv::CcsEnv(std::shared_ptr<const EnvData> data, const EnvOptions& options, bool continuous)
+    : Env(std::move(data), options,
+          options.episode_length > 0 ? options.episode_length : DefaultEpisodeLength(EnvKind::kCcs)),
+      continuous_(continuous),
+      frame_(static_cast<std::size_t>(kCcsFrameSide) * kCcsFrameSide * 3),
+      resizer_(&CcsResizer()) {
+  Reset(0);
+}
+
+void CcsEnv::Reset(std::uint64_t episode_seed) {
+  Rng rng(episode_seed);
+  state_ = EnvState();
+  state_.subject = rng.Uniform(0, static_cast<int>(data_->subjects.size()));
+  const EnvSubject& subject = data_->subjects[state_.subject];
+  const CcsImage& image = subject.ccs[rng.Uniform(0, kCcsNumPoses)];
+  state_.tilt = image.tilt;
+  state_.pan = image.pan;
+  const int max_offset = kCcsFrameSide - data::kSceneSide;  // 256, inclusive
+  state_.offset_x = rng.Uniform(0, max_offset + 1);
+  state_.offset_y = rng.Uniform(0, max_offset + 1);
+  state_.z = rng.Uniform(kCcsMinZoom, kCcsMaxZoom + 1);
+  state_.cx = rng.Uniform(state_.z + kCcsMargin, kCcsFrameSide - state_.z - kCcsMargin);
+  state_.cy = rng.Uniform(state_.z + kCcsMargin, kCcsFrameSide - state_.z - kCcsMargin);
+  state_.fx = state_.offset_x + image.face_cx;
+  state_.fy = state_.offset_y + image.face_cy;
+  error_ = CcsError(state_.cx, state_.cy, state_.z, state_.fx, state_.fy);
+
+  // Paint the frame: background everywhere, the scene at the offset.
+  std::uint8_t* f = frame_.data();
+  const std::uint8_t b = image.background[0], g = image.background[1], r = image.background[2];
+  for (int i = 0; i < kCcsFrameSide * kCcsFrameSide; ++i) {
+    f[3 * i] = b;
+    f[3 * i + 1] = g;
+    f[3 * i + 2] = r;
+  }
+  const int row_bytes = data::kSceneSide * 3;
+  for (int y = 0; y < data::kSceneSide; ++y) {
+    std::memcpy(f + ((state_.offset_y + y) * kCcsFrameSide + state_.offset_x) * 3,
+                image.scene.data() + y * row_bytes, row_bytes);
+  }
+}
+
+StepResult CcsEnv::Step(const Action& action) {
+  CAMRL_CHECK(state_.step < episode_length_);
+  const float previous = error_;
+  state_ = NextState(kind(), state_, action);
+  error_ = CcsError(state_.cx, state_.cy, state_.z, state_.fx, state_.fy);
+  return {ComputeReward(options_.reward, error_, previous), error_, state_.step >= episode_length_};
+}
+
+void CcsEnv::Observe(std::uint8_t* frame, float* tensor) const {
+  const std::uint8_t* origin =
+      frame_.data() + ((state_.cy - state_.z) * kCcsFrameSide + (state_.cx - state_.z)) * 3;
+  resizer_->Run(origin, kCcsFrameSide * 3, 2 * state_.z, frame, tensor);
+}
+
+}  // namespace camrl::env

@@ -1,0 +1,118 @@
+// Kind names, the errors and transitions shared by the simulators and the oracle, MakeEnv.
+#include "common/env/env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "common/env/simulators.h"
+
+namespace camrl::env {
+namespace {
+
+int IndexOf(const int* values, int n, int v) {
+  for (int i = 0; i < n; ++i) if (values[i] == v) return i;
+  return -1;
+}
+
+}  // namespace
+
+StatusOr<EnvKind> ParseEnvKind(const std::string& name) {
+  if (name == "dcs") return EnvKind::kDcs;
+  if (name == "ccs") return EnvKind::kCcs;
+  if (name == "ccs-cont") return EnvKind::kCcsCont;
+  return InvalidArgumentError("unknown env '" + name + "' (expected dcs, ccs or ccs-cont)");
+}
+
+const char* EnvKindName(EnvKind kind) {
+  switch (kind) {
+    case EnvKind::kDcs: return "dcs";
+    case EnvKind::kCcs: return "ccs";
+    case EnvKind::kCcsCont: return "ccs-cont";
+  }
+  return "?";
+}
+
+bool IsContinuous(EnvKind kind) { return kind == EnvKind::kCcsCont; }
+int NumDiscreteActions(EnvKind kind) {
+  return kind == EnvKind::kDcs ? 5 : kind == EnvKind::kCcs ? 7 : 0;
+}
+int ContinuousActionDims(EnvKind kind) { return kind == EnvKind::kCcsCont ? 3 : 0; }
+int DefaultEpisodeLength(EnvKind kind) { return kind == EnvKind::kDcs ? 50 : 100; }
+
+float DcsError(int tilt, int pan) {
+  double t = tilt / 60.0, p = pan / 90.0;
+  return static_cast<float>((t * t + p * p) / 2.0);
+}
+
+float CcsError(int cx, int cy, int z, float fx, float fy) {
+  double dz = (z - kCcsTargetZoom) / 128.0;
+  double dx = (cx - static_cast<double>(fx)) / 256.0;
+  double dy = (cy - static_cast<double>(fy)) / 256.0;
+  return static_cast<float>((dz * dz + dx * dx + dy * dy) / 3.0);
+}
+
+float StateError(EnvKind kind, const EnvState& s) {
+  return kind == EnvKind::kDcs ? DcsError(s.tilt, s.pan) : CcsError(s.cx, s.cy, s.z, s.fx, s.fy);
+}
+
+EnvState NextState(EnvKind kind, const EnvState& state, const Action& action) {
+  EnvState s = state;
+  s.step = state.step + 1;
+  if (kind == EnvKind::kDcs) {
+    CAMRL_CHECK(action.discrete >= 0 && action.discrete < 5);
+    int t = IndexOf(kDcsTilts, kDcsNumTilts, s.tilt);
+    int p = IndexOf(kDcsPans, kDcsNumPans, s.pan);
+    CAMRL_CHECK(t >= 0 && p >= 0);
+    switch (action.discrete) {
+      case kDcsTiltDown: if (t > 0) --t; break;
+      case kDcsTiltUp: if (t < kDcsNumTilts - 1) ++t; break;
+      case kDcsPanDown: if (p > 0) --p; break;
+      case kDcsPanUp: if (p < kDcsNumPans - 1) ++p; break;
+      default: break;
+    }
+    s.tilt = kDcsTilts[t];
+    s.pan = kDcsPans[p];
+    return s;
+  }
+  if (kind == EnvKind::kCcs) {
+    CAMRL_CHECK(action.discrete >= 0 && action.discrete < 7);
+    switch (action.discrete) {
+      case kCcsDown: s.cy += 5; break;
+      case kCcsUp: s.cy -= 5; break;
+      case kCcsRight: s.cx += 5; break;
+      case kCcsLeft: s.cx -= 5; break;
+      case kCcsZoomIn: s.z -= 10; break;
+      case kCcsZoomOut: s.z += 10; break;
+      default: break;
+    }
+  } else {
+    auto clip = [](float a) { return std::isnan(a) ? 0.f : std::clamp(a, -1.f, 1.f); };
+    // float arithmetic then truncation toward zero, as the authors' int() does.
+    s.cx = static_cast<int>(s.cx + 20.f * clip(action.continuous[0]));
+    s.cy = static_cast<int>(s.cy + 20.f * clip(action.continuous[1]));
+    s.z = static_cast<int>(s.z + 20.f * clip(action.continuous[2]));
+  }
+  // Clamping order matters: z first, then the centre within the margin the new z allows.
+  s.z = std::clamp(s.z, kCcsMinZoom, kCcsMaxZoom);
+  const int lo = s.z + kCcsMargin, hi = kCcsFrameSide - s.z - kCcsMargin;
+  s.cx = std::clamp(s.cx, lo, hi);
+  s.cy = std::clamp(s.cy, lo, hi);
+  return s;
+}
+
+StatusOr<std::unique_ptr<Env>> MakeEnv(EnvKind kind, std::shared_ptr<const EnvData> data,
+                                       const EnvOptions& options) {
+  CAMRL_RETURN_IF_ERROR(ValidateRewardOptions(options.reward));
+  if (options.episode_length < 0) return InvalidArgumentError("episode_length must be >= 0");
+  if (data == nullptr || data->subjects.empty()) {
+    return FailedPreconditionError("no subjects to simulate");
+  }
+  if (kind == EnvKind::kDcs) {
+    if (!data->has_dcs) return FailedPreconditionError("env data prepared without DCS faces");
+    return std::unique_ptr<Env>(new DcsEnv(std::move(data), options));
+  }
+  if (!data->has_ccs) return FailedPreconditionError("env data prepared without CCS scenes");
+  return std::unique_ptr<Env>(new CcsEnv(std::move(data), options, kind == EnvKind::kCcsCont));
+}
+
+}  // namespace camrl::env

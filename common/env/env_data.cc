@@ -1,0 +1,88 @@
+#include "common/env/env_data.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace camrl::env {
+namespace {
+
+using data::kSceneSide;
+
+// The authors' background colour: the per-channel mean of the 5x5 patch at rows/cols 5..9,
+// painted over the left 5 columns and bottom 2 rows (which often carry scanner borders).
+void PrepareCcsImage(const data::PoseImage& pose, CcsImage* out) {
+  out->tilt = pose.tilt;
+  out->pan = pose.pan;
+  out->scene = pose.scene;
+  std::uint8_t* s = out->scene.data();
+  for (int c = 0; c < 3; ++c) {
+    int sum = 0;
+    for (int y = 5; y < 10; ++y)
+      for (int x = 5; x < 10; ++x) sum += s[(y * kSceneSide + x) * 3 + c];
+    out->background[c] = static_cast<std::uint8_t>(std::lround(sum / 25.0));
+  }
+  auto paint = [&](int y, int x) {
+    std::memcpy(s + (y * kSceneSide + x) * 3, out->background.data(), 3);
+  };
+  for (int y = 0; y < kSceneSide; ++y)
+    for (int x = 0; x < 5; ++x) paint(y, x);
+  for (int y = kSceneSide - 2; y < kSceneSide; ++y)
+    for (int x = 0; x < kSceneSide; ++x) paint(y, x);
+  out->face_cx = pose.scene_box.cx;
+  out->face_cy = pose.scene_box.cy;
+}
+
+std::string SubjectName(const data::Subject& s) {
+  return data::HpidPersonDir(s.person) + " series " + std::to_string(s.series);
+}
+
+}  // namespace
+
+StatusOr<std::shared_ptr<const EnvData>> PrepareEnvData(const data::Dataset& dataset,
+                                                        const EnvDataOptions& options) {
+  if (dataset.subjects.empty()) {
+    return FailedPreconditionError("no subjects to simulate (empty split of " + dataset.root + ")");
+  }
+  auto out = std::make_shared<EnvData>();
+  out->persons = dataset.persons;
+  out->has_dcs = options.dcs;
+  out->has_ccs = options.ccs;
+  for (const data::Subject& subject : dataset.subjects) {
+    EnvSubject es;
+    es.person = subject.person;
+    es.series = subject.series;
+    if (options.dcs) {
+      es.faces.resize(kDcsNumTilts * kDcsNumPans);
+      for (int t = 0; t < kDcsNumTilts; ++t) {
+        for (int p = 0; p < kDcsNumPans; ++p) {
+          const data::PoseImage* pose = subject.Find(kDcsTilts[t], kDcsPans[p]);
+          if (pose == nullptr || pose->face.size() != kFrameBytes) {
+            return FailedPreconditionError(SubjectName(subject) + ": no face crop for tilt " +
+                                           std::to_string(kDcsTilts[t]) + " pan " +
+                                           std::to_string(kDcsPans[p]) + " (DCS needs it)");
+          }
+          std::memcpy(es.faces[t * kDcsNumPans + p].data(), pose->face.data(), kFrameBytes);
+        }
+      }
+    }
+    if (options.ccs) {
+      for (int t : kCcsTilts) {
+        for (int p : kCcsPans) {
+          const data::PoseImage* pose = subject.Find(t, p);
+          if (pose == nullptr || pose->scene.size() != data::kSceneBytes) {
+            return FailedPreconditionError(SubjectName(subject) + ": no 256x256 scene for tilt " +
+                                           std::to_string(t) + " pan " + std::to_string(p) +
+                                           " (CCS needs it; load scenes)");
+          }
+          es.ccs.emplace_back();
+          PrepareCcsImage(*pose, &es.ccs.back());
+        }
+      }
+    }
+    out->subjects.push_back(std::move(es));
+  }
+  return std::shared_ptr<const EnvData>(std::move(out));
+}
+
+}  // namespace camrl::env

@@ -1,0 +1,145 @@
+#include "common/env/evaluate.h"
+
+#include <cstdlib>
+#include <filesystem>
+
+#include <gtest/gtest.h>
+
+#include "common/data/dataset.h"
+#include "common/env/test_env_data.h"
+
+namespace camrl::env {
+namespace {
+namespace fs = std::filesystem;
+
+std::string RealHpidDir() {
+  const char* src = std::getenv("CAMRL_SOURCE_DIR");
+  std::string dir = std::string(src ? src : ".") + "/../shared/hpid";
+  return fs::is_directory(dir + "/Person01") ? dir : "";
+}
+
+std::shared_ptr<const EnvData> RealTrainData() {
+  static std::shared_ptr<const EnvData> cached = [] () -> std::shared_ptr<const EnvData> {
+    std::string root = RealHpidDir();
+    if (root.empty()) return nullptr;
+    data::LoadOptions opt;
+    opt.scenes = data::ScenePoses::kCcs;
+    auto ds = data::LoadHpid(root, data::DefaultTrainPersons(), opt);
+    CAMRL_CHECK(ds.ok());
+    return PrepareEnvData(*ds).value();
+  }();
+  return cached;
+}
+
+TEST(Evaluate, StayOnDcsMatchesTheAnalyticMeans) {
+  auto data = testing::MakeTestEnvData(4);
+  auto stay = MakeStayAgent();
+  auto r = Evaluate(EnvKind::kDcs, data, *stay).value();
+  EXPECT_EQ(r.episodes, 500);
+  EXPECT_NEAR(r.tilt_error_deg, 30.0, 1.5);
+  EXPECT_NEAR(r.pan_error_deg, 48.5, 2.5);
+  for (int i = 0; i < 500; ++i) {
+    EXPECT_EQ(r.final_states[i].tilt, r.initial_states[i].tilt);
+    EXPECT_EQ(r.final_states[i].pan, r.initial_states[i].pan);
+  }
+}
+
+TEST(Evaluate, EveryAgentMeetsTheSameInitialStatesWhateverTheBatch) {
+  auto data = testing::MakeTestEnvData(4);
+  auto stay = MakeStayAgent();
+  auto oracle = MakeOracleAgent();
+  EvalOptions small;
+  small.batch = 7;
+  auto a = Evaluate(EnvKind::kCcs, data, *stay).value();
+  auto b = Evaluate(EnvKind::kCcs, data, *oracle, small).value();
+  for (int i = 0; i < 500; ++i) {
+    EXPECT_EQ(a.initial_states[i].cx, b.initial_states[i].cx);
+    EXPECT_EQ(a.initial_states[i].z, b.initial_states[i].z);
+    EXPECT_EQ(a.initial_states[i].fx, b.initial_states[i].fx);
+  }
+  EvalOptions other;
+  other.seed = 1;
+  auto c = Evaluate(EnvKind::kCcs, data, *stay, other).value();
+  EXPECT_NE(a.initial_states[0].cx + 1000 * a.initial_states[1].cx,
+            c.initial_states[0].cx + 1000 * c.initial_states[1].cx);
+}
+
+TEST(Evaluate, OracleEndsFrontalInEveryDcsEpisode) {
+  auto oracle = MakeOracleAgent();
+  auto r = Evaluate(EnvKind::kDcs, testing::MakeTestEnvData(3), *oracle).value();
+  for (const EnvState& s : r.final_states) {
+    ASSERT_EQ(s.tilt, 0);
+    ASSERT_EQ(s.pan, 0);
+  }
+  EXPECT_EQ(r.tilt_error_deg, 0.0);
+}
+
+TEST(Evaluate, OracleReachesTheFaceOnBothCcsKinds) {
+  auto oracle = MakeOracleAgent();
+  for (EnvKind k : {EnvKind::kCcs, EnvKind::kCcsCont}) {
+    auto r = Evaluate(k, testing::MakeTestEnvData(3), *oracle).value();
+    EXPECT_LE(r.position_error_px, 10.0) << EnvKindName(k);
+    EXPECT_LE(r.zoom_error_px, 5.0) << EnvKindName(k);
+  }
+}
+
+TEST(Evaluate, StayAndOracleFiguresOnRealPersons01To10) {
+  auto data = RealTrainData();
+  if (!data) GTEST_SKIP() << "real HPID not found at $CAMRL_SOURCE_DIR/../shared/hpid";
+  auto stay = MakeStayAgent();
+  auto oracle = MakeOracleAgent();
+  auto dcs = Evaluate(EnvKind::kDcs, data, *stay).value();
+  EXPECT_NEAR(dcs.tilt_error_deg, 30.0, 1.5);
+  EXPECT_NEAR(dcs.pan_error_deg, 48.5, 2.5);
+  auto ccs = Evaluate(EnvKind::kCcs, data, *stay).value();
+  EXPECT_NEAR(ccs.zoom_error_px, 40.0, 2.5);
+  auto best = Evaluate(EnvKind::kDcs, data, *oracle).value();
+  for (const EnvState& s : best.final_states) ASSERT_TRUE(s.tilt == 0 && s.pan == 0);
+  for (EnvKind k : {EnvKind::kCcs, EnvKind::kCcsCont}) {
+    auto r = Evaluate(k, data, *oracle).value();
+    EXPECT_LE(r.position_error_px, 10.0) << EnvKindName(k);
+    EXPECT_LE(r.zoom_error_px, 5.0) << EnvKindName(k);
+  }
+}
+
+TEST(Evaluate, RejectsBadOptionsAndPassesOnAgentFailures) {
+  struct Failing : Agent {
+    std::string name() const override { return "failing"; }
+    Status Act(const AgentInput&, Action*) override { return InternalError("net broke"); }
+  } failing;
+  auto data = testing::MakeTestEnvData(1);
+  auto r = Evaluate(EnvKind::kDcs, data, failing);
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("net broke"), std::string::npos);
+  EvalOptions bad;
+  bad.episodes = 0;
+  EXPECT_FALSE(Evaluate(EnvKind::kDcs, data, *MakeStayAgent(), bad).ok());
+}
+
+TEST(Evaluate, JsonHasThePapersKeysPerKind) {
+  auto data = testing::MakeTestEnvData(1);
+  EvalOptions few;
+  few.episodes = 10;
+  auto dcs = Evaluate(EnvKind::kDcs, data, *MakeStayAgent(), few).value();
+  std::string j = EvalResultJson(dcs, "train", "stay");
+  EXPECT_NE(j.find("\"env\":\"dcs\""), std::string::npos);
+  EXPECT_NE(j.find("\"tilt_error_deg\""), std::string::npos);
+  EXPECT_NE(j.find("\"episodes\":10"), std::string::npos);
+  auto ccs = Evaluate(EnvKind::kCcsCont, data, *MakeStayAgent(), few).value();
+  j = EvalResultJson(ccs, "test", "stay");
+  EXPECT_NE(j.find("\"position_error_px\""), std::string::npos);
+  EXPECT_EQ(j.find("tilt_error_deg"), std::string::npos);
+}
+
+TEST(AgentRegistry, CreatesBuiltinsAndNamesTheKnownOnesOnAMiss) {
+  AgentRegistry reg;
+  AddBuiltinAgents(&reg);
+  EXPECT_TRUE(reg.Create("stay", {}).ok());
+  EXPECT_TRUE(reg.Create("oracle", {}).ok());
+  auto miss = reg.Create("dqn", {});
+  ASSERT_FALSE(miss.ok());
+  EXPECT_NE(miss.status().message().find("oracle, stay"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace camrl::env
