@@ -1,2 +1,13 @@
+# actor/: the actor service. camrl_actor is the logic (schedules, chunking, policy, loop);
+# camrl_actor_cli the `camrl actor` subcommand.
+add_library(camrl_actor exploration.cc chunk_builder.cc policy.cc actor.cc)
+target_link_libraries(camrl_actor
+  PUBLIC camrl_status camrl_env camrl_nn camrl_transport camrl_proto_config
+  PRIVATE camrl_checkpoint Threads::Threads)
+
 add_library(camrl_actor_cli actor_command.cc)
-target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base
+  PRIVATE camrl_actor camrl_config camrl_data camrl_env camrl_transport)
+
+camrl_add_test(actor_test SOURCES exploration_test.cc chunk_builder_test.cc policy_test.cc
+               LIBS camrl_actor camrl_checkpoint LABELS actor)

@@ -1,10 +1,98 @@
+// `camrl actor`: one actor process (actor.h). Started by `camrl run`, or by hand.
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "actor/actor.h"
 #include "common/cli/commands.h"
+#include "common/config/config.h"
+#include "common/data/dataset.h"
+#include "common/env/env_data.h"
+#include "common/transport/participant.h"
 
 namespace camrl::cli {
+namespace {
+
+std::atomic<bool> g_stop_signal{false};  // set by SIGINT/SIGTERM; async-signal-safe
+
+extern "C" void OnStopSignal(int) { g_stop_signal.store(true); }
+
+struct ActorFlags {
+  std::string config;
+  std::uint32_t id = 0;
+  int domain = -1;
+  std::string experiment;
+  std::string data;
+  int num_envs = 0;
+  int actors = 0;
+  bool quiet = false;
+};
+
+Status RunActorCommand(const ActorFlags& f) {
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfig(f.config));
+  if (f.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(f.domain));
+  if (!f.experiment.empty()) config.set_name(f.experiment);
+  if (!f.data.empty()) config.mutable_data()->set_dir(f.data);
+  CAMRL_RETURN_IF_ERROR(config::Validate(config));
+  if (config.data().dir().empty()) {
+    return InvalidArgumentError(f.config + ": data.dir is empty: pass --data DIR (camrl run "
+                                "generates synthetic data and passes it)");
+  }
+  CAMRL_ASSIGN_OR_RETURN(actor::ActorOptions options,
+                         actor::ActorOptionsFromConfig(config, f.id, f.actors, f.num_envs));
+  options.quiet = f.quiet;
+
+  data::LoadOptions lo;
+  const bool dcs = options.kind == env::EnvKind::kDcs;
+  lo.faces = dcs;
+  lo.scenes = dcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
+  CAMRL_ASSIGN_OR_RETURN(data::Dataset train,
+                         data::LoadHpid(config.data().dir(), config::TrainPersons(config), lo));
+  env::EnvDataOptions eo;
+  eo.dcs = dcs;
+  eo.ccs = !dcs;
+  CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> env_data, env::PrepareEnvData(train, eo));
+  train = data::Dataset();  // the env data holds what the simulator needs
+
+  CAMRL_ASSIGN_OR_RETURN(transport::Participant participant,
+                         transport::Participant::Create(config.domain_id(), config.name()));
+  if (!f.quiet) {
+    std::printf("actor %u: %s on persons %s (%d subjects), %d env copies, domain %u, experiment %s\n",
+                f.id, config.env().kind().c_str(),
+                data::FormatPersonList(env_data->persons).c_str(),
+                static_cast<int>(env_data->subjects.size()), options.num_envs,
+                config.domain_id(), config.name().c_str());
+    std::fflush(stdout);
+  }
+  std::signal(SIGINT, OnStopSignal);
+  std::signal(SIGTERM, OnStopSignal);
+  actor::ActorSummary summary;
+  return actor::RunActor(options, env_data, participant, &g_stop_signal, &summary);
+}
+
+}  // namespace
 
 void AddActorCommand(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("actor", "An actor process stepping environments (not built yet)");
-  cmd->callback([] { ExitOnError("actor", UnavailableError("not built yet")); });
+  auto flags = std::make_shared<ActorFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "actor", "An actor process: steps environment copies with the newest weights and "
+               "publishes trajectory chunks to the replay");
+  cmd->add_option("--config", flags->config, "Experiment config (protobuf text format)")
+      ->required()->check(CLI::ExistingFile);
+  cmd->add_option("--id", flags->id, "This actor's index 0..N-1 (env seed actor.seed + 1000 * id)")
+      ->required();
+  cmd->add_option("--domain", flags->domain, "DDS domain id (overrides domain_id)")->check(CLI::Range(0, 230));
+  cmd->add_option("--experiment", flags->experiment, "Experiment name / DDS partition (overrides name)");
+  cmd->add_option("--data", flags->data, "HPID-layout data directory (overrides data.dir)");
+  cmd->add_option("--num-envs", flags->num_envs, "Environment copies (overrides actor.num_envs)")
+      ->check(CLI::Range(1, 1024));
+  cmd->add_option("--actors", flags->actors,
+                  "Number of actors of the experiment (overrides run.actors; Ape-X epsilons and "
+                  "the global-step fallback)")->check(CLI::Range(1, 1024));
+  cmd->add_flag("--quiet", flags->quiet, "No progress lines");
+  cmd->callback([flags] { ExitOnError("actor", RunActorCommand(*flags)); });
 }
 
 }  // namespace camrl::cli

@@ -1,0 +1,282 @@
+#include "actor/actor.h"
+
+#include <chrono>
+#include <cstdio>
+#include <deque>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "actor/chunk_builder.h"
+#include "actor/exploration.h"
+#include "actor/policy.h"
+#include "common/env/vec_env.h"
+#include "common/frame.h"
+#include "common/transport/chunk_channel.h"
+#include "common/transport/control_channel.h"
+#include "common/transport/stats_channel.h"
+#include "common/transport/weights_channel.h"
+
+namespace camrl::actor {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
+
+// Means over the last kWindow finished episodes.
+class EpisodeWindow {
+ public:
+  void Add(double final_error, double reward) {
+    items_.emplace_back(final_error, reward);
+    if (items_.size() > kWindow) items_.pop_front();
+  }
+  double mean_final_error() const { return Mean(true); }
+  double mean_reward() const { return Mean(false); }
+  bool empty() const { return items_.empty(); }
+
+ private:
+  static constexpr std::size_t kWindow = 100;
+  double Mean(bool error) const {
+    if (items_.empty()) return 0;
+    double s = 0;
+    for (const auto& [e, r] : items_) s += error ? e : r;
+    return s / static_cast<double>(items_.size());
+  }
+  std::deque<std::pair<double, double>> items_;
+};
+
+// Sets `cancel` when the control topic says stop or *external becomes true, so a Write
+// blocked on back-pressure is released too.
+class StopWatcher {
+ public:
+  StopWatcher(transport::ControlChannel* control, const std::atomic<bool>* external,
+              std::atomic<bool>* cancel)
+      : thread_([=] {
+          while (!done_.load()) {
+            if ((external != nullptr && external->load()) || control->stop_requested()) {
+              cancel->store(true);
+              return;
+            }
+            control->WaitForStop(std::chrono::milliseconds(50));
+          }
+        }) {}
+  ~StopWatcher() {
+    done_.store(true);
+    thread_.join();
+  }
+
+ private:
+  std::atomic<bool> done_{false};
+  std::thread thread_;
+};
+
+}  // namespace
+
+StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, std::uint32_t id,
+                                              int num_actors, int num_envs_override) {
+  ActorOptions o;
+  o.id = id;
+  o.num_actors = num_actors >= 1 ? num_actors : static_cast<int>(config.run().actors());
+  if (o.num_actors < 1) o.num_actors = 1;
+  if (id >= static_cast<std::uint32_t>(o.num_actors)) {
+    return InvalidArgumentError("--id " + std::to_string(id) + " is not below the number of actors " +
+                                std::to_string(o.num_actors) + " (pass --actors N)");
+  }
+  o.num_envs = num_envs_override > 0 ? num_envs_override : static_cast<int>(config.actor().num_envs());
+  if (o.num_envs < 1) return InvalidArgumentError("actor.num_envs: must be at least 1");
+  CAMRL_ASSIGN_OR_RETURN(o.kind, env::ParseEnvKind(config.env().kind()));
+  CAMRL_ASSIGN_OR_RETURN(o.env.reward.kind, env::ParseRewardKind(config.env().reward()));
+  o.env.reward.e_thres = config.env().e_thres();
+  o.env.reward.a_p = config.env().a_p();
+  o.env.reward.a_r = config.env().a_r();
+  CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(o.env.reward));
+  o.chunk_length = static_cast<int>(config.replay().chunk_length());
+  if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");
+  CAMRL_ASSIGN_OR_RETURN(o.trunk, TrunkOptionsFromConfig(config.learner()));
+  o.exploration = config.actor();
+  return o;
+}
+
+Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
+                const transport::Participant& participant, const std::atomic<bool>* stop,
+                ActorSummary* summary) {
+  const int n = o.num_envs;
+  const ActorConfig& x = o.exploration;
+  const bool continuous = env::IsContinuous(o.kind);
+  const int action_dim = env::ContinuousActionDims(o.kind);
+  const std::uint64_t env_seed = x.seed() + 1000ull * o.id;
+
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::VecEnv> vec,
+                         env::VecEnv::Create(o.kind, data, o.env, n, env_seed));
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<ActorPolicy> policy,
+                         ActorPolicy::Create(o.kind, o.trunk, env_seed + 777));
+
+  transport::ChunkWriterOptions wo;
+  wo.actor_id = o.id;
+  CAMRL_ASSIGN_OR_RETURN(auto writer, transport::ChunkWriter::Create(participant, wo));
+  transport::WeightsSubscriberOptions so;
+  so.expected_architecture_hash = policy->architecture_hash();
+  CAMRL_ASSIGN_OR_RETURN(auto weights, transport::WeightsSubscriber::Create(participant, so));
+  CAMRL_ASSIGN_OR_RETURN(auto stats_out, transport::StatsPublisher::Create(participant, "actor", o.id));
+  CAMRL_ASSIGN_OR_RETURN(auto stats_in, transport::StatsSubscriber::Create(participant));
+  CAMRL_ASSIGN_OR_RETURN(auto control, transport::ControlChannel::Create(participant));
+
+  std::atomic<bool> cancel{false};
+  StopWatcher watcher(control.get(), stop, &cancel);
+
+  // Buffers, allocated once.
+  std::vector<std::uint8_t> frames(std::size_t(n) * kFrameBytes);
+  std::vector<std::uint8_t> final_frames(std::size_t(n) * kFrameBytes);
+  std::vector<env::Action> actions(n);
+  std::vector<env::StepResult> results(n);
+  std::vector<ChunkBuilder> builders;
+  std::vector<std::uint64_t> episode_ids(n, 0);
+  std::vector<double> episode_reward(n, 0.0);
+  builders.reserve(n);
+  for (int i = 0; i < n; ++i) builders.emplace_back(i, o.chunk_length, action_dim);
+  transport::TrajectoryChunk chunk;
+
+  vec->Reset({frames.data(), nullptr, nullptr});
+  for (int i = 0; i < n; ++i) builders[i].BeginEpisode(episode_ids[i]++, &frames[i * kFrameBytes]);
+
+  // Chunks written before the replay has matched would be lost: wait for it.
+  auto wait_start = Clock::now();
+  while (!cancel.load() && !writer->WaitForReader(std::chrono::milliseconds(200))) {
+    if (!o.quiet && Seconds(Clock::now() - wait_start) >= 5.0) {
+      std::printf("actor %u: waiting for the replay service...\n", o.id);
+      std::fflush(stdout);
+      wait_start = Clock::now();
+    }
+  }
+
+  GlobalStepEstimator global(o.num_actors);
+  const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
+  EpisodeWindow window;
+  ActorSummary s;
+  std::uint64_t batch_steps = 0, rejected_loads = 0;
+  double exploration = continuous ? x.noise_start() : x.epsilon_start();
+  const auto start = Clock::now();
+  auto last_stats = start, last_print = start, last_replay_poll = start;
+  std::uint64_t steps_at_last_stats = 0;
+  double steps_per_s = 0;
+  Status failure;
+
+  auto publish = [&](bool final) {
+    const auto now = Clock::now();
+    const double dt = Seconds(now - last_stats);
+    if (dt > 0) steps_per_s = static_cast<double>(s.env_steps - steps_at_last_stats) / dt;
+    steps_at_last_stats = s.env_steps;
+    last_stats = now;
+    const auto wc = writer->counters();
+    const auto rc = weights->counters();
+    s.chunks_written = wc.chunks_written;
+    s.weights_version = policy->version();
+    s.weights_rejected = rc.rejected + rejected_loads;
+    Status st = stats_out->Publish({
+        {"env_steps", double(s.env_steps)},
+        {"episodes", double(s.episodes)},
+        {"mean_final_error", window.mean_final_error()},
+        {"mean_episode_reward", window.mean_reward()},
+        {"steps_per_s", steps_per_s},
+        {"weights_version", double(policy->version())},
+        {"weights_received", double(rc.received)},
+        {"weights_rejected", double(s.weights_rejected)},
+        {continuous ? "noise_sigma" : "epsilon", exploration},
+        {"global_steps", double(global.Estimate(s.env_steps))},
+        {"chunks_written", double(wc.chunks_written)},
+        {"write_timeouts", double(wc.write_timeouts)},
+        {"final", final ? 1.0 : 0.0},
+    });
+    if (!st.ok() && !o.quiet) std::fprintf(stderr, "actor %u: stats: %s\n", o.id, st.ToString().c_str());
+  };
+
+  while (!cancel.load()) {
+    if (x.weights_poll_every() <= 1 || batch_steps % x.weights_poll_every() == 0) {
+      if (auto w = weights->PollNewer(policy->version())) {
+        Status ls = policy->Load(*w);
+        if (!ls.ok()) {
+          ++rejected_loads;
+          std::fprintf(stderr, "actor %u: ignored weights: %s\n", o.id, ls.ToString().c_str());
+        }
+      }
+    }
+    if (!policy->has_weights() && !x.act_before_weights()) {
+      weights->WaitForNewer(0, std::chrono::milliseconds(100));
+      continue;
+    }
+    auto now = Clock::now();
+    if (Seconds(now - last_replay_poll) >= 0.25) {
+      last_replay_poll = now;
+      for (const auto& r : stats_in->Latest()) {
+        if (r.role == "replay") global.OnReplayInserted(std::uint64_t(r.Get(kReplayInsertedStat)), s.env_steps);
+      }
+    }
+    const std::uint64_t g = global.Estimate(s.env_steps);
+    if (continuous) {
+      exploration = LinearSchedule(x.noise_start(), x.noise_end(), x.noise_steps(), g);
+    } else if (x.apex_epsilon()) {
+      exploration = apex_eps;
+    } else {
+      exploration = LinearSchedule(x.epsilon_start(), x.epsilon_end(), x.epsilon_steps(), g);
+    }
+
+    policy->Act(frames.data(), n, exploration, actions.data());
+    vec->Step(actions.data(), {frames.data(), nullptr, nullptr},
+              {results.data(), nullptr, final_frames.data()});
+    ++batch_steps;
+    s.env_steps += n;
+
+    for (int i = 0; i < n && failure.ok(); ++i) {
+      const env::StepResult& r = results[i];
+      ChunkStep step;
+      step.discrete_action = actions[i].discrete;
+      step.continuous_action = actions[i].continuous.data();
+      step.reward = r.reward;
+      step.error = r.error;
+      step.episode_end = r.done;
+      step.policy_version = policy->version();
+      builders[i].AddStep(step, r.done ? &final_frames[i * kFrameBytes] : &frames[i * kFrameBytes]);
+      episode_reward[i] += r.reward;
+      if (builders[i].ready()) {
+        builders[i].TakeChunk(&chunk);
+        Status ws = writer->Write(&chunk, &cancel);
+        if (ws.code() == StatusCode::kCancelled) break;
+        if (!ws.ok()) failure = ws.WithContext("publishing a chunk");
+      }
+      if (r.done) {
+        window.Add(r.error, episode_reward[i]);
+        ++s.episodes;
+        episode_reward[i] = 0;
+        builders[i].BeginEpisode(episode_ids[i]++, &frames[i * kFrameBytes]);
+      }
+    }
+    if (!failure.ok()) break;
+
+    now = Clock::now();
+    if (Seconds(now - last_stats) >= o.stats_every_s) publish(false);
+    if (!o.quiet && Seconds(now - last_print) >= o.print_every_s) {
+      last_print = now;
+      std::printf("actor %u: steps %llu  episodes %llu  final error %.4f  episode reward %.2f  "
+                  "%.0f steps/s  weights v%llu  %s %.3f\n",
+                  o.id, (unsigned long long)s.env_steps, (unsigned long long)s.episodes,
+                  window.mean_final_error(), window.mean_reward(), steps_per_s,
+                  (unsigned long long)policy->version(), continuous ? "sigma" : "epsilon",
+                  exploration);
+      std::fflush(stdout);
+    }
+  }
+
+  publish(true);
+  std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
+              "weights_version=%llu weights_rejected=%llu\n",
+              o.id, (unsigned long long)s.env_steps, (unsigned long long)s.episodes,
+              (unsigned long long)s.chunks_written, (unsigned long long)s.weights_version,
+              (unsigned long long)s.weights_rejected);
+  std::fflush(stdout);
+  if (summary != nullptr) *summary = s;
+  return failure;
+}
+
+}  // namespace camrl::actor

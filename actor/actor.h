@@ -1,0 +1,71 @@
+// The actor service (`camrl actor`): steps num_envs copies of the simulator on the train
+// split, acts with the newest broadcast weights, and publishes its experience to the
+// replay as TrajectoryChunks.
+//
+// Loop, per batch step: poll for newer weights (never waits once it has some), pick the
+// exploration level on the global-step schedule (exploration.h), one batched inference
+// over all copies (policy.h), step the VecEnv, append each copy's transition to its
+// ChunkBuilder and publish every chunk that is complete. ChunkWriter::Write blocks while
+// the replay pushes back, which is what paces the actors to the learner.
+//
+// Stats (StatsPublisher "actor", id, about once a second): env_steps, episodes,
+// mean_final_error and mean_episode_reward (last 100 episodes), steps_per_s,
+// weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
+// global_steps, chunks_written, write_timeouts, final (1 in the last publication).
+#ifndef CAMRL_ACTOR_ACTOR_H_
+#define CAMRL_ACTOR_ACTOR_H_
+
+#include <atomic>
+#include <cstdint>
+#include <memory>
+
+#include "common/env/env.h"
+#include "common/env/env_data.h"
+#include "common/nn/network.h"
+#include "common/status.h"
+#include "common/transport/participant.h"
+#include "idl/config.pb.h"
+
+namespace camrl::actor {
+
+// The replay's stats value this actor reads as the global env-step count.
+inline constexpr const char kReplayInsertedStat[] = "transitions_inserted";
+
+struct ActorOptions {
+  std::uint32_t id = 0;      // this actor's index, 0..num_actors-1
+  int num_actors = 1;        // actors of the experiment (Ape-X epsilons, step fallback)
+  int num_envs = 1;          // environment copies stepped together
+  env::EnvKind kind = env::EnvKind::kDcs;
+  env::EnvOptions env;       // reward
+  int chunk_length = 10;     // K (replay.chunk_length)
+  nn::TrunkOptions trunk;    // the learner's network architecture
+  ActorConfig exploration;   // schedules, Ape-X, seed, act_before_weights, poll period
+  bool quiet = false;        // no progress lines on stdout
+  double stats_every_s = 1.0;
+  double print_every_s = 5.0;
+};
+
+// Reads actor.*, env.*, replay.chunk_length and learner.{activation,regularisation}.
+// num_envs_override > 0 replaces actor.num_envs; num_actors < 1 takes run.actors.
+StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, std::uint32_t id,
+                                              int num_actors, int num_envs_override);
+
+// What RunActor did (also printed as its final line).
+struct ActorSummary {
+  std::uint64_t env_steps = 0;
+  std::uint64_t episodes = 0;
+  std::uint64_t chunks_written = 0;
+  std::uint64_t weights_version = 0;
+  std::uint64_t weights_rejected = 0;
+};
+
+// Runs until a stop arrives on the control topic or *stop becomes true (e.g. set by a
+// signal handler). Returns OK on such a stop; an error status when the transport or the
+// environment fails.
+Status RunActor(const ActorOptions& options, std::shared_ptr<const env::EnvData> data,
+                const transport::Participant& participant, const std::atomic<bool>* stop,
+                ActorSummary* summary);
+
+}  // namespace camrl::actor
+
+#endif  // CAMRL_ACTOR_ACTOR_H_
