@@ -3,8 +3,12 @@
 add_library(camrl_replay_core replay_table.cc rate_limiter.cc)
 target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threads::Threads)
 
+add_library(camrl_replay_service replay_service.cc)
+target_link_libraries(camrl_replay_service PUBLIC camrl_replay_core camrl_transport camrl_config)
+
 add_library(camrl_replay_cli replay_command.cc)
-target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base)
+target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_replay_service camrl_config)
 
 camrl_add_test(replay_table_test SOURCES replay_table_test.cc LIBS camrl_replay_core)
 camrl_add_test(rate_limiter_test SOURCES rate_limiter_test.cc LIBS camrl_replay_core)
+camrl_add_test(replay_service_test SOURCES replay_service_test.cc LIBS camrl_replay_service LABELS dds)

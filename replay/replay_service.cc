@@ -1,0 +1,216 @@
+#include "replay/replay_service.h"
+
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+#include <unordered_map>
+
+#include "common/config/config.h"
+#include "common/transport/chunk_channel.h"
+#include "common/transport/control_channel.h"
+#include "common/transport/participant.h"
+#include "common/transport/sample_channel.h"
+#include "common/transport/stats_channel.h"
+#include "common/transport/validate.h"
+#include "replay/rate_limiter.h"
+#include "replay/replay_table.h"
+
+namespace camrl::replay {
+
+using std::chrono::milliseconds;
+using transport::ChunkRejectReason;
+
+namespace {
+constexpr milliseconds kWaitSlice{200};  // limiter waits are sliced so stop is noticed
+}
+
+struct ReplayService::Impl {
+  ExperimentConfig config;
+  transport::ChunkLimits limits;
+  std::unique_ptr<ReplayTable> table;
+  std::unique_ptr<RateLimiter> limiter;
+  std::unique_ptr<transport::Participant> participant;
+  std::unique_ptr<transport::StatsPublisher> stats;
+  std::unique_ptr<transport::ControlChannel> control;
+  // Threads last: destroyed (joined) first.
+  std::unique_ptr<transport::SampleServer> server;
+  std::unique_ptr<transport::ChunkReader> reader;
+
+  std::atomic<bool> stopping{false};
+  std::atomic<std::uint64_t> chunks_received{0}, chunks_stored{0}, chunks_rejected{0};
+  std::atomic<std::uint64_t> rejected_by_reason[static_cast<int>(ChunkRejectReason::kCount)] = {};
+  std::atomic<std::uint64_t> chunks_missing{0};  // sequence gaps per actor (should stay 0)
+  std::unordered_map<std::uint32_t, std::uint64_t> next_sequence;  // reader thread only
+  mutable std::mutex log_mu;
+  std::string last_rejection;  // guarded by log_mu
+
+  void OnChunk(transport::TrajectoryChunk&& chunk) {
+    chunks_received.fetch_add(1);
+    auto [it, fresh] = next_sequence.try_emplace(chunk.actor_id, 0);
+    if (chunk.sequence > it->second) chunks_missing.fetch_add(chunk.sequence - it->second);
+    it->second = std::max(it->second, chunk.sequence + 1);
+
+    ChunkRejectReason reason;
+    Status s = transport::ValidateChunk(chunk, limits, &reason);
+    if (!s.ok()) {
+      Reject(reason, "actor " + std::to_string(chunk.actor_id) + " " + s.message());
+      return;
+    }
+    const int n = chunk.num_steps();
+    for (;;) {  // back-pressure: block here, so nothing more is taken from DDS
+      Status w = limiter->AwaitCanInsert(n, kWaitSlice);
+      if (w.ok()) break;
+      if (w.code() == StatusCode::kCancelled) return;
+    }
+    if (!table->Insert(chunk).ok()) {  // cannot happen after ValidateChunk; counted anyway
+      Reject(ChunkRejectReason::kFieldSize, "table refused a validated chunk");
+      return;
+    }
+    limiter->RecordInsert(n);
+    chunks_stored.fetch_add(1);
+  }
+
+  void Reject(ChunkRejectReason reason, const std::string& why) {
+    chunks_rejected.fetch_add(1);
+    rejected_by_reason[static_cast<int>(reason)].fetch_add(1);
+    std::lock_guard<std::mutex> lock(log_mu);
+    if (last_rejection != why) std::fprintf(stderr, "camrl replay: rejected chunk: %s\n", why.c_str());
+    last_rejection = why;
+  }
+
+  Status OnSampleRequest(const transport::SampleRequest& request, transport::SampleBatch* reply) {
+    for (;;) {
+      Status s = limiter->AwaitSample(static_cast<int>(request.batch_size), kWaitSlice);
+      if (s.ok()) break;
+      if (s.code() == StatusCode::kCancelled) return s;
+    }
+    return table->Sample(request.batch_size, reply);
+  }
+};
+
+ReplayService::ReplayService(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+
+ReplayService::~ReplayService() {
+  impl_->stopping = true;
+  if (impl_->limiter) impl_->limiter->Cancel();
+  impl_->reader.reset();
+  impl_->server.reset();
+}
+
+StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentConfig& config) {
+  CAMRL_RETURN_IF_ERROR(config::Validate(config));
+  auto impl = std::make_unique<Impl>();
+  impl->config = config;
+  const ReplayConfig& rc = config.replay();
+  impl->limits.num_actions = config::NumActions(config);
+  impl->limits.continuous_dim = 3;
+  impl->limits.max_steps = static_cast<int>(rc.chunk_length());
+
+  ReplayTableOptions to;
+  to.capacity = rc.capacity();
+  to.max_chunk_steps = static_cast<int>(rc.chunk_length());
+  to.action_dim = static_cast<std::uint32_t>(config::ActionDim(config));
+  to.seed = rc.seed();
+  CAMRL_ASSIGN_OR_RETURN(impl->table, ReplayTable::Create(to));
+
+  RateLimiterOptions lo;
+  lo.min_size_to_sample = rc.min_size_to_sample();
+  lo.samples_per_insert = rc.samples_per_insert();
+  lo.error_buffer = rc.error_buffer();
+  lo.max_insert = static_cast<int>(rc.chunk_length());
+  lo.max_sample = static_cast<int>(config.learner().batch());
+  CAMRL_ASSIGN_OR_RETURN(impl->limiter, RateLimiter::Create(lo));
+
+  CAMRL_ASSIGN_OR_RETURN(transport::Participant p, transport::Participant::Create(config.domain_id(), config.name()));
+  impl->participant = std::make_unique<transport::Participant>(p);
+  CAMRL_ASSIGN_OR_RETURN(impl->stats, transport::StatsPublisher::Create(p, "replay", 0));
+  CAMRL_ASSIGN_OR_RETURN(impl->control, transport::ControlChannel::Create(p));
+  Impl* raw = impl.get();
+  transport::SampleServerOptions so;
+  so.max_batch = 4096;
+  CAMRL_ASSIGN_OR_RETURN(impl->server,
+                         transport::SampleServer::Create(p, so, [raw](const transport::SampleRequest& r,
+                                                                      transport::SampleBatch* out) {
+                           return raw->OnSampleRequest(r, out);
+                         }));
+  transport::ChunkReaderOptions ro;
+  ro.max_queued_chunks = 64;
+  CAMRL_ASSIGN_OR_RETURN(impl->reader, transport::ChunkReader::Create(p, ro, [raw](transport::TrajectoryChunk&& c) {
+                           raw->OnChunk(std::move(c));
+                         }));
+  return std::unique_ptr<ReplayService>(new ReplayService(std::move(impl)));
+}
+
+std::vector<std::pair<std::string, double>> ReplayService::Stats() const {
+  const Impl& s = *impl_;
+  const auto lc = s.limiter->counters();
+  const auto tc = s.table->counters();
+  std::vector<std::pair<std::string, double>> v = {
+      {"chunks_received", double(s.chunks_received.load())},
+      {"chunks_stored", double(s.chunks_stored.load())},
+      {"chunks_rejected", double(s.chunks_rejected.load())},
+      {"chunks_missing", double(s.chunks_missing.load())},
+      {"transitions_inserted", double(tc.inserted)},
+      {"transitions_evicted", double(tc.evicted)},
+      {"transitions_sampled", double(tc.sampled)},
+      {"size", double(s.table->size())},
+      {"capacity", double(s.table->capacity())},
+      {"insert_waits", double(lc.insert_waits)},
+      {"sample_waits", double(lc.sample_waits)},
+      {"insert_blocked_s", lc.insert_blocked_ns * 1e-9},
+      {"sample_blocked_s", lc.sample_blocked_ns * 1e-9},
+  };
+  if (s.server) {
+    const auto sc = s.server->counters();
+    v.push_back({"sample_requests", double(sc.requests)});
+    v.push_back({"sample_requests_rejected", double(sc.rejected)});
+    v.push_back({"sample_replies", double(sc.replies)});
+  }
+  for (int r = 1; r < static_cast<int>(ChunkRejectReason::kCount); ++r) {
+    v.push_back({std::string("rejected_") + transport::ChunkRejectReasonName(static_cast<ChunkRejectReason>(r)),
+                 double(s.rejected_by_reason[r].load())});
+  }
+  return v;
+}
+
+Status ReplayService::Run(const std::atomic<bool>* stop) {
+  Impl& s = *impl_;
+  std::printf("camrl replay: serving experiment '%s' on DDS domain %u (capacity %u, min size %u, "
+              "samples/insert %g)\n",
+              s.config.name().c_str(), s.config.domain_id(), s.config.replay().capacity(),
+              s.config.replay().min_size_to_sample(), s.config.replay().samples_per_insert());
+  std::fflush(stdout);
+  const auto period = std::chrono::duration_cast<milliseconds>(
+      std::chrono::duration<double>(s.config.replay().stats_every_s()));
+  auto next = std::chrono::steady_clock::now();
+  std::string why = "signal";
+  for (;;) {
+    if (stop && stop->load()) break;
+    if (s.control->stop_requested()) {
+      why = "control topic: " + s.control->stop_reason();
+      break;
+    }
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= next) {
+      Status ps = s.stats->Publish(Stats());
+      if (!ps.ok()) std::fprintf(stderr, "camrl replay: %s\n", ps.ToString().c_str());
+      next = now + period;
+    }
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  s.stopping = true;
+  s.limiter->Cancel();
+  s.reader.reset();
+  s.server.reset();
+  (void)s.stats->Publish(Stats());
+  std::printf("camrl replay: stopped (%s): %llu chunks received, %llu stored, %llu rejected, %llu missing\n",
+              why.c_str(), static_cast<unsigned long long>(s.chunks_received.load()),
+              static_cast<unsigned long long>(s.chunks_stored.load()),
+              static_cast<unsigned long long>(s.chunks_rejected.load()),
+              static_cast<unsigned long long>(s.chunks_missing.load()));
+  std::fflush(stdout);
+  return Status::Ok();
+}
+
+}  // namespace camrl::replay
