@@ -18,7 +18,7 @@ target_link_libraries(camrl_transport
   PRIVATE camrl_idl_dds CycloneDDS::ddsc)
 target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${CMAKE_SOURCE_DIR}")
 
-add_library(camrl_transport_cli bench_transport_command.cc)
+add_library(camrl_transport_cli bench_transport_command.cc bench_transport.cc)
 target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
   PRIVATE nlohmann_json::nlohmann_json)
 

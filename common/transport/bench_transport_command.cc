@@ -1,10 +1,91 @@
+// `camrl bench transport [--json]`: see bench_transport.h for what is measured.
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
 #include "common/cli/commands.h"
+#include "common/transport/bench_transport.h"
 
 namespace camrl::cli {
+namespace {
+
+struct Flags {
+  transport::BenchTransportOptions options;
+  bool json = false;
+  bool no_ddsperf = false;
+  std::string child_role;              // internal: run as a helper process
+  std::vector<std::string> child_args;
+};
+
+Status Run(const Flags& f) {
+  if (!f.child_role.empty()) return transport::RunBenchTransportChild(f.child_role, f.child_args);
+  transport::BenchTransportOptions o = f.options;
+  o.run_ddsperf = !f.no_ddsperf;
+  CAMRL_ASSIGN_OR_RETURN(transport::BenchTransportResult r, transport::RunBenchTransport(o));
+  const double fraction = r.ddsperf_msgs_per_s > 0 ? r.chunks_per_s / r.ddsperf_msgs_per_s : 0;
+  std::printf("transport benchmark (Cyclone DDS, loopback, %d writer process(es), chunks of %d steps = %zu bytes)\n",
+              o.writers, o.chunk_length, r.message_bytes);
+  std::printf("  ingest          %10.0f frames/s  %8.0f chunks/s  written %llu  lost %llu  back-pressure %llu\n",
+              r.frames_per_s, r.chunks_per_s, static_cast<unsigned long long>(r.chunks_written),
+              static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.write_timeouts));
+  if (r.ddsperf_msgs_per_s > 0) {
+    std::printf("  ddsperf ceiling %10.0f frames/s  %8.0f msgs/s   -> ingest = %.0f%% of ddsperf\n",
+                r.ddsperf_msgs_per_s * (o.chunk_length + 1), r.ddsperf_msgs_per_s, 100 * fraction);
+  } else {
+    std::printf("  ddsperf ceiling: %s\n", r.ddsperf_note.empty() ? "not run" : r.ddsperf_note.c_str());
+  }
+  for (const auto& [n, p50] : r.weights_p50_ms) {
+    std::printf("  weights %.1f MB to %d subscriber(s): p50 %.2f ms  p99 %.2f ms\n", o.weights_bytes / 1e6, n, p50,
+                r.weights_p99_ms.at(n));
+  }
+  std::printf("  sample batch %d: round trip p50 %.2f ms  p99 %.2f ms;  %.0f batches/s with 2 in flight\n",
+              o.sample_batch, r.sample_rtt_p50_ms, r.sample_rtt_p99_ms, r.sample_batches_per_s);
+  if (f.json) {
+    nlohmann::json j;
+    j["frames_per_s"] = r.frames_per_s;
+    j["chunks_per_s"] = r.chunks_per_s;
+    j["message_bytes"] = r.message_bytes;
+    j["writers"] = o.writers;
+    j["chunks_written"] = r.chunks_written;
+    j["lost"] = r.lost;
+    j["write_timeouts"] = r.write_timeouts;
+    j["ddsperf_msgs_per_s"] = r.ddsperf_msgs_per_s;
+    j["ingest_fraction_of_ddsperf"] = fraction;
+    nlohmann::json p50, p99;
+    for (const auto& [n, v] : r.weights_p50_ms) p50[std::to_string(n)] = v;
+    for (const auto& [n, v] : r.weights_p99_ms) p99[std::to_string(n)] = v;
+    j["weights_p50_ms"] = p50;
+    j["weights_p99_ms"] = p99;
+    j["weights_bytes"] = o.weights_bytes;
+    j["sample_rtt_p50_ms"] = r.sample_rtt_p50_ms;
+    j["sample_rtt_p99_ms"] = r.sample_rtt_p99_ms;
+    j["sample_batches_per_s"] = r.sample_batches_per_s;
+    std::printf("%s\n", j.dump().c_str());
+  }
+  std::fflush(stdout);
+  return Status::Ok();
+}
+
+}  // namespace
 
 void AddBenchTransportCommand(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("transport", "DDS throughput and latency (not built yet)");
-  cmd->callback([] { ExitOnError("transport", UnavailableError("not built yet")); });
+  auto f = std::make_shared<Flags>();
+  CLI::App* cmd = app.add_subcommand(
+      "transport",
+      "DDS figures: chunk ingest frames/s with zero loss beside ddsperf's ceiling for the same message size, "
+      "1.2 MB weight broadcast latency to 1/4/8 subscribers, sample request round trip");
+  cmd->add_flag("--json", f->json, "Also print one JSON line (frames_per_s, ddsperf_msgs_per_s, lost, "
+                                   "weights_p50_ms, weights_p99_ms, sample_rtt_p50_ms, ...)");
+  cmd->add_option("--seconds", f->options.ingest_seconds, "Ingest phase duration (default 4)")->check(CLI::Range(0.5, 600.0));
+  cmd->add_option("--writers", f->options.writers, "Writer processes (default 2)")->check(CLI::Range(1, 32));
+  cmd->add_option("--chunk-length", f->options.chunk_length, "Steps per chunk K (K + 1 frames; default 10)")
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--domain", f->options.domain_id, "DDS domain id (default 150 + pid % 70)")->check(CLI::Range(0, 230));
+  cmd->add_option("--weights-bytes", f->options.weights_bytes, "Weights payload size (default 1200000)");
+  cmd->add_flag("--no-ddsperf", f->no_ddsperf, "Skip the ddsperf ceiling");
+  cmd->add_option("--child", f->child_role, "Internal: run as the benchmark's helper process")->group("");
+  cmd->add_option("--child-arg", f->child_args, "Internal: helper process argument")->group("");
+  cmd->callback([f] { ExitOnError("bench transport", Run(*f)); });
 }
 
 }  // namespace camrl::cli

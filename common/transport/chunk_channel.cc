@@ -63,6 +63,10 @@ bool ChunkWriter::WaitForReader(std::chrono::milliseconds timeout) {
   return WaitUntil([w] { return MatchedReaders(w) > 0; }, timeout);
 }
 
+Status ChunkWriter::Flush(std::chrono::milliseconds timeout) {
+  return DdsStatus(dds_wait_for_acks(impl_->writer.get(), DDS_MSECS(timeout.count())), "flush trajectory chunks");
+}
+
 ChunkWriter::Counters ChunkWriter::counters() const {
   Counters c;
   c.chunks_written = impl_->written.load();

@@ -53,6 +53,10 @@ class ChunkWriter {
   // kept for late joiners up to the history bound; call this first).
   bool WaitForReader(std::chrono::milliseconds timeout);
 
+  // Waits until every chunk written so far is acknowledged by the matched readers (call
+  // before exiting so nothing in flight is lost). DeadlineExceeded after `timeout`.
+  Status Flush(std::chrono::milliseconds timeout);
+
   Counters counters() const;
 
   struct Impl;

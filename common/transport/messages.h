@@ -72,7 +72,7 @@ struct Weights {
   std::uint64_t version = 0;            // strictly increasing per learner
   std::uint64_t learner_step = 0;       // updates done when published
   std::uint64_t architecture_hash = 0;  // 64-bit hash of the architecture signature
-  std::uint64_t checksum = 0;           // Fnv1a64(payload); WeightsPublisher fills it in
+  std::uint64_t checksum = 0;           // PayloadChecksum(payload); WeightsPublisher fills it in
   std::vector<std::uint8_t> payload;    // serialised checkpoint protobuf (weights subset)
 };
 
@@ -95,8 +95,13 @@ struct ControlMessage {
   std::string reason;
 };
 
-// FNV-1a 64-bit hash: the Weights checksum.
+// FNV-1a 64-bit hash, byte by byte (reference definition; ~1 GB/s).
 std::uint64_t Fnv1a64(const std::uint8_t* data, std::size_t size);
+
+// The Weights checksum: FNV-1a-style over 8-byte little-endian words in 4 interleaved
+// lanes (tail bytes into lane 0), lanes folded with FNV-1a; the size is mixed in. ~10x
+// faster than Fnv1a64, so checking a 1.2 MB payload on every subscriber costs ~0.1 ms.
+std::uint64_t PayloadChecksum(const std::uint8_t* data, std::size_t size);
 
 }  // namespace camrl::transport
 

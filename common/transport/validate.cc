@@ -142,7 +142,7 @@ Status ValidateWeights(const Weights& w, std::uint64_t expected_architecture_has
     return InvalidArgumentError(what + ": architecture hash " + std::to_string(w.architecture_hash) +
                                 " is not the expected " + std::to_string(expected_architecture_hash));
   }
-  const std::uint64_t sum = Fnv1a64(w.payload.data(), w.payload.size());
+  const std::uint64_t sum = PayloadChecksum(w.payload.data(), w.payload.size());
   if (sum != w.checksum) {
     return InvalidArgumentError(what + ": checksum mismatch (payload corrupt)");
   }

@@ -94,7 +94,7 @@ TEST(ValidateTest, WeightsNeedMatchingChecksumAndArchitecture) {
   w.version = 3;
   w.architecture_hash = 42;
   w.payload = {1, 2, 3, 4};
-  w.checksum = Fnv1a64(w.payload.data(), w.payload.size());
+  w.checksum = PayloadChecksum(w.payload.data(), w.payload.size());
   EXPECT_TRUE(ValidateWeights(w, 42).ok());
   EXPECT_TRUE(ValidateWeights(w, 0).ok());
   Status s = ValidateWeights(w, 43);
@@ -110,6 +110,19 @@ TEST(ValidateTest, Fnv1a64MatchesReferenceVectors) {
   EXPECT_EQ(Fnv1a64(nullptr, 0), 0xcbf29ce484222325ull);
   const std::uint8_t a[] = {'a'};
   EXPECT_EQ(Fnv1a64(a, 1), 0xaf63dc4c8601ec8cull);
+}
+
+TEST(ValidateTest, PayloadChecksumSeesEveryByteAndTheLength) {
+  std::vector<std::uint8_t> p(1000003);
+  for (std::size_t i = 0; i < p.size(); ++i) p[i] = static_cast<std::uint8_t>(i * 13);
+  const std::uint64_t h = PayloadChecksum(p.data(), p.size());
+  for (std::size_t at : {std::size_t{0}, std::size_t{31}, std::size_t{500000}, p.size() - 1}) {
+    p[at] ^= 0x10;
+    EXPECT_NE(PayloadChecksum(p.data(), p.size()), h) << at;
+    p[at] ^= 0x10;
+  }
+  EXPECT_EQ(PayloadChecksum(p.data(), p.size()), h);
+  EXPECT_NE(PayloadChecksum(p.data(), p.size() - 1), h);
 }
 
 TEST(ValidateTest, SampleBatchSizesAreChecked) {

@@ -32,7 +32,7 @@ StatusOr<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(const Parti
 }
 
 Status WeightsPublisher::Publish(Weights* weights) {
-  weights->checksum = Fnv1a64(weights->payload.data(), weights->payload.size());
+  weights->checksum = PayloadChecksum(weights->payload.data(), weights->payload.size());
   camrl_wire_Weights wire;
   ToWire(*weights, &wire);
   return DdsStatus(dds_write(impl_->writer.get(), &wire), "publish weights version " + std::to_string(weights->version));

@@ -20,7 +20,7 @@ class WeightsPublisher {
   static StatusOr<std::unique_ptr<WeightsPublisher>> Create(const Participant& participant);
   ~WeightsPublisher();
 
-  // Sets weights->checksum = Fnv1a64(payload) and publishes. Versions should increase;
+  // Sets weights->checksum = PayloadChecksum(payload) and publishes. Versions should increase;
   // subscribers ignore anything not newer than what they hold. Never blocks for long:
   // KEEP_LAST 1 replaces an unacknowledged older version.
   Status Publish(Weights* weights);
