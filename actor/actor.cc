@@ -268,6 +268,9 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     }
   }
 
+  // Hand everything already written to the replay before going away.
+  Status fs = writer->Flush(std::chrono::milliseconds(2000));
+  if (!fs.ok()) std::fprintf(stderr, "actor %u: flushing chunks: %s\n", o.id, fs.ToString().c_str());
   publish(true);
   std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
               "weights_version=%llu weights_rejected=%llu\n",

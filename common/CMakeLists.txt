@@ -12,5 +12,7 @@ add_subdirectory(nn)
 add_subdirectory(config)
 add_subdirectory(transport)
 
-add_library(camrl_run_cli cli/run_command.cc)
-target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base)
+add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
+  cli/run_progress.cc cli/run_orchestrator.cc)
+target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config
+  PRIVATE camrl_config camrl_data camrl_transport)

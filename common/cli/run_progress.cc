@@ -1,0 +1,119 @@
+#include "common/cli/run_progress.h"
+
+#include <cmath>
+#include <cstdio>
+
+namespace camrl::cli {
+namespace {
+
+std::string Count(double v) {
+  char b[32];
+  if (v >= 1e6) {
+    std::snprintf(b, sizeof(b), "%.2fM", v / 1e6);
+  } else if (v >= 1e4) {
+    std::snprintf(b, sizeof(b), "%.1fk", v / 1e3);
+  } else {
+    std::snprintf(b, sizeof(b), "%.0f", v);
+  }
+  return b;
+}
+
+}  // namespace
+
+RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, double elapsed_s,
+                           double total_updates) {
+  RunProgress p;
+  p.elapsed_s = elapsed_s;
+  p.total_updates = total_updates;
+  double actor_steps = 0, error_sum = 0;
+  int error_n = 0;
+  for (const transport::RoleStats& r : stats) {
+    if (r.role == "learner") {
+      p.have_learner = true;
+      p.updates = r.Get("updates");
+      p.updates_per_s = r.Get("updates_per_s");
+      p.loss = r.Get("loss");
+      if (r.Get("total_updates") > 0) p.total_updates = r.Get("total_updates");
+      if (r.Get("eval_update", -1) >= 0) {
+        p.have_eval = true;
+        p.eval_update = r.Get("eval_update");
+        p.eval_dcs = r.Get("eval_tilt_deg", -1) >= 0;
+        p.eval_a = p.eval_dcs ? r.Get("eval_tilt_deg") : r.Get("eval_position_px");
+        p.eval_b = p.eval_dcs ? r.Get("eval_pan_deg") : r.Get("eval_zoom_px");
+      }
+    } else if (r.role == "replay") {
+      p.have_replay = true;
+      p.env_steps = r.Get("transitions_inserted");
+      p.chunks_rejected = r.Get("chunks_rejected");
+    } else if (r.role == "actor") {
+      ++p.actors_seen;
+      actor_steps += r.Get("env_steps");
+      p.actor_steps_per_s += r.Get("steps_per_s");
+      if (r.Get("episodes") > 0) {
+        error_sum += r.Get("mean_final_error");
+        ++error_n;
+      }
+      if (r.id == 0 || p.epsilon < 0) {
+        const double sigma = r.Get("noise_sigma", -1);
+        p.continuous = sigma >= 0;
+        p.epsilon = p.continuous ? sigma : r.Get("epsilon", -1);
+      }
+    }
+  }
+  if (!p.have_replay) p.env_steps = actor_steps;
+  if (error_n > 0) p.episode_error = error_sum / error_n;
+  if (p.updates_per_s > 0 && p.total_updates > p.updates) {
+    p.eta_s = (p.total_updates - p.updates) / p.updates_per_s;
+  }
+  return p;
+}
+
+std::string FormatDuration(double s) {
+  if (s < 0 || !std::isfinite(s)) return "?";
+  const long t = std::lround(s);
+  char b[32];
+  if (t >= 3600) {
+    std::snprintf(b, sizeof(b), "%ldh%02ldm", t / 3600, (t % 3600) / 60);
+  } else if (t >= 60) {
+    std::snprintf(b, sizeof(b), "%ldm%02lds", t / 60, t % 60);
+  } else {
+    std::snprintf(b, sizeof(b), "%lds", t);
+  }
+  return b;
+}
+
+std::string FormatProgress(const RunProgress& p) {
+  std::string line = FormatDuration(p.elapsed_s);
+  while (line.size() < 6) line = " " + line;
+  char b[128];
+  std::snprintf(b, sizeof(b), " | env %s (%.0f/s)", Count(p.env_steps).c_str(), p.actor_steps_per_s);
+  line += b;
+  if (p.have_learner) {
+    std::snprintf(b, sizeof(b), " | upd %s/%s %.1f/s | loss %.4g", Count(p.updates).c_str(),
+                  Count(p.total_updates).c_str(), p.updates_per_s, p.loss);
+    line += b;
+  } else {
+    line += " | learner starting";
+  }
+  if (p.epsilon >= 0) {
+    std::snprintf(b, sizeof(b), " | %s %.3f", p.continuous ? "sigma" : "eps", p.epsilon);
+    line += b;
+  }
+  if (p.episode_error >= 0) {
+    std::snprintf(b, sizeof(b), " | ep err %.3f", p.episode_error);
+    line += b;
+  }
+  if (p.have_eval) {
+    std::snprintf(b, sizeof(b), " | eval@%s %.1f/%.1f %s", Count(p.eval_update).c_str(), p.eval_a,
+                  p.eval_b, p.eval_dcs ? "deg" : "px");
+    line += b;
+  }
+  if (p.chunks_rejected > 0) {
+    std::snprintf(b, sizeof(b), " | rejected %.0f", p.chunks_rejected);
+    line += b;
+  }
+  line += " | ETA " + FormatDuration(p.eta_s);
+  return line;
+}
+
+}  // namespace camrl::cli
