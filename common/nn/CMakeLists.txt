@@ -11,8 +11,8 @@ target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_proto_check
 add_library(camrl_nn_cli bench_nn_command.cc)
 target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base camrl_nn camrl_checkpoint)
 
-#camrl_add_test(nn_layers_test SOURCES layers_test.cc LIBS camrl_nn LABELS nn)
-#camrl_add_test(nn_network_test SOURCES network_test.cc LIBS camrl_nn LABELS nn)
+camrl_add_test(nn_layers_test SOURCES layers_test.cc LIBS camrl_nn LABELS nn)
+camrl_add_test(nn_network_test SOURCES network_test.cc LIBS camrl_nn LABELS nn)
 #camrl_add_test(nn_optimizer_test SOURCES optimizer_test.cc LIBS camrl_nn LABELS nn)
 #camrl_add_test(nn_learner_test SOURCES learner_test.cc LIBS camrl_nn LABELS nn)
 #camrl_add_test(nn_checkpoint_test SOURCES checkpoint/checkpoint_test.cc

@@ -101,6 +101,7 @@ class QNetwork : public Network {
   void Predict(const Observations& obs, float* out);
 
   const QNetworkOptions& options() const { return options_; }
+  const Trunk& trunk() const { return *trunk_; }  // internals, for tests
 
  private:
   const Matrix& trunk_features() const;

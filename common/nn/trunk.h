@@ -40,6 +40,8 @@ class ConvBlock {
     return std::size_t(geometry_.cout) * n * pooled_h() * pooled_w();
   }
   const ConvGeometry& geometry() const { return geometry_; }
+  // Dropout mask of the last kTrain forward (0 or 1/(1-rate) per output element).
+  const std::vector<float>& dropout_mask() const { return mask_; }
 
  private:
   ConvGeometry geometry_;
@@ -71,6 +73,7 @@ class Trunk {
   // d_features [128 x n]; accumulates grads of every trunk parameter.
   void Backward(ParamSet* params, const Matrix& d_features);
   const Matrix& features() const { return features_; }
+  const ConvBlock& block(int i) const { return blocks_[i]; }
 
  private:
   TrunkOptions options_;
