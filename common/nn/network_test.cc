@@ -14,6 +14,7 @@
 namespace camrl::nn {
 namespace {
 
+using testing::CheckGradient;
 using testing::SampleIndices;
 
 std::vector<std::uint8_t> RandomFrames(int n, std::uint64_t seed) {
