@@ -291,17 +291,23 @@ Status BenchWeights(std::uint32_t domain, const std::string& experiment, const B
 Status WeightsSubscriberChild(const std::vector<std::string>& a) {
   if (a.size() != 3) return InvalidArgumentError("weights child: expected 3 arguments");
   CAMRL_ASSIGN_OR_RETURN(Participant p, Participant::Create(std::stoul(a[0]), a[1]));
-  CAMRL_ASSIGN_OR_RETURN(auto sub, WeightsSubscriber::Create(p, {77}));
+  // Timed when the version becomes available to PollNewer (what an actor sees), on the
+  // subscriber's own thread.
+  std::mutex mu;
+  std::vector<double> latencies;
+  WeightsSubscriberOptions so;
+  so.expected_architecture_hash = 77;
+  so.on_new_version = [&](const Weights& w) {
+    const double ms = static_cast<double>(NowNs() - static_cast<std::int64_t>(w.learner_step)) * 1e-6;
+    std::lock_guard<std::mutex> lock(mu);
+    latencies.push_back(ms);
+  };
+  CAMRL_ASSIGN_OR_RETURN(auto sub, WeightsSubscriber::Create(p, so));
   const std::uint64_t rounds = std::stoull(a[2]);
-  std::uint64_t have = 0;
   const auto end = Clock::now() + std::chrono::seconds(60);
-  while (have < rounds && Clock::now() < end) {
-    auto w = sub->WaitForNewer(have, milliseconds(100));
-    if (!w) continue;
-    const double ms = static_cast<double>(NowNs() - static_cast<std::int64_t>(w->learner_step)) * 1e-6;
-    have = w->version;
-    std::printf("%.4f\n", ms);
-  }
+  while (!sub->PollNewer(rounds - 1) && Clock::now() < end) std::this_thread::sleep_for(milliseconds(20));
+  sub.reset();
+  for (double ms : latencies) std::printf("%.4f\n", ms);
   return Status::Ok();
 }
 
@@ -386,10 +392,14 @@ StatusOr<BenchTransportResult> RunBenchTransport(const BenchTransportOptions& o)
       o.domain_id >= 0 ? static_cast<std::uint32_t>(o.domain_id) : 150 + static_cast<std::uint32_t>(getpid()) % 70;
   const std::string experiment = "bench-" + std::to_string(getpid());
   BenchTransportResult r;
-  CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment, o, &r));
-  if (o.run_ddsperf) BenchDdsperf(domain, o, &r);
-  for (int subs : {1, 4, 8}) CAMRL_RETURN_IF_ERROR(BenchWeights(domain, experiment, o, subs, &r));
-  CAMRL_RETURN_IF_ERROR(BenchSampling(domain, experiment, o, &r));
+  if (o.run_ingest) {
+    CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment, o, &r));
+    if (o.run_ddsperf) BenchDdsperf(domain, o, &r);
+  }
+  if (o.run_weights) {
+    for (int subs : {1, 4, 8}) CAMRL_RETURN_IF_ERROR(BenchWeights(domain, experiment, o, subs, &r));
+  }
+  if (o.run_sampling) CAMRL_RETURN_IF_ERROR(BenchSampling(domain, experiment, o, &r));
   return r;
 }
 

@@ -25,6 +25,7 @@ struct BenchTransportOptions {
   int writers = 2;             // writer processes
   int chunk_length = 10;       // K steps per chunk -> K + 1 frames per message
   bool run_ddsperf = true;
+  bool run_ingest = true, run_weights = true, run_sampling = true;  // which parts to run
   std::size_t weights_bytes = 1200000;
   int weights_rounds = 40;     // publications per subscriber count
   int sample_rounds = 300;     // request/reply round trips

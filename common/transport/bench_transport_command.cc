@@ -13,6 +13,7 @@ struct Flags {
   transport::BenchTransportOptions options;
   bool json = false;
   bool no_ddsperf = false;
+  std::vector<std::string> parts;
   std::string child_role;              // internal: run as a helper process
   std::vector<std::string> child_args;
 };
@@ -21,14 +22,26 @@ Status Run(const Flags& f) {
   if (!f.child_role.empty()) return transport::RunBenchTransportChild(f.child_role, f.child_args);
   transport::BenchTransportOptions o = f.options;
   o.run_ddsperf = !f.no_ddsperf;
+  if (!f.parts.empty()) {
+    o.run_ingest = o.run_weights = o.run_sampling = false;
+    for (const auto& p : f.parts) {
+      if (p == "ingest") o.run_ingest = true;
+      else if (p == "weights") o.run_weights = true;
+      else if (p == "sampling") o.run_sampling = true;
+      else return InvalidArgumentError("--parts: unknown part '" + p + "' (ingest, weights, sampling)");
+    }
+  }
   CAMRL_ASSIGN_OR_RETURN(transport::BenchTransportResult r, transport::RunBenchTransport(o));
   const double fraction = r.ddsperf_msgs_per_s > 0 ? r.chunks_per_s / r.ddsperf_msgs_per_s : 0;
   std::printf("transport benchmark (Cyclone DDS, loopback, %d writer process(es), chunks of %d steps = %zu bytes)\n",
               o.writers, o.chunk_length, r.message_bytes);
-  std::printf("  ingest          %10.0f frames/s  %8.0f chunks/s  written %llu  lost %llu  back-pressure %llu\n",
-              r.frames_per_s, r.chunks_per_s, static_cast<unsigned long long>(r.chunks_written),
-              static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.write_timeouts));
-  if (r.ddsperf_msgs_per_s > 0) {
+  if (o.run_ingest) {
+    std::printf("  ingest          %10.0f frames/s  %8.0f chunks/s  written %llu  lost %llu  back-pressure %llu\n",
+                r.frames_per_s, r.chunks_per_s, static_cast<unsigned long long>(r.chunks_written),
+                static_cast<unsigned long long>(r.lost), static_cast<unsigned long long>(r.write_timeouts));
+  }
+  if (!o.run_ingest) {
+  } else if (r.ddsperf_msgs_per_s > 0) {
     std::printf("  ddsperf ceiling %10.0f frames/s  %8.0f msgs/s   -> ingest = %.0f%% of ddsperf\n",
                 r.ddsperf_msgs_per_s * (o.chunk_length + 1), r.ddsperf_msgs_per_s, 100 * fraction);
   } else {
@@ -38,7 +51,7 @@ Status Run(const Flags& f) {
     std::printf("  weights %.1f MB to %d subscriber(s): p50 %.2f ms  p99 %.2f ms\n", o.weights_bytes / 1e6, n, p50,
                 r.weights_p99_ms.at(n));
   }
-  std::printf("  sample batch %d: round trip p50 %.2f ms  p99 %.2f ms;  %.0f batches/s with 2 in flight\n",
+  if (o.run_sampling) std::printf("  sample batch %d: round trip p50 %.2f ms  p99 %.2f ms;  %.0f batches/s with 2 in flight\n",
               o.sample_batch, r.sample_rtt_p50_ms, r.sample_rtt_p99_ms, r.sample_batches_per_s);
   if (f.json) {
     nlohmann::json j;
@@ -82,6 +95,7 @@ void AddBenchTransportCommand(CLI::App& app) {
       ->check(CLI::Range(1, 64));
   cmd->add_option("--domain", f->options.domain_id, "DDS domain id (default 150 + pid % 70)")->check(CLI::Range(0, 230));
   cmd->add_option("--weights-bytes", f->options.weights_bytes, "Weights payload size (default 1200000)");
+  cmd->add_option("--parts", f->parts, "Parts to run: ingest weights sampling (default all)")->delimiter(',');
   cmd->add_flag("--no-ddsperf", f->no_ddsperf, "Skip the ddsperf ceiling");
   cmd->add_option("--child", f->child_role, "Internal: run as the benchmark's helper process")->group("");
   cmd->add_option("--child-arg", f->child_args, "Internal: helper process argument")->group("");

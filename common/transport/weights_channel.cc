@@ -73,6 +73,7 @@ struct WeightsSubscriber::Impl {
       ++counters.received;
       latest = std::make_shared<const Weights>(std::move(w));
       cv.notify_all();
+      if (options.on_new_version) options.on_new_version(*latest);
     }
   }
 };

@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <memory>
 
 #include "common/status.h"
@@ -39,6 +40,10 @@ struct WeightsSubscriberOptions {
   // with another hash are rejected and counted. 0 accepts any.
   std::uint64_t expected_architecture_hash = 0;
   std::size_t max_payload_bytes = std::size_t{256} << 20;
+  // Called on the subscriber's thread right after a newer version became available to
+  // PollNewer (e.g. to wake an actor loop, or to time delivery). Must be quick and must not
+  // call back into this subscriber. Optional.
+  std::function<void(const Weights&)> on_new_version;
 };
 
 // Owns a thread that takes and validates incoming weights and keeps only the newest.
