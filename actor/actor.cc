@@ -119,6 +119,8 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   transport::WeightsSubscriberOptions so;
   so.expected_architecture_hash = policy->architecture_hash();
   CAMRL_ASSIGN_OR_RETURN(auto weights, transport::WeightsSubscriber::Create(participant, so));
+  const auto subscribed_at = Clock::now();
+  double first_weights_s = -1;  // subscription to first weights loaded (late-joiner check)
   CAMRL_ASSIGN_OR_RETURN(auto stats_out, transport::StatsPublisher::Create(participant, "actor", o.id));
   CAMRL_ASSIGN_OR_RETURN(auto stats_in, transport::StatsSubscriber::Create(participant));
   CAMRL_ASSIGN_OR_RETURN(auto control, transport::ControlChannel::Create(participant));
@@ -141,9 +143,29 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   vec->Reset({frames.data(), nullptr, nullptr});
   for (int i = 0; i < n; ++i) builders[i].BeginEpisode(episode_ids[i]++, &frames[i * kFrameBytes]);
 
-  // Chunks written before the replay has matched would be lost: wait for it.
+  std::uint64_t rejected_loads = 0;
+  auto poll_weights = [&] {
+    auto w = weights->PollNewer(policy->version());
+    if (!w) return;
+    Status ls = policy->Load(*w);
+    if (!ls.ok()) {
+      ++rejected_loads;
+      std::fprintf(stderr, "actor %u: ignored weights: %s\n", o.id, ls.ToString().c_str());
+    } else if (first_weights_s < 0) {
+      first_weights_s = Seconds(Clock::now() - subscribed_at);
+      if (!o.quiet) {
+        std::printf("actor %u: first weights v%llu after %.3f s\n", o.id,
+                    (unsigned long long)policy->version(), first_weights_s);
+        std::fflush(stdout);
+      }
+    }
+  };
+
+  // Chunks written before the replay has matched would be lost: wait for it (taking
+  // weights meanwhile).
   auto wait_start = Clock::now();
-  while (!cancel.load() && !writer->WaitForReader(std::chrono::milliseconds(200))) {
+  while (!cancel.load() && !writer->WaitForReader(std::chrono::milliseconds(50))) {
+    poll_weights();
     if (!o.quiet && Seconds(Clock::now() - wait_start) >= 5.0) {
       std::printf("actor %u: waiting for the replay service...\n", o.id);
       std::fflush(stdout);
@@ -155,7 +177,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
   EpisodeWindow window;
   ActorSummary s;
-  std::uint64_t batch_steps = 0, rejected_loads = 0;
+  std::uint64_t batch_steps = 0;
   double exploration = continuous ? x.noise_start() : x.epsilon_start();
   const auto start = Clock::now();
   auto last_stats = start, last_print = start, last_replay_poll = start;
@@ -187,21 +209,14 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"global_steps", double(global.Estimate(s.env_steps))},
         {"chunks_written", double(wc.chunks_written)},
         {"write_timeouts", double(wc.write_timeouts)},
+        {"first_weights_s", first_weights_s},
         {"final", final ? 1.0 : 0.0},
     });
     if (!st.ok() && !o.quiet) std::fprintf(stderr, "actor %u: stats: %s\n", o.id, st.ToString().c_str());
   };
 
   while (!cancel.load()) {
-    if (x.weights_poll_every() <= 1 || batch_steps % x.weights_poll_every() == 0) {
-      if (auto w = weights->PollNewer(policy->version())) {
-        Status ls = policy->Load(*w);
-        if (!ls.ok()) {
-          ++rejected_loads;
-          std::fprintf(stderr, "actor %u: ignored weights: %s\n", o.id, ls.ToString().c_str());
-        }
-      }
-    }
+    if (x.weights_poll_every() <= 1 || batch_steps % x.weights_poll_every() == 0) poll_weights();
     if (!policy->has_weights() && !x.act_before_weights()) {
       weights->WaitForNewer(0, std::chrono::milliseconds(100));
       continue;

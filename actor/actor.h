@@ -11,7 +11,8 @@
 // Stats (StatsPublisher "actor", id, about once a second): env_steps, episodes,
 // mean_final_error and mean_episode_reward (last 100 episodes), steps_per_s,
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
-// global_steps, chunks_written, write_timeouts, final (1 in the last publication).
+// global_steps, chunks_written, write_timeouts, first_weights_s (seconds from subscribing
+// to the first weights loaded; -1 before), final (1 in the last publication).
 #ifndef CAMRL_ACTOR_ACTOR_H_
 #define CAMRL_ACTOR_ACTOR_H_
 

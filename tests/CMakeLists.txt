@@ -1,1 +1,21 @@
 # tests/: multi-process tests (real processes on loopback, one DDS domain id each).
+# They run build/bin/camrl (env CAMRL_BIN, set by camrl_add_test) and a rogue publisher.
+add_executable(camrl_test_rogue rogue_publisher.cc)
+target_link_libraries(camrl_test_rogue PRIVATE camrl_transport)
+set_target_properties(camrl_test_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
+add_library(camrl_test_harness harness.cc cluster.cc)
+target_link_libraries(camrl_test_harness PUBLIC camrl_run_cli camrl_transport PRIVATE camrl_data)
+target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+
+camrl_add_test(distributed_test SOURCES distributed_test.cc
+               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess)
+target_compile_definitions(distributed_test PRIVATE
+  CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
+camrl_add_test(clean_stop_test SOURCES clean_stop_test.cc LIBS camrl_test_harness LABELS multiprocess)
+
+if(CAMRL_BUILD_TESTS)
+  # The processes under test must be built with the tests.
+  add_dependencies(distributed_test camrl camrl_test_rogue)
+  add_dependencies(clean_stop_test camrl)
+endif()
