@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/tensor.h"
+
 namespace camrl::nn::testing {
 
 struct GradCheckResult {
@@ -20,8 +22,9 @@ struct GradCheckResult {
 
 // Perturbs x[i] for the indices given, comparing d loss / d x[i] from central differences
 // with analytic[i]. `loss` must be deterministic (reseed any dropout RNG inside it).
-inline GradCheckResult CheckGradient(float* x, const std::vector<std::size_t>& indices,
-                                     const std::vector<float>& analytic,
+template <typename Analytic>  // any random-access float container
+GradCheckResult CheckGradient(float* x, const std::vector<std::size_t>& indices,
+                                     const Analytic& analytic,
                                      const std::function<double()>& loss, float eps = 1e-2f,
                                      double atol = 2e-3, double rtol = 2e-2) {
   GradCheckResult r;

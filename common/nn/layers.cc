@@ -154,7 +154,7 @@ void BatchNormBackward(Mode mode, const float* gamma, const BatchNormCache& cach
 
 // ---------------- dropout ----------------
 
-void DropoutForward(float rate, Rng* rng, std::vector<float>* mask, float* x, std::size_t n) {
+void DropoutForward(float rate, Rng* rng, FloatBuffer* mask, float* x, std::size_t n) {
   mask->resize(n);
   const float keep_scale = 1.f / (1.f - rate);
   // 16 random bits per element: 4 elements per 64-bit draw.
@@ -170,7 +170,7 @@ void DropoutForward(float rate, Rng* rng, std::vector<float>* mask, float* x, st
   }
 }
 
-void DropoutBackward(const std::vector<float>& mask, float* d, std::size_t n) {
+void DropoutBackward(const FloatBuffer& mask, float* d, std::size_t n) {
   for (std::size_t i = 0; i < n; ++i) d[i] *= mask[i];
 }
 

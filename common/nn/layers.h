@@ -108,8 +108,8 @@ void BatchNormBackward(Mode mode, const float* gamma, const BatchNormCache& cach
 
 // ---- dropout: keep with prob 1 - rate, scale kept by 1 / (1 - rate) ----
 // mask gets 0 or 1/(1-rate) per element; x *= mask.
-void DropoutForward(float rate, Rng* rng, std::vector<float>* mask, float* x, std::size_t n);
-void DropoutBackward(const std::vector<float>& mask, float* d, std::size_t n);
+void DropoutForward(float rate, Rng* rng, FloatBuffer* mask, float* x, std::size_t n);
+void DropoutBackward(const FloatBuffer& mask, float* d, std::size_t n);
 
 }  // namespace camrl::nn
 

@@ -204,7 +204,8 @@ TEST(BatchNormTest, TrainingUsesBatchStatsAndInferenceUsesRunningStats) {
 
 TEST(DropoutTest, DropsAboutRateAndScalesTheRest) {
   Rng rng(9);
-  std::vector<float> x(20000, 1.f), mask;
+  std::vector<float> x(20000, 1.f);
+  FloatBuffer mask;
   DropoutForward(0.2f, &rng, &mask, x.data(), x.size());
   int dropped = 0;
   for (float v : x) {

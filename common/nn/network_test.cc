@@ -87,7 +87,7 @@ TEST_P(QNetworkGradientTest, EveryTensorMatchesCentralDifferences) {
   auto inputs = RandomTensors(n, 22);
   std::mt19937 rng(23);
   Matrix r = RandomMatrix(5, n, &rng);
-  const std::vector<float> buffers = net.buffers().values();
+  const FloatBuffer buffers = net.buffers().values();
   auto loss = [&] {
     net.buffers().values() = buffers;  // running-stat updates must not leak
     Rng drop(24);
@@ -96,12 +96,12 @@ TEST_P(QNetworkGradientTest, EveryTensorMatchesCentralDifferences) {
   loss();
   net.params().ZeroGrad();
   net.Backward(r);
-  const std::vector<float> grads = net.params().grads();
+  const FloatBuffer grads = net.params().grads();
   const bool dropout = nc.reg == Regularization::kDropout ||
                        nc.reg == Regularization::kBatchNormDropout;
   net.buffers().values() = buffers;
   loss();  // dropout masks of the checked forward (reseeded: the same as Backward's)
-  std::vector<const std::vector<float>*> masks;
+  std::vector<const FloatBuffer*> masks;
   if (dropout)
     for (int b = 0; b < 3; ++b) masks.push_back(&net.trunk().block(b).dropout_mask());
   testing::RefParams P(net.params(), net.buffers());
@@ -206,7 +206,7 @@ TEST(ActorCriticTest, CriticAndActorGradientsMatchCentralDifferences) {
     for (int s = 0; s < n; ++s) l += q[s] * r(0, s);
     return std::make_pair(l, f);
   };
-  const std::vector<float> buffers = net.buffers().values();
+  const FloatBuffer buffers = net.buffers().values();
   const Observations obs = Observations::Tensors(inputs.data(), n);
 
   // Critic: loss = r . Q(s, a), gradient into critic head + trunk (and the actions).
@@ -220,7 +220,7 @@ TEST(ActorCriticTest, CriticAndActorGradientsMatchCentralDifferences) {
   Matrix d_f, d_a;
   net.BackwardCritic(r, true, &d_f, &d_a);
   net.BackwardTrunk(d_f);
-  std::vector<float> grads = net.params().grads();
+  FloatBuffer grads = net.params().grads();
   for (std::size_t i = net.actor_begin(); i < grads.size(); ++i) EXPECT_EQ(grads[i], 0.f);
   CheckAgainstReference(net.params(), &P, [&] { return ref_critic(true, nullptr).first; }, 0,
                         net.actor_begin(), &rng);

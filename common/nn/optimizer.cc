@@ -53,8 +53,8 @@ OptimizerState Optimizer::Save() const {
   OptimizerState s;
   s.kind = OptimizerKindName(options_.kind);
   s.step = step_;
-  s.slots.push_back(s1_);
-  if (options_.kind == OptimizerKind::kAdam) s.slots.push_back(s2_);
+  s.slots.emplace_back(s1_.begin(), s1_.end());
+  if (options_.kind == OptimizerKind::kAdam) s.slots.emplace_back(s2_.begin(), s2_.end());
   return s;
 }
 
@@ -65,8 +65,8 @@ bool Optimizer::Load(const OptimizerState& state) {
   for (const auto& slot : state.slots)
     if (slot.size() != end_ - begin_) return false;
   step_ = state.step;
-  s1_ = state.slots[0];
-  if (want == 2) s2_ = state.slots[1];
+  s1_.assign(state.slots[0].begin(), state.slots[0].end());
+  if (want == 2) s2_.assign(state.slots[1].begin(), state.slots[1].end());
   return true;
 }
 

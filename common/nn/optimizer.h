@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "common/nn/params.h"
+#include "common/nn/tensor.h"
 
 namespace camrl::nn {
 
@@ -50,7 +51,7 @@ class Optimizer {
   OptimizerOptions options_;
   std::size_t begin_, end_;
   std::int64_t step_ = 0;
-  std::vector<float> s1_, s2_;
+  FloatBuffer s1_, s2_;
 };
 
 // L2 norm of grads [begin, end).

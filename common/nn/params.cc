@@ -26,7 +26,7 @@ const TensorInfo* ParamSet::Find(const std::string& name) const {
   return nullptr;
 }
 
-void PolyakUpdate(const std::vector<float>& source, float tau, std::vector<float>* target) {
+void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target) {
   CAMRL_CHECK(source.size() == target->size());
   const float keep = 1.f - tau;
   float* t = target->data();

@@ -9,6 +9,8 @@
 #include <string>
 #include <vector>
 
+#include "common/nn/tensor.h"
+
 namespace camrl::nn {
 
 struct TensorInfo {
@@ -29,10 +31,10 @@ class ParamSet {
   float* grad(std::size_t offset) { return grads_.data() + offset; }
   const float* grad(std::size_t offset) const { return grads_.data() + offset; }
 
-  std::vector<float>& values() { return values_; }
-  const std::vector<float>& values() const { return values_; }
-  std::vector<float>& grads() { return grads_; }
-  const std::vector<float>& grads() const { return grads_; }
+  FloatBuffer& values() { return values_; }
+  const FloatBuffer& values() const { return values_; }
+  FloatBuffer& grads() { return grads_; }
+  const FloatBuffer& grads() const { return grads_; }
   const std::vector<TensorInfo>& tensors() const { return tensors_; }
   std::size_t size() const { return values_.size(); }
 
@@ -42,12 +44,12 @@ class ParamSet {
 
  private:
   std::vector<TensorInfo> tensors_;
-  std::vector<float> values_;
-  std::vector<float> grads_;
+  FloatBuffer values_;
+  FloatBuffer grads_;
 };
 
 // target = tau * source + (1 - tau) * target over [begin, end) of two equally built sets.
-void PolyakUpdate(const std::vector<float>& source, float tau, std::vector<float>* target);
+void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target);
 
 // 64-bit FNV-1a of a string (architecture signatures, checksums).
 std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t seed = 0xcbf29ce484222325ULL);

@@ -112,7 +112,7 @@ class RefParams {
 // Trunk features [n][128] of mean-subtracted inputs x [n][64][64][3]. `masks` (empty, or
 // one per block): dropout masks multiplied into each block's output.
 inline DVec RefTrunk(const RefParams& P, int n, bool bn, bool train, Act act, const DVec& x,
-                     const std::vector<const std::vector<float>*>& masks = {}) {
+                     const std::vector<const FloatBuffer*>& masks = {}) {
   const ConvGeometry g[3] = {{64, 64, 3, 5, 2, 16}, {15, 15, 16, 3, 1, 32}, {6, 6, 32, 3, 1, 64}};
   DVec h = x;
   for (int l = 0; l < 3; ++l) {

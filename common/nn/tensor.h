@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <random>
 #include <string>
+#include <vector>
 
 namespace camrl::nn {
 
@@ -21,6 +22,11 @@ using MatrixMap = Eigen::Map<Matrix>;
 using ConstMatrixMap = Eigen::Map<const Matrix>;
 using VectorMap = Eigen::Map<Vector>;
 using ConstVectorMap = Eigen::Map<const Vector>;
+
+// Float storage aligned for the widest SIMD (64 bytes with AVX-512). Everything the
+// engine reduces over lives in these: Eigen peels unaligned heads differently per address,
+// so plain std::vector storage would make results depend on where malloc put them.
+using FloatBuffer = std::vector<float, Eigen::aligned_allocator<float>>;
 
 enum class Mode {
   kTrain,      // batch-norm batch statistics (and running-stat update), dropout active

@@ -137,7 +137,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
 
   // dz on the pooled elements: through dropout and the activation.
-  std::vector<float>& dz = dcols_;  // reused scratch, resized below for the conv part
+  FloatBuffer& dz = dcols_;  // reused scratch, resized below for the conv part
   dz.assign(d_out, d_out + pooled);
   if (dropout_ && mode_ == Mode::kTrain) DropoutBackward(mask_, dz.data(), pooled);
   {

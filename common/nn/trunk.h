@@ -41,7 +41,7 @@ class ConvBlock {
   }
   const ConvGeometry& geometry() const { return geometry_; }
   // Dropout mask of the last kTrain forward (0 or 1/(1-rate) per output element).
-  const std::vector<float>& dropout_mask() const { return mask_; }
+  const FloatBuffer& dropout_mask() const { return mask_; }
 
  private:
   ConvGeometry geometry_;
@@ -54,12 +54,12 @@ class ConvBlock {
   int n_ = 0;
   const float* x_ = nullptr;
   const std::uint8_t* frames_ = nullptr;
-  std::vector<float> y_;                 // conv output + bias [cout x n*oh*ow]
+  FloatBuffer y_;                 // conv output + bias [cout x n*oh*ow]
   std::vector<std::int32_t> argmax_;     // per pooled element: index into y_
-  std::vector<float> a_;                 // pooled activations (before dropout)
-  std::vector<float> mask_;              // dropout mask
+  FloatBuffer a_;                 // pooled activations (before dropout)
+  FloatBuffer mask_;              // dropout mask
   Vector mean_, inv_std_, scale_, shift_;
-  std::vector<float> cols_, dcols_, dy_;
+  FloatBuffer cols_, dcols_, dy_;
 };
 
 // conv blocks + flatten + FC 128 act. Output features [128 x n].
@@ -80,9 +80,9 @@ class Trunk {
   std::vector<ConvBlock> blocks_;
   Dense fc_;
   Act act_;
-  std::vector<float> out1_, out2_;  // block outputs
+  FloatBuffer out1_, out2_;  // block outputs
   Matrix flat_, features_;          // block 3 output [256 x n], FC output
-  std::vector<float> d1_, d2_;
+  FloatBuffer d1_, d2_;
   Matrix d_flat_, d_pre_;
 };
 

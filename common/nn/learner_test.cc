@@ -1,0 +1,263 @@
+// The update rules: Double-DQN targets and steps, DDPG's actor direction, supervised
+// fitting, determinism and snapshot/restore.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "common/frame.h"
+#include "common/nn/ddpg_learner.h"
+#include "common/nn/ddqn_learner.h"
+#include "common/nn/losses.h"
+#include "common/nn/pose_regressor.h"
+
+namespace camrl::nn {
+namespace {
+
+std::vector<std::uint8_t> RandomFrames(int n, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::vector<std::uint8_t> f(std::size_t(n) * kFrameBytes);
+  for (auto& v : f) v = static_cast<std::uint8_t>(rng() & 0xff);
+  return f;
+}
+
+// Makes the Q output independent of the input: last kernel 0, bias = q.
+void SetConstantQ(QNetwork* net, const std::vector<float>& q) {
+  const TensorInfo* k = net->params().Find("q/kernel");
+  const TensorInfo* b = net->params().Find("q/bias");
+  std::fill(net->params().data(k->offset), net->params().data(k->offset) + k->size, 0.f);
+  std::copy(q.begin(), q.end(), net->params().data(b->offset));
+}
+
+DdqnOptions SmallDdqn(int actions) {
+  DdqnOptions o;
+  o.network.outputs = actions;
+  return o;
+}
+
+TEST(DdqnTest, TargetIsRewardPlusDiscountedTargetValueOfOnlineArgmax) {
+  DdqnLearner learner(SmallDdqn(3));
+  SetConstantQ(&learner.online(), {1.f, 3.f, 2.f});     // online argmax at s': action 1
+  SetConstantQ(&learner.target(), {10.f, 20.f, 30.f});  // target evaluates action 1: 20
+  auto s = RandomFrames(2, 1), s2 = RandomFrames(2, 2);
+  std::int32_t actions[2] = {0, 2};
+  float rewards[2] = {0.5f, -1.f}, discounts[2] = {0.95f, 0.f};  // second is terminal
+  DdqnBatch batch{s.data(), actions, rewards, s2.data(), discounts, 2};
+  float y[2];
+  learner.ComputeTargets(batch, y);
+  EXPECT_FLOAT_EQ(y[0], 0.5f + 0.95f * 20.f);  // plain DQN would use max = 30
+  EXPECT_FLOAT_EQ(y[1], -1.f);
+  // Loss of the update: Huber(Q(s, a) - y) with Q(s, .) = (1, 3, 2).
+  const DdqnStats st = learner.Update(batch);
+  const double x0 = 1.0 - 19.5, x1 = 2.0 - (-1.0);
+  EXPECT_NEAR(st.loss, ((std::fabs(x0) - 0.5) + (std::fabs(x1) - 0.5)) / 2, 1e-4);
+  EXPECT_NEAR(st.mean_q, 3.f, 1e-5);
+  EXPECT_EQ(learner.step(), 1);
+
+  DdqnOptions plain = SmallDdqn(3);
+  plain.double_q = false;
+  DdqnLearner dqn(plain);
+  SetConstantQ(&dqn.online(), {1.f, 3.f, 2.f});
+  SetConstantQ(&dqn.target(), {10.f, 20.f, 30.f});
+  dqn.ComputeTargets(batch, y);
+  EXPECT_FLOAT_EQ(y[0], 0.5f + 0.95f * 30.f);
+}
+
+TEST(DdqnTest, UpdateMovesTakenActionTowardTargetAndSoftUpdatesTarget) {
+  DdqnOptions o = SmallDdqn(3);
+  o.optimizer.learning_rate = 1e-3f;
+  DdqnLearner learner(o);
+  auto s = RandomFrames(8, 3), s2 = RandomFrames(8, 4);
+  std::vector<std::int32_t> actions(8, 1);
+  std::vector<float> rewards(8, 5.f), discounts(8, 0.f);  // y = 5 for every sample
+  DdqnBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), 8};
+  const FloatBuffer target_before = learner.target().params().values();
+  std::vector<float> q(8 * 3);
+  learner.QValues(Observations::Frames(s.data(), 8), q.data());
+  double before = 0;
+  for (int i = 0; i < 8; ++i) before += std::fabs(q[i * 3 + 1] - 5.f);
+  float first_loss = 0, last_loss = 0;
+  for (int it = 0; it < 30; ++it) {
+    const float l = learner.Update(batch).loss;
+    if (it == 0) first_loss = l;
+    last_loss = l;
+  }
+  EXPECT_LT(last_loss, first_loss);
+  learner.QValues(Observations::Frames(s.data(), 8), q.data());
+  double after = 0;
+  for (int i = 0; i < 8; ++i) after += std::fabs(q[i * 3 + 1] - 5.f);
+  EXPECT_LT(after, before);
+  // Target moved, but only by a little (tau 0.001 per update).
+  const auto& online = learner.online().params().values();
+  const auto& target = learner.target().params().values();
+  double moved = 0, gap = 0;
+  for (std::size_t i = 0; i < target.size(); ++i) {
+    moved += std::fabs(target[i] - target_before[i]);
+    gap += std::fabs(online[i] - target_before[i]);
+  }
+  EXPECT_GT(moved, 0.0);
+  EXPECT_LT(moved, 0.05 * gap);
+}
+
+TEST(DdqnTest, SameSeedSameUpdatesGiveIdenticalWeights) {
+  DdqnOptions o = SmallDdqn(5);
+  o.network.trunk.regularization = Regularization::kBatchNormDropout;  // uses the RNG
+  DdqnLearner a(o), b(o);
+  auto s = RandomFrames(4, 5), s2 = RandomFrames(4, 6);
+  std::vector<std::int32_t> actions = {0, 1, 2, 4};
+  std::vector<float> rewards = {1, 0, 0.5f, 0.2f}, discounts(4, 0.95f);
+  DdqnBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), 4};
+  for (int i = 0; i < 3; ++i) {
+    a.Update(batch);
+    b.Update(batch);
+  }
+  EXPECT_EQ(a.online().params().values(), b.online().params().values());
+  EXPECT_EQ(a.target().buffers().values(), b.target().buffers().values());
+}
+
+TEST(DdqnTest, RestoreFromSnapshotContinuesIdentically) {
+  DdqnOptions o = SmallDdqn(5);
+  o.network.trunk.regularization = Regularization::kBatchNormDropout;
+  DdqnLearner a(o);
+  auto s = RandomFrames(4, 7), s2 = RandomFrames(4, 8);
+  std::vector<std::int32_t> actions = {0, 1, 2, 4};
+  std::vector<float> rewards = {1, 0, 0.5f, 0.2f}, discounts(4, 0.95f);
+  DdqnBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), 4};
+  a.Update(batch);
+  DdqnOptions other = o;
+  other.seed = 99;  // different init: everything must come from the snapshot
+  DdqnLearner b(other);
+  ASSERT_TRUE(b.Restore(a.Snapshot()).ok());
+  EXPECT_EQ(b.step(), 1);
+  a.Update(batch);
+  b.Update(batch);
+  EXPECT_EQ(a.online().params().values(), b.online().params().values());
+  EXPECT_EQ(a.target().params().values(), b.target().params().values());
+}
+
+TEST(DdqnTest, RestoreRejectsAnotherArchitectureAndLeavesLearnerUnchanged) {
+  DdqnLearner five(SmallDdqn(5)), seven(SmallDdqn(7));
+  const FloatBuffer before = seven.online().params().values();
+  Status s = seven.Restore(five.Snapshot());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("architecture mismatch"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("q_net(outputs=5"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("q_net(outputs=7"), std::string::npos) << s.message();
+  EXPECT_EQ(seven.online().params().values(), before);
+  LearnerState wrong = five.Snapshot();
+  wrong.algorithm = "ddpg";
+  EXPECT_FALSE(five.Restore(wrong).ok());
+}
+
+TEST(QNetworkFitTest, FitsASmallFixedRegressionTenfold) {
+  QNetworkOptions qo;
+  qo.outputs = 7;
+  QNetwork net(qo, 11);
+  const int n = 8;
+  auto frames = RandomFrames(n, 12);
+  std::mt19937 rng(13);
+  std::normal_distribution<float> d(0.f, 1.f);
+  Matrix target(7, n);
+  for (Eigen::Index i = 0; i < target.size(); ++i) target.data()[i] = d(rng);
+  OptimizerOptions oo;
+  oo.kind = OptimizerKind::kAdam;
+  oo.learning_rate = 1e-3f;
+  Optimizer opt(oo, 0, net.params().size());
+  Matrix grad;
+  float first = 0, last = 0;
+  Rng drop(1);
+  for (int it = 0; it < 150; ++it) {
+    const Matrix& q = net.Forward(Observations::Frames(frames.data(), n), Mode::kTrain, &drop);
+    last = MseLoss(q, target, &grad);
+    if (it == 0) first = last;
+    net.params().ZeroGrad();
+    net.Backward(grad);
+    opt.Step(&net.params());
+  }
+  EXPECT_LT(last, first / 10) << "first " << first << " last " << last;
+}
+
+TEST(DdpgTest, ActorStepMovesTheActionTowardHigherQ) {
+  DdpgOptions o;
+  o.critic_optimizer.learning_rate = 0.f;  // freeze the critic: only the actor moves
+  o.actor_optimizer.learning_rate = 1e-3f;
+  o.network.output_init_stddev = 0.05f;
+  DdpgLearner learner(o);
+  const int n = 6;
+  auto s = RandomFrames(n, 21), s2 = RandomFrames(n, 22);
+  std::vector<float> actions(n * 3, 0.f), rewards(n, 1.f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  const std::vector<float> critic_before(learner.online().params().values().begin(),
+                                         learner.online().params().values().begin() +
+                                             learner.online().actor_begin());
+  const DdpgStats first = learner.Update(batch);
+  DdpgStats last = first;
+  for (int i = 0; i < 10; ++i) last = learner.Update(batch);
+  // Q(s, mu(s)) under the (frozen) critic went up.
+  EXPECT_GT(last.mean_policy_q, first.mean_policy_q + 1e-4f)
+      << first.mean_policy_q << " -> " << last.mean_policy_q;
+  const std::vector<float> critic_after(learner.online().params().values().begin(),
+                                        learner.online().params().values().begin() +
+                                            learner.online().actor_begin());
+  EXPECT_EQ(critic_before, critic_after);
+}
+
+TEST(DdpgTest, CriticLearnsTheTdTarget) {
+  DdpgOptions o;
+  o.critic_optimizer.learning_rate = 1e-3f;
+  DdpgLearner learner(o);
+  const int n = 8;
+  auto s = RandomFrames(n, 23), s2 = RandomFrames(n, 24);
+  std::vector<float> actions(n * 3, 0.3f), rewards(n, 2.f), discounts(n, 0.f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  const float first = learner.Update(batch).critic_loss;
+  float last = first;
+  for (int i = 0; i < 40; ++i) last = learner.Update(batch).critic_loss;
+  EXPECT_LT(last, first / 4) << first << " -> " << last;
+  std::vector<float> a(n * 3);
+  learner.Act(Observations::Frames(s.data(), n), a.data());
+  for (float v : a) EXPECT_LE(std::fabs(v), 1.f);
+}
+
+TEST(DdpgTest, RestoreFromSnapshotContinuesIdentically) {
+  DdpgLearner a{DdpgOptions{}};
+  const int n = 4;
+  auto s = RandomFrames(n, 25), s2 = RandomFrames(n, 26);
+  std::vector<float> actions(n * 3, -0.2f), rewards(n, 0.5f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  a.Update(batch);
+  DdpgOptions other;
+  other.seed = 7;
+  DdpgLearner b(other);
+  ASSERT_TRUE(b.Restore(a.Snapshot()).ok());
+  a.Update(batch);
+  b.Update(batch);
+  EXPECT_EQ(a.online().params().values(), b.online().params().values());
+}
+
+TEST(PoseRegressorTest, StepsReduceTheErrorAndPredictReturnsDegrees) {
+  PoseRegressorOptions o;
+  // No BN: inference output equals the trained one without waiting for running statistics.
+  o.trunk.regularization = Regularization::kNone;
+  o.optimizer.kind = OptimizerKind::kAdam;
+  o.optimizer.learning_rate = 1e-3f;
+  PoseRegressor pose(o);
+  const int n = 6;
+  auto frames = RandomFrames(n, 31);
+  std::vector<float> truth = {-60, 90, -30, -45, 0, 0, 15, 30, 30, -90, 60, 45};
+  const float first = pose.Step(Observations::Frames(frames.data(), n), truth.data());
+  float last = first;
+  for (int i = 0; i < 60; ++i) last = pose.Step(Observations::Frames(frames.data(), n), truth.data());
+  EXPECT_LT(last, first / 5);
+  std::vector<float> pred(n * 2);
+  pose.Predict(Observations::Frames(frames.data(), n), pred.data());
+  // Degrees, not normalised units: the squared error / 90^2 is the training loss (the
+  // loss was taken before the last step, so allow some slack).
+  double se = 0;
+  for (int i = 0; i < n * 2; ++i) se += std::pow(pred[i] - truth[i], 2);
+  EXPECT_LT(se / (n * 2) / (90.0 * 90.0), last * 1.5 + 1e-3);
+  EXPECT_GT(se / (n * 2) / (90.0 * 90.0), last * 0.3);
+}
+
+}  // namespace
+}  // namespace camrl::nn
