@@ -1,10 +1,121 @@
+// `camrl learner`: the learner service (learner_service.h) over DDS (dds_link.h).
+#include <csignal>
+#include <cstdio>
+
 #include "common/cli/commands.h"
+#include "common/config/config.h"
+#include "learner/dds_link.h"
+#include "learner/learner_service.h"
+#include "learner/splits.h"
 
 namespace camrl::cli {
+namespace {
+
+// Set by SIGINT/SIGTERM; the service checkpoints and exits cleanly. A signal handler can
+// only reach a static.
+std::atomic<bool> g_interrupted{false};
+static_assert(std::atomic<bool>::is_always_lock_free);
+
+void OnSignal(int) { g_interrupted.store(true); }
+
+void InstallSignalHandlers() {
+  struct sigaction sa {};
+  sa.sa_handler = OnSignal;
+  sigemptyset(&sa.sa_mask);
+  sigaction(SIGINT, &sa, nullptr);
+  sigaction(SIGTERM, &sa, nullptr);
+}
+
+struct LearnerArgs {
+  std::string config;
+  int domain = -1;
+  std::string experiment, run_dir, data;
+  long long total_updates = -1;
+  bool quiet = false;
+};
+
+Status RunLearner(const LearnerArgs& args) {
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfig(args.config));
+  if (args.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(args.domain));
+  if (!args.experiment.empty()) config.set_name(args.experiment);
+  if (!args.data.empty()) config.mutable_data()->set_dir(args.data);
+  if (args.total_updates >= 0) {
+    config.mutable_learner()->set_total_updates(static_cast<std::uint64_t>(args.total_updates));
+  }
+  std::string run_dir = !args.run_dir.empty() ? args.run_dir : config.learner().run_dir();
+  if (run_dir.empty()) run_dir = "runs/" + config.name();
+  config.mutable_learner()->set_run_dir(run_dir);
+  if (config.data().dir().empty() && config.data().synthetic()) {
+    config.mutable_data()->set_dir(run_dir + "/data");  // where `camrl run` generates it
+  }
+  Status valid = config::Validate(config);
+  if (!valid.ok()) return valid.WithContext(args.config + " (with command-line overrides)");
+
+  InstallSignalHandlers();
+  if (!args.quiet) {
+    std::printf("learner: %s %s on %s, experiment '%s' domain %u, run directory %s\n",
+                config.learner().algorithm().c_str(), config.env().reward().c_str(),
+                config.env().kind().c_str(), config.name().c_str(), config.domain_id(),
+                run_dir.c_str());
+    std::fflush(stdout);
+  }
+  CAMRL_ASSIGN_OR_RETURN(learner::Splits splits, learner::LoadSplits(config, config.data().dir()));
+  if (!args.quiet) {
+    std::printf("learner: train persons %s: %zu subjects from %s\n", splits.train_persons.c_str(),
+                splits.train->subjects.size(), config.data().dir().c_str());
+  }
+  if (splits.test == nullptr) {
+    std::fprintf(stderr, "camrl learner: note: test split skipped: %s\n", splits.test_note.c_str());
+  } else if (!args.quiet) {
+    std::printf("learner: test persons %s: %zu subjects (final table only)\n",
+                splits.test_persons.c_str(), splits.test->subjects.size());
+  }
+
+  CAMRL_ASSIGN_OR_RETURN(transport::Participant participant,
+                         transport::Participant::Create(config.domain_id(), config.name()));
+  transport::SampleClientOptions sample;
+  sample.learner_id = config.learner().id();
+  sample.batch_size = config.learner().batch();
+  sample.in_flight = static_cast<int>(std::max<std::uint32_t>(2, config.learner().requests_in_flight()));
+  sample.expected_action_dim = config::ActionDim(config);
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::DdsBatchSource> source,
+                         learner::DdsBatchSource::Create(participant, sample));
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::DdsServiceLink> link,
+                         learner::DdsServiceLink::Create(participant, config.learner().id()));
+
+  learner::ServiceOptions options;
+  options.run_dir = run_dir;
+  options.quiet = args.quiet;
+  options.interrupted = &g_interrupted;
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::LearnerService> service,
+                         learner::LearnerService::Create(config, std::move(splits), options));
+  CAMRL_ASSIGN_OR_RETURN(learner::RunOutcome outcome, service->Run(source.get(), link.get()));
+  (void)outcome;
+  return Status::Ok();
+}
+
+}  // namespace
 
 void AddLearnerCommand(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("learner", "The learner service (not built yet)");
-  cmd->callback([] { ExitOnError("learner", UnavailableError("not built yet")); });
+  auto args = std::make_shared<LearnerArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "learner",
+      "The learner service: trains DDQN/DDPG on batches from `camrl replay`, broadcasts weights,\n"
+      "evaluates on the train split, keeps best.ckpt and writes the run directory");
+  cmd->add_option("--config", args->config, "Experiment config (protobuf text format)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--domain", args->domain, "DDS domain id (overrides domain_id)")
+      ->check(CLI::Range(0, 230));
+  cmd->add_option("--experiment", args->experiment, "Experiment name / DDS partition (overrides name)");
+  cmd->add_option("--run-dir", args->run_dir,
+                  "Run directory (overrides learner.run_dir; default runs/<name>)");
+  cmd->add_option("--data", args->data, "HPID-layout data directory (overrides data.dir)");
+  cmd->add_option("--total-updates", args->total_updates,
+                  "Updates to train (overrides learner.total_updates)")
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--quiet", args->quiet, "No progress lines on stdout");
+  cmd->callback([args] { ExitOnError("learner", RunLearner(*args)); });
 }
 
 }  // namespace camrl::cli

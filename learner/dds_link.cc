@@ -1,0 +1,60 @@
+#include "learner/dds_link.h"
+
+namespace camrl::learner {
+
+StatusOr<std::unique_ptr<DdsBatchSource>> DdsBatchSource::Create(
+    const transport::Participant& participant, const transport::SampleClientOptions& options) {
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<transport::SampleClient> client,
+                         transport::SampleClient::Create(participant, options));
+  return std::unique_ptr<DdsBatchSource>(new DdsBatchSource(std::move(client)));
+}
+
+Status DdsBatchSource::Next(transport::SampleBatch* batch, std::chrono::milliseconds timeout,
+                            const std::atomic<bool>* cancel) {
+  if (!server_matched_) {
+    Status s = client_->WaitForServer(timeout);
+    if (s.code() == StatusCode::kDeadlineExceeded) {
+      return DeadlineExceededError("no replay service matched yet (" + s.message() + ")");
+    }
+    CAMRL_RETURN_IF_ERROR(s);
+    server_matched_ = true;
+  }
+  Status s = client_->Next(batch, timeout, cancel);
+  if (s.code() == StatusCode::kDeadlineExceeded) {
+    return DeadlineExceededError("the replay has not answered (still filling up to "
+                                 "replay.min_size_to_sample, or rate-limited by actors)");
+  }
+  return s;
+}
+
+StatValues DdsBatchSource::Counters() const {
+  const transport::SampleClient::Counters c = client_->counters();
+  return {{"wait_ns", static_cast<double>(c.wait_ns)},
+          {"requests_sent", static_cast<double>(c.requests_sent)},
+          {"requests_resent", static_cast<double>(c.requests_resent)},
+          {"replies_received", static_cast<double>(c.replies_received)},
+          {"replies_rejected", static_cast<double>(c.replies_rejected)}};
+}
+
+StatusOr<std::unique_ptr<DdsServiceLink>> DdsServiceLink::Create(
+    const transport::Participant& participant, std::uint32_t learner_id) {
+  std::unique_ptr<DdsServiceLink> link(new DdsServiceLink());
+  CAMRL_ASSIGN_OR_RETURN(link->weights_, transport::WeightsPublisher::Create(participant));
+  CAMRL_ASSIGN_OR_RETURN(link->stats_, transport::StatsPublisher::Create(participant, "learner", learner_id));
+  CAMRL_ASSIGN_OR_RETURN(link->control_, transport::ControlChannel::Create(participant));
+  return link;
+}
+
+Status DdsServiceLink::PublishWeights(transport::Weights* weights) {
+  return weights_->Publish(weights);
+}
+
+Status DdsServiceLink::PublishStats(const StatValues& values) { return stats_->Publish(values); }
+
+bool DdsServiceLink::stop_requested() const { return control_->stop_requested(); }
+
+Status DdsServiceLink::RequestStop(const std::string& reason) {
+  return control_->RequestStop(reason);
+}
+
+}  // namespace camrl::learner

@@ -1,0 +1,32 @@
+// The learned-agent hook of `camrl eval` (common/env/agent.h): "dqn" and "ddpg" read the
+// learner checkpoint named by --checkpoint.
+#include "common/env/agent.h"
+#include "learner/network_agents.h"
+
+namespace camrl::env {
+namespace {
+
+StatusOr<std::string> CheckpointArg(const AgentArgs& args, const char* agent) {
+  if (args.checkpoint.empty()) {
+    return InvalidArgumentError(std::string("agent ") + agent +
+                                " needs --checkpoint FILE (a run's best.ckpt or ckpt-<step>.pb)");
+  }
+  return args.checkpoint;
+}
+
+}  // namespace
+
+void AddLearnedAgents(AgentRegistry* registry) {
+  registry->Add("dqn", "greedy Double-DQN network from --checkpoint (dcs, ccs)",
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "dqn"));
+                  return learner::LoadDqnAgent(path, args.kind);
+                });
+  registry->Add("ddpg", "deterministic DDPG actor from --checkpoint (ccs-cont)",
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "ddpg"));
+                  return learner::LoadDdpgAgent(path, args.kind);
+                });
+}
+
+}  // namespace camrl::env

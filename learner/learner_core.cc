@@ -1,0 +1,210 @@
+#include "learner/learner_core.h"
+
+#include <cmath>
+
+#include "common/config/config.h"
+#include "common/nn/checkpoint/checkpoint.h"
+#include "learner/network_agents.h"
+
+namespace camrl::learner {
+namespace {
+
+StatusOr<nn::TrunkOptions> TrunkFromConfig(const LearnerConfig& l) {
+  nn::TrunkOptions trunk;
+  if (l.activation() == "elu") {
+    trunk.activation = nn::Activation::kElu;
+  } else if (l.activation() == "relu") {
+    trunk.activation = nn::Activation::kRelu;
+  } else {
+    return InvalidArgumentError("learner.activation: unknown value '" + l.activation() + "'");
+  }
+  const std::string& r = l.regularisation();
+  if (r == "batchnorm") {
+    trunk.regularization = nn::Regularization::kBatchNorm;
+  } else if (r == "none") {
+    trunk.regularization = nn::Regularization::kNone;
+  } else if (r == "dropout") {
+    trunk.regularization = nn::Regularization::kDropout;
+  } else if (r == "batchnorm+dropout") {
+    trunk.regularization = nn::Regularization::kBatchNormDropout;
+  } else {
+    return InvalidArgumentError("learner.regularisation: unknown value '" + r + "'");
+  }
+  trunk.dropout_rate = l.dropout();
+  return trunk;
+}
+
+StatusOr<nn::OptimizerOptions> OptimizerFromConfig(const LearnerConfig& l, float lr) {
+  nn::OptimizerOptions o;
+  if (l.optimizer() == "rmsprop") {
+    o.kind = nn::OptimizerKind::kRmsProp;
+  } else if (l.optimizer() == "adam") {
+    o.kind = nn::OptimizerKind::kAdam;
+  } else {
+    return InvalidArgumentError("learner.optimizer: unknown value '" + l.optimizer() + "'");
+  }
+  o.learning_rate = lr;
+  o.clip_norm = l.grad_clip();
+  return o;
+}
+
+Status CheckBatchSizes(const transport::SampleBatch& b, int action_dim, int num_actions) {
+  const std::size_t n = b.batch_size;
+  if (n == 0) return InvalidArgumentError("empty sample batch");
+  if (b.obs.size() != n * kFrameBytes || b.next_obs.size() != n * kFrameBytes ||
+      b.rewards.size() != n || b.terminals.size() != n) {
+    return InvalidArgumentError("sample batch vectors disagree with batch_size " +
+                                std::to_string(n));
+  }
+  if (static_cast<int>(b.action_dim) != action_dim) {
+    return InvalidArgumentError("sample batch action_dim " + std::to_string(b.action_dim) +
+                                ", the learner expects " + std::to_string(action_dim));
+  }
+  if (action_dim == 0) {
+    if (b.actions.size() != n) return InvalidArgumentError("sample batch has too few actions");
+    for (std::int32_t a : b.actions) {
+      if (a < 0 || a >= num_actions) {
+        return InvalidArgumentError("sample batch action " + std::to_string(a) + " out of range");
+      }
+    }
+  } else if (b.continuous_actions.size() != n * action_dim) {
+    return InvalidArgumentError("sample batch has too few continuous actions");
+  }
+  for (float r : b.rewards) {
+    if (!std::isfinite(r)) return InvalidArgumentError("sample batch has a non-finite reward");
+  }
+  return Status::Ok();
+}
+
+}  // namespace
+
+void TerminalsToDiscounts(const std::vector<std::uint8_t>& terminals, float gamma,
+                          std::vector<float>* discounts) {
+  discounts->resize(terminals.size());
+  for (std::size_t i = 0; i < terminals.size(); ++i) (*discounts)[i] = terminals[i] ? 0.f : gamma;
+}
+
+StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config) {
+  const LearnerConfig& l = config.learner();
+  nn::DdqnOptions o;
+  o.network.outputs = config::NumActions(config);
+  if (o.network.outputs < 1) {
+    return InvalidArgumentError("learner.algorithm: ddqn needs a discrete env.kind, not '" +
+                                config.env().kind() + "'");
+  }
+  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  CAMRL_ASSIGN_OR_RETURN(o.optimizer, OptimizerFromConfig(l, l.lr()));
+  o.tau = l.tau();
+  o.huber_delta = l.huber_delta();
+  o.seed = l.seed();
+  return o;
+}
+
+StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) {
+  const LearnerConfig& l = config.learner();
+  nn::DdpgOptions o;
+  o.network.action_dims = config::ActionDim(config);
+  if (o.network.action_dims < 1) {
+    return InvalidArgumentError("learner.algorithm: ddpg needs env.kind ccs-cont, not '" +
+                                config.env().kind() + "'");
+  }
+  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  CAMRL_ASSIGN_OR_RETURN(o.actor_optimizer, OptimizerFromConfig(l, l.lr()));
+  CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
+  o.tau = l.tau();
+  o.seed = l.seed();
+  return o;
+}
+
+StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config) {
+  StatusOr<env::EnvKind> kind = env::ParseEnvKind(config.env().kind());
+  if (!kind.ok()) return kind.status().WithContext("env.kind");
+  return kind;
+}
+
+StatusOr<env::EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
+  env::EnvOptions o;
+  StatusOr<env::RewardKind> reward = env::ParseRewardKind(config.env().reward());
+  if (!reward.ok()) return reward.status().WithContext("env.reward");
+  o.reward.kind = *reward;
+  o.reward.e_thres = config.env().e_thres();
+  o.reward.a_p = config.env().a_p();
+  o.reward.a_r = config.env().a_r();
+  Status s = env::ValidateRewardOptions(o.reward);
+  if (!s.ok()) return s.WithContext("env");
+  return o;
+}
+
+double EvalScore(const env::EvalResult& r) {
+  if (r.kind == env::EnvKind::kDcs) return r.tilt_error_deg + r.pan_error_deg;
+  return r.position_error_px + r.zoom_error_px;
+}
+
+StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfig& config) {
+  std::unique_ptr<LearnerCore> core(new LearnerCore());
+  CAMRL_ASSIGN_OR_RETURN(core->kind_, EnvKindFromConfig(config));
+  core->algorithm_ = config.learner().algorithm();
+  core->gamma_ = config.learner().gamma();
+  if (core->algorithm_ == "ddqn") {
+    CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
+    core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
+    core->agent_ = std::make_unique<QNetworkAgent>(&core->ddqn_->online(), "ddqn");
+  } else if (core->algorithm_ == "ddpg") {
+    CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
+    core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
+    core->agent_ = std::make_unique<ActorCriticAgent>(&core->ddpg_->online(), "ddpg");
+  } else {
+    return InvalidArgumentError("learner.algorithm: unknown value '" + core->algorithm_ +
+                                "' (expected ddqn or ddpg)");
+  }
+  return core;
+}
+
+std::int64_t LearnerCore::step() const { return ddqn_ ? ddqn_->step() : ddpg_->step(); }
+
+int LearnerCore::action_dim() const { return ddpg_ ? ddpg_->online().options().action_dims : 0; }
+
+StatusOr<UpdateStats> LearnerCore::Update(const transport::SampleBatch& b) {
+  const int num_actions = ddqn_ ? ddqn_->online().options().outputs : 0;
+  CAMRL_RETURN_IF_ERROR(CheckBatchSizes(b, action_dim(), num_actions));
+  TerminalsToDiscounts(b.terminals, gamma_, &discounts_);
+  UpdateStats out;
+  if (ddqn_) {
+    nn::DdqnBatch batch{b.obs.data(), b.actions.data(), b.rewards.data(), b.next_obs.data(),
+                        discounts_.data(), static_cast<int>(b.batch_size)};
+    nn::DdqnStats s = ddqn_->Update(batch);
+    out.loss = s.loss;
+    out.mean_q = s.mean_q;
+  } else {
+    nn::DdpgBatch batch{b.obs.data(), b.continuous_actions.data(), b.rewards.data(),
+                        b.next_obs.data(), discounts_.data(), static_cast<int>(b.batch_size)};
+    nn::DdpgStats s = ddpg_->Update(batch);
+    out.loss = s.critic_loss;
+    out.mean_q = s.mean_q;
+  }
+  return out;
+}
+
+StatusOr<env::EvalResult> LearnerCore::Evaluate(std::shared_ptr<const env::EnvData> data,
+                                                const env::EvalOptions& options) {
+  return env::Evaluate(kind_, std::move(data), *agent_, options);
+}
+
+std::string LearnerCore::SerializeOnlineWeights(std::int64_t version) const {
+  if (ddqn_) return checkpoint::SerializeWeights(ddqn_->online(), version, step());
+  return checkpoint::SerializeWeights(ddpg_->online(), version, step());
+}
+
+std::uint64_t LearnerCore::architecture_hash() const {
+  return ddqn_ ? ddqn_->online().signature_hash() : ddpg_->online().signature_hash();
+}
+
+nn::LearnerState LearnerCore::Snapshot() const {
+  return ddqn_ ? ddqn_->Snapshot() : ddpg_->Snapshot();
+}
+
+Status LearnerCore::Restore(const nn::LearnerState& state) {
+  return ddqn_ ? ddqn_->Restore(state) : ddpg_->Restore(state);
+}
+
+}  // namespace camrl::learner

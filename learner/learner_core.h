@@ -1,0 +1,86 @@
+// The transport-free heart of the learner: one Double-DQN or DDPG learner built from the
+// experiment config, fed with replay batches, evaluated greedily, snapshotted for
+// checkpoints and serialised for weight broadcasts. The service (learner_service.h) adds
+// the loop, the run directory and the transport around it.
+#ifndef CAMRL_LEARNER_LEARNER_CORE_H_
+#define CAMRL_LEARNER_LEARNER_CORE_H_
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/env/agent.h"
+#include "common/env/evaluate.h"
+#include "common/nn/ddpg_learner.h"
+#include "common/nn/ddqn_learner.h"
+#include "common/status.h"
+#include "common/transport/messages.h"
+#include "idl/config.pb.h"
+
+namespace camrl::learner {
+
+// discounts[i] = terminals[i] ? 0 : gamma (a terminal transition has no bootstrap).
+void TerminalsToDiscounts(const std::vector<std::uint8_t>& terminals, float gamma,
+                          std::vector<float>* discounts);
+
+// The learners' options from a validated config (learner.* hyper-parameters).
+StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config);
+StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config);
+// Env kind, reward and episode options of the config (env.*).
+StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config);
+StatusOr<env::EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config);
+
+// Lower is better: DCS tilt + pan error (degrees), CCS position + zoom error (pixels).
+// The paper's model selection criterion.
+double EvalScore(const env::EvalResult& result);
+
+struct UpdateStats {
+  float loss = 0;    // DDQN Huber loss / DDPG critic loss
+  float mean_q = 0;  // DDQN mean max_a Q(s, a) / DDPG mean Q(s, a)
+};
+
+class LearnerCore {
+ public:
+  // InvalidArgument for a config whose algorithm / env kind / options are not usable.
+  static StatusOr<std::unique_ptr<LearnerCore>> Create(const ExperimentConfig& config);
+
+  // One update on a replay batch. InvalidArgument (learner unchanged) when the batch does
+  // not fit: empty, vector sizes disagreeing with batch_size, wrong action kind or range.
+  StatusOr<UpdateStats> Update(const transport::SampleBatch& batch);
+
+  const std::string& algorithm() const { return algorithm_; }  // "ddqn" | "ddpg"
+  env::EnvKind kind() const { return kind_; }
+  std::int64_t step() const;
+  // 0 discrete, 3 continuous (the replies' action_dim).
+  int action_dim() const;
+
+  // The greedy agent of the online network (borrowed: valid while this core lives; do not
+  // use it during Update).
+  env::Agent& greedy_agent() { return *agent_; }
+  // Evaluate() of the greedy agent.
+  StatusOr<env::EvalResult> Evaluate(std::shared_ptr<const env::EnvData> data,
+                                     const env::EvalOptions& options);
+
+  // The weights payload of the online network (DDQN) / online actor-critic (DDPG).
+  std::string SerializeOnlineWeights(std::int64_t version) const;
+  std::uint64_t architecture_hash() const;
+
+  nn::LearnerState Snapshot() const;
+  Status Restore(const nn::LearnerState& state);
+
+ private:
+  LearnerCore() = default;
+
+  std::string algorithm_;
+  env::EnvKind kind_ = env::EnvKind::kDcs;
+  float gamma_ = 0.95f;
+  std::unique_ptr<nn::DdqnLearner> ddqn_;
+  std::unique_ptr<nn::DdpgLearner> ddpg_;
+  std::unique_ptr<env::Agent> agent_;
+  std::vector<float> discounts_;  // reused per batch
+};
+
+}  // namespace camrl::learner
+
+#endif  // CAMRL_LEARNER_LEARNER_CORE_H_

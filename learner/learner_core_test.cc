@@ -1,0 +1,107 @@
+#include "learner/learner_core.h"
+
+#include <gtest/gtest.h>
+
+#include "learner/test_support.h"
+
+namespace camrl::learner {
+namespace {
+
+using testing::RandomBatch;
+using testing::TestConfig;
+
+TEST(TerminalsToDiscounts, TerminalHasNoBootstrapOthersGetGamma) {
+  std::vector<float> d;
+  TerminalsToDiscounts({0, 1, 0, 1}, 0.95f, &d);
+  ASSERT_EQ(d.size(), 4u);
+  EXPECT_FLOAT_EQ(d[0], 0.95f);
+  EXPECT_FLOAT_EQ(d[1], 0.f);
+  EXPECT_FLOAT_EQ(d[2], 0.95f);
+  EXPECT_FLOAT_EQ(d[3], 0.f);
+}
+
+TEST(LearnerOptions, DdqnTakesTheConfigsHyperParameters) {
+  ExperimentConfig c = TestConfig(
+      "env { kind: \"ccs\" } learner { lr: 0.0005 tau: 0.01 huber_delta: 2 activation: \"relu\" "
+      "regularisation: \"dropout\" dropout: 0.3 optimizer: \"adam\" grad_clip: 5 seed: 9 }");
+  auto o = DdqnOptionsFromConfig(c);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->network.outputs, 7);
+  EXPECT_EQ(o->network.trunk.activation, nn::Activation::kRelu);
+  EXPECT_EQ(o->network.trunk.regularization, nn::Regularization::kDropout);
+  EXPECT_FLOAT_EQ(o->network.trunk.dropout_rate, 0.3f);
+  EXPECT_EQ(o->optimizer.kind, nn::OptimizerKind::kAdam);
+  EXPECT_FLOAT_EQ(o->optimizer.learning_rate, 0.0005f);
+  EXPECT_FLOAT_EQ(o->optimizer.clip_norm, 5.f);
+  EXPECT_FLOAT_EQ(o->tau, 0.01f);
+  EXPECT_FLOAT_EQ(o->huber_delta, 2.f);
+  EXPECT_EQ(o->seed, 9u);
+}
+
+TEST(LearnerOptions, DdpgHasTwoLearningRates) {
+  ExperimentConfig c = TestConfig(
+      "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" lr: 0.0001 critic_lr: 0.01 }");
+  auto o = DdpgOptionsFromConfig(c);
+  ASSERT_TRUE(o.ok()) << o.status().ToString();
+  EXPECT_EQ(o->network.action_dims, 3);
+  EXPECT_FLOAT_EQ(o->actor_optimizer.learning_rate, 1e-4f);
+  EXPECT_FLOAT_EQ(o->critic_optimizer.learning_rate, 1e-2f);
+  EXPECT_FALSE(DdqnOptionsFromConfig(c).ok());  // no discrete actions in ccs-cont
+}
+
+TEST(LearnerCore, UpdateCountsStepsAndReportsFiniteLoss) {
+  auto core = LearnerCore::Create(TestConfig("env { kind: \"dcs\" }"));
+  ASSERT_TRUE(core.ok()) << core.status().ToString();
+  EXPECT_EQ((*core)->step(), 0);
+  auto u = (*core)->Update(RandomBatch(8, 0, 5, 1));
+  ASSERT_TRUE(u.ok()) << u.status().ToString();
+  EXPECT_TRUE(std::isfinite(u->loss));
+  EXPECT_TRUE(std::isfinite(u->mean_q));
+  EXPECT_EQ((*core)->step(), 1);
+}
+
+TEST(LearnerCore, UpdateRejectsBatchesThatDoNotFitAndStaysUnchanged) {
+  auto core = LearnerCore::Create(TestConfig("env { kind: \"dcs\" }"));
+  ASSERT_TRUE(core.ok());
+  transport::SampleBatch b = RandomBatch(4, 0, 5, 2);
+  b.actions[2] = 5;  // DCS has actions 0..4
+  EXPECT_FALSE((*core)->Update(b).ok());
+  b = RandomBatch(4, 0, 5, 2);
+  b.rewards.pop_back();
+  EXPECT_FALSE((*core)->Update(b).ok());
+  b = RandomBatch(4, 3, 0, 2);  // continuous batch for a discrete learner
+  EXPECT_FALSE((*core)->Update(b).ok());
+  b = RandomBatch(4, 0, 5, 2);
+  b.rewards[0] = std::nanf("");
+  EXPECT_FALSE((*core)->Update(b).ok());
+  EXPECT_EQ((*core)->step(), 0);
+}
+
+TEST(LearnerCore, SnapshotRestoreRoundTripsStepAndWeights) {
+  auto a = LearnerCore::Create(TestConfig("env { kind: \"dcs\" }"));
+  auto b = LearnerCore::Create(TestConfig("env { kind: \"dcs\" } learner { seed: 77 }"));
+  ASSERT_TRUE(a.ok() && b.ok());
+  ASSERT_TRUE((*a)->Update(RandomBatch(8, 0, 5, 3)).ok());
+  ASSERT_TRUE((*b)->Restore((*a)->Snapshot()).ok());
+  EXPECT_EQ((*b)->step(), 1);
+  EXPECT_EQ((*a)->SerializeOnlineWeights(1), (*b)->SerializeOnlineWeights(1));
+  // Another architecture does not restore.
+  auto c = LearnerCore::Create(TestConfig("env { kind: \"ccs\" }"));
+  ASSERT_TRUE(c.ok());
+  EXPECT_FALSE((*c)->Restore((*a)->Snapshot()).ok());
+}
+
+TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {
+  env::EvalResult r;
+  r.kind = env::EnvKind::kDcs;
+  r.tilt_error_deg = 3;
+  r.pan_error_deg = 4;
+  r.position_error_px = 100;
+  EXPECT_DOUBLE_EQ(EvalScore(r), 7);
+  r.kind = env::EnvKind::kCcs;
+  r.zoom_error_px = 5;
+  EXPECT_DOUBLE_EQ(EvalScore(r), 105);
+}
+
+}  // namespace
+}  // namespace camrl::learner

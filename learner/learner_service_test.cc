@@ -1,0 +1,161 @@
+#include "learner/learner_service.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include <nlohmann/json.hpp>
+
+#include "common/nn/checkpoint/checkpoint.h"
+#include "learner/test_support.h"
+
+namespace camrl::learner {
+namespace {
+
+namespace fs = std::filesystem;
+using testing::LocalReplaySource;
+using testing::RecordingLink;
+
+constexpr char kConfig[] =
+    "name: \"svc\" env { kind: \"dcs\" } "
+    "learner { batch: 8 total_updates: 60 eval_every: 20 eval_episodes: 10 "
+    "checkpoint_every: 25 publish_weights_every: 1 }";
+
+class LearnerServiceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = (fs::temp_directory_path() /
+            ("camrl_service_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+               .string();
+    fs::remove_all(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  std::unique_ptr<LearnerService> MakeService(const std::string& config_text,
+                                              const std::atomic<bool>* interrupted = nullptr) {
+    Splits splits;
+    splits.train = env::testing::MakeTestEnvData(2);
+    splits.test = env::testing::MakeTestEnvData(1);
+    splits.train_persons = "01-02";
+    splits.test_persons = "03";
+    ServiceOptions o;
+    o.run_dir = dir_;
+    o.quiet = true;
+    o.metrics_every = 10;
+    o.eval_batch = 10;
+    o.interrupted = interrupted;
+    auto s = LearnerService::Create(testing::TestConfig(config_text), std::move(splits), o);
+    EXPECT_TRUE(s.ok()) << s.status().ToString();
+    return s.ok() ? std::move(s).value() : nullptr;
+  }
+
+  int CountLines(const std::string& name) {
+    std::ifstream in(fs::path(dir_) / name);
+    int n = 0;
+    for (std::string line; std::getline(in, line);) ++n;
+    return n;
+  }
+
+  std::string dir_;
+};
+
+TEST_F(LearnerServiceTest, TrainsToTotalUpdatesAndWritesTheRunDirectory) {
+  auto service = MakeService(kConfig);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  EXPECT_EQ(*outcome, RunOutcome::kFinished);
+  EXPECT_EQ(service->core().step(), 60);
+
+  // Weights: version 1 before any update, then one per update.
+  ASSERT_EQ(link.versions.size(), 61u);
+  for (std::size_t i = 0; i < link.versions.size(); ++i) EXPECT_EQ(link.versions[i], i + 1);
+  EXPECT_EQ(link.last_hash, service->core().architecture_hash());
+  auto info = checkpoint::PeekWeights(
+      std::string_view(reinterpret_cast<const char*>(link.last_payload.data()), link.last_payload.size()));
+  ASSERT_TRUE(info.ok()) << info.status().ToString();
+  EXPECT_EQ(info->version, 61);
+  EXPECT_EQ(info->learner_step, 60);
+
+  EXPECT_TRUE(link.stop);
+  EXPECT_EQ(link.stop_reason, "learner finished");
+  EXPECT_GT(link.stats_published, 0);
+
+  for (const char* f : {"config.pbtxt", "metrics.csv", "best.ckpt", "eval.md", "eval.json",
+                        "ckpt-50.pb", "ckpt-60.pb"}) {
+    EXPECT_TRUE(fs::exists(fs::path(dir_) / f)) << f;
+  }
+  EXPECT_FALSE(fs::exists(fs::path(dir_) / "ckpt-25.pb"));  // only the newest 2 kept
+  // Header + 6 interval rows + 3 evaluation rows (20, 40, 60).
+  EXPECT_EQ(CountLines("metrics.csv"), 1 + 6 + 3);
+
+  std::ifstream in(fs::path(dir_) / "eval.json");
+  auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["best_update"], service->best_update());
+  EXPECT_TRUE(j["learned"]["train"].contains("tilt_error_deg"));
+  EXPECT_TRUE(j["learned"]["test"].contains("pan_error_deg"));
+  EXPECT_TRUE(j["stay"]["test"].contains("pan_error_deg"));
+  ASSERT_TRUE(service->report().has_value());
+  // Stay never moves: its error is the mean |tilt|, |pan| of the initial states, which an
+  // evaluation of 10 fixed episodes reproduces.
+  EXPECT_GT(service->report()->stay.train->tilt_error_deg + service->report()->stay.train->pan_error_deg, 0);
+
+  // best.ckpt is the best train-split evaluation: its step is the recorded best update.
+  auto best = checkpoint::LoadCheckpointFile((fs::path(dir_) / "best.ckpt").string());
+  ASSERT_TRUE(best.ok());
+  EXPECT_EQ(best->learner_step, service->best_update());
+  EXPECT_EQ(best->extra.at("best_update"), std::to_string(service->best_update()));
+}
+
+TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
+  std::atomic<bool> interrupted{false};
+  {
+    auto service = MakeService(kConfig, &interrupted);
+    ASSERT_NE(service, nullptr);
+    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+    source.InterruptAfter(33, &interrupted);
+    RecordingLink link;
+    auto outcome = service->Run(&source, &link);
+    ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+    EXPECT_EQ(*outcome, RunOutcome::kStopped);
+    EXPECT_EQ(service->core().step(), 33);
+    EXPECT_FALSE(link.stop);  // a stopped learner does not stop the experiment
+    EXPECT_TRUE(fs::exists(fs::path(dir_) / "ckpt-33.pb"));
+    EXPECT_FALSE(fs::exists(fs::path(dir_) / "eval.md"));
+  }
+  interrupted = false;
+  auto service = MakeService(kConfig, &interrupted);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  EXPECT_EQ(*outcome, RunOutcome::kFinished);
+  EXPECT_EQ(service->core().step(), 60);
+  EXPECT_EQ(source.served(), 60 - 33);  // continued from update 33, not from 0
+  // The first version after a restart exceeds anything the first life could have sent.
+  ASSERT_FALSE(link.versions.empty());
+  EXPECT_GT(link.versions.front(), 34u);
+  EXPECT_TRUE(fs::exists(fs::path(dir_) / "eval.json"));
+}
+
+TEST_F(LearnerServiceTest, ControlStopEndsTheLoopWithoutTheFinalTable) {
+  auto service = MakeService(kConfig);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+  RecordingLink link;
+  link.stop = true;  // someone else asked the experiment to stop
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok());
+  EXPECT_EQ(*outcome, RunOutcome::kStopped);
+  EXPECT_EQ(source.served(), 0);
+  EXPECT_EQ(link.versions.size(), 1u);  // the initial weights still went out
+  EXPECT_FALSE(fs::exists(fs::path(dir_) / "eval.md"));
+}
+
+}  // namespace
+}  // namespace camrl::learner

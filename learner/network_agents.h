@@ -1,0 +1,77 @@
+// Greedy agents backed by the paper's networks (common/env/agent.h), used by the learner's
+// own evaluation and by `camrl eval --agent dqn|ddpg --checkpoint FILE`: the same classes,
+// so a checkpoint evaluated offline acts exactly as the learner's network did.
+//
+//   QNetworkAgent       argmax_a Q(s, a) of a QNetwork (DDQN; dcs, ccs), ties -> lowest a
+//   ActorCriticAgent    the deterministic actor mu(s) of an ActorCritic (DDPG; ccs-cont)
+//
+// Both call the network once per batch, in inference mode (batch norm uses its running
+// statistics, no dropout), on the uint8 frames when given (mean subtraction fused into the
+// first convolution) or else on the mean-subtracted tensors.
+//
+// Thread safety: an agent uses its network's forward caches; one thread at a time, and
+// not while the network trains.
+#ifndef CAMRL_LEARNER_NETWORK_AGENTS_H_
+#define CAMRL_LEARNER_NETWORK_AGENTS_H_
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/env/agent.h"
+#include "common/nn/learner_state.h"
+#include "common/nn/network.h"
+#include "common/status.h"
+
+namespace camrl::learner {
+
+class QNetworkAgent final : public env::Agent {
+ public:
+  // Borrows `net` (must outlive the agent).
+  QNetworkAgent(nn::QNetwork* net, std::string name);
+  // Owns `net`.
+  QNetworkAgent(std::unique_ptr<nn::QNetwork> net, std::string name);
+
+  std::string name() const override { return name_; }
+  // InvalidArgument when the network's outputs differ from the kind's action count.
+  Status Act(const env::AgentInput& input, env::Action* actions) override;
+
+ private:
+  std::unique_ptr<nn::QNetwork> owned_;
+  nn::QNetwork* net_;
+  std::string name_;
+  std::vector<float> q_;
+};
+
+class ActorCriticAgent final : public env::Agent {
+ public:
+  ActorCriticAgent(nn::ActorCritic* net, std::string name);
+  ActorCriticAgent(std::unique_ptr<nn::ActorCritic> net, std::string name);
+
+  std::string name() const override { return name_; }
+  // InvalidArgument unless the kind is continuous with the network's action dims.
+  Status Act(const env::AgentInput& input, env::Action* actions) override;
+
+ private:
+  std::unique_ptr<nn::ActorCritic> owned_;
+  nn::ActorCritic* net_;
+  std::string name_;
+  std::vector<float> a_;
+};
+
+// Rebuilds the network described by `weights.signature` (as written by network.cc:
+// "q_net(outputs=5,act=elu,reg=bn,in=64x64x3)" / "actor_critic(actions=3,...)") and loads
+// the tensors. InvalidArgument naming the signature when it cannot be parsed or rebuilt.
+StatusOr<std::unique_ptr<nn::QNetwork>> QNetworkFromWeights(const nn::NetworkWeights& weights);
+StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
+    const nn::NetworkWeights& weights);
+
+// Loads a learner checkpoint file (best.ckpt, ckpt-<step>.pb) and returns the greedy agent
+// of its online network. Errors name the file: unreadable/corrupt, wrong algorithm ("ddqn"
+// for LoadDqnAgent, "ddpg" for LoadDdpgAgent), or a network that does not fit `kind`.
+StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind);
+StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind);
+
+}  // namespace camrl::learner
+
+#endif  // CAMRL_LEARNER_NETWORK_AGENTS_H_

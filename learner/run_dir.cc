@@ -1,0 +1,148 @@
+#include "learner/run_dir.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "common/nn/checkpoint/checkpoint.h"
+
+namespace camrl::learner {
+namespace fs = std::filesystem;
+
+Status EnsureDirectory(const std::string& dir) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec) return InvalidArgumentError("run directory " + dir + ": " + ec.message());
+  if (!fs::is_directory(dir, ec)) return InvalidArgumentError(dir + ": not a directory");
+  return Status::Ok();
+}
+
+Status WriteTextFile(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    if (!out) return InvalidArgumentError(tmp + ": cannot open for writing: " + std::strerror(errno));
+    out << text;
+    out.flush();
+    if (!out) return InternalError(tmp + ": write failed");
+  }
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) return InternalError(path + ": rename failed: " + ec.message());
+  return Status::Ok();
+}
+
+std::string CheckpointFileName(std::int64_t step) { return "ckpt-" + std::to_string(step) + ".pb"; }
+
+std::vector<CheckpointFile> ListCheckpoints(const std::string& dir) {
+  std::vector<CheckpointFile> out;
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) return out;
+  for (const fs::directory_entry& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.size() <= 8 || name.rfind("ckpt-", 0) != 0 || name.substr(name.size() - 3) != ".pb") {
+      continue;
+    }
+    const std::string digits = name.substr(5, name.size() - 8);
+    if (digits.empty() || !std::all_of(digits.begin(), digits.end(), ::isdigit) || digits.size() > 18) {
+      continue;
+    }
+    out.push_back({std::stoll(digits), e.path().string()});
+  }
+  std::sort(out.begin(), out.end(),
+            [](const CheckpointFile& a, const CheckpointFile& b) { return a.step < b.step; });
+  return out;
+}
+
+Status SaveStepCheckpoint(const std::string& dir, const nn::LearnerState& state, int keep) {
+  CAMRL_CHECK(keep >= 1);
+  const std::string path = (fs::path(dir) / CheckpointFileName(state.learner_step)).string();
+  CAMRL_RETURN_IF_ERROR(checkpoint::SaveCheckpointFile(path, state));
+  std::vector<CheckpointFile> files = ListCheckpoints(dir);
+  for (std::size_t i = 0; i + keep < files.size(); ++i) {
+    std::error_code ec;
+    fs::remove(files[i].path, ec);  // best effort: an extra old file is harmless
+  }
+  return Status::Ok();
+}
+
+StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
+    const std::string& dir, const std::function<Status(const nn::LearnerState&)>& apply) {
+  std::vector<CheckpointFile> files = ListCheckpoints(dir);
+  if (files.empty()) return std::optional<ResumePoint>();
+  std::vector<std::string> failures;
+  for (auto it = files.rbegin(); it != files.rend(); ++it) {
+    StatusOr<nn::LearnerState> state = checkpoint::LoadCheckpointFile(it->path);
+    Status s = state.ok() ? apply(*state) : state.status();
+    if (s.ok()) {
+      ResumePoint point{std::move(state).value(), it->path, {}};
+      for (const std::string& f : failures) point.warnings.push_back("skipped " + f);
+      return std::optional<ResumePoint>(std::move(point));
+    }
+    failures.push_back(it->path + " (" + s.message() + ")");
+  }
+  std::string all;
+  for (const std::string& f : failures) all += (all.empty() ? "" : "; ") + f;
+  return DataLossError("run directory " + dir + " has checkpoints but none can be resumed: " + all);
+}
+
+StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "a");
+  if (f == nullptr) return InvalidArgumentError(path + ": cannot open: " + std::strerror(errno));
+  if (std::ftell(f) == 0) {
+    std::fprintf(f, "%s\n", Header());
+    std::fflush(f);
+  }
+  return MetricsCsv(f, path);
+}
+
+MetricsCsv::MetricsCsv(MetricsCsv&& o) noexcept : file_(o.file_), path_(std::move(o.path_)) {
+  o.file_ = nullptr;
+}
+
+MetricsCsv& MetricsCsv::operator=(MetricsCsv&& o) noexcept {
+  if (this != &o) {
+    if (file_ != nullptr) std::fclose(file_);
+    file_ = o.file_;
+    path_ = std::move(o.path_);
+    o.file_ = nullptr;
+  }
+  return *this;
+}
+
+MetricsCsv::~MetricsCsv() {
+  if (file_ != nullptr) std::fclose(file_);
+}
+
+const char* MetricsCsv::Header() {
+  return "update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,"
+         "eval_mean_final_error,wall_s";
+}
+
+std::string MetricsCsv::Format(const Row& r) {
+  char buf[512];
+  int n = std::snprintf(buf, sizeof buf, "%lld,%llu,%.6g,%.6g,%.2f,",
+                        static_cast<long long>(r.update),
+                        static_cast<unsigned long long>(r.env_steps), r.loss, r.mean_q,
+                        r.updates_per_s);
+  if (r.has_eval) {
+    n += std::snprintf(buf + n, sizeof buf - n, "%.4f,%.4f,%.4f,%.6f,", r.eval_score, r.eval_a,
+                       r.eval_b, r.eval_mean_final_error);
+  } else {
+    n += std::snprintf(buf + n, sizeof buf - n, ",,,,");
+  }
+  std::snprintf(buf + n, sizeof buf - n, "%.3f", r.wall_s);
+  return buf;
+}
+
+Status MetricsCsv::Append(const Row& row) {
+  const std::string line = Format(row) + "\n";
+  if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
+    return InternalError(path_ + ": write failed: " + std::strerror(errno));
+  }
+  return Status::Ok();
+}
+
+}  // namespace camrl::learner

@@ -1,0 +1,89 @@
+// The learner's run directory:
+//   config.pbtxt      the effective config (config::ToText)
+//   metrics.csv       one row per metrics interval and per evaluation (MetricsCsv)
+//   ckpt-<step>.pb    periodic checkpoints, the newest `keep` kept (SaveStepCheckpoint)
+//   best.ckpt         the checkpoint of the best train-split evaluation so far
+//   eval.md, eval.json  the final table (eval_report.h)
+// Checkpoint files are written atomically (SaveCheckpointFile: temp + fsync + rename), so
+// a crash leaves either the old or the new file, never a torn one; a file corrupted on disk
+// is detected by its checksum when loaded.
+#ifndef CAMRL_LEARNER_RUN_DIR_H_
+#define CAMRL_LEARNER_RUN_DIR_H_
+
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "common/nn/learner_state.h"
+#include "common/status.h"
+
+namespace camrl::learner {
+
+// Creates `dir` (and parents) when missing. Errors name the directory.
+Status EnsureDirectory(const std::string& dir);
+// Writes `text` to `path` atomically (temp file + rename).
+Status WriteTextFile(const std::string& path, const std::string& text);
+
+struct CheckpointFile {
+  std::int64_t step = 0;
+  std::string path;
+};
+
+// "ckpt-<step>.pb" for a step.
+std::string CheckpointFileName(std::int64_t step);
+// The ckpt-<step>.pb files of `dir`, oldest (smallest step) first. Other files are ignored;
+// a missing directory has none.
+std::vector<CheckpointFile> ListCheckpoints(const std::string& dir);
+
+// Saves dir/ckpt-<state.learner_step>.pb, then deletes all but the newest `keep` (>= 1).
+Status SaveStepCheckpoint(const std::string& dir, const nn::LearnerState& state, int keep = 2);
+
+struct ResumePoint {
+  nn::LearnerState state;
+  std::string path;
+  std::vector<std::string> warnings;  // one per newer checkpoint that was skipped, and why
+};
+
+// Tries the checkpoints of `dir` newest first: loads each and hands it to `apply` (e.g.
+// LearnerCore::Restore); the first that loads AND applies wins, every skipped newer one
+// leaves a warning. nullopt when `dir` has no checkpoints (a fresh run); DataLoss listing
+// every failure when it has some but none is usable (never silently start over).
+StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
+    const std::string& dir, const std::function<Status(const nn::LearnerState&)>& apply);
+
+// metrics.csv: appends rows; writes the header when the file is new or empty. Columns:
+//   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s
+// where eval_a/eval_b are tilt/pan error (degrees) on DCS and position/zoom error (pixels)
+// on CCS; the eval columns are empty on rows without an evaluation.
+class MetricsCsv {
+ public:
+  static StatusOr<MetricsCsv> Open(const std::string& path);
+  MetricsCsv(MetricsCsv&& other) noexcept;
+  MetricsCsv& operator=(MetricsCsv&& other) noexcept;
+  ~MetricsCsv();
+
+  struct Row {
+    std::int64_t update = 0;
+    std::uint64_t env_steps = 0;
+    double loss = 0, mean_q = 0, updates_per_s = 0;
+    bool has_eval = false;
+    double eval_score = 0, eval_a = 0, eval_b = 0, eval_mean_final_error = 0;
+    double wall_s = 0;
+  };
+  static const char* Header();
+  static std::string Format(const Row& row);
+  // Appends and flushes one row.
+  Status Append(const Row& row);
+
+ private:
+  MetricsCsv(std::FILE* file, std::string path) : file_(file), path_(std::move(path)) {}
+  std::FILE* file_ = nullptr;
+  std::string path_;
+};
+
+}  // namespace camrl::learner
+
+#endif  // CAMRL_LEARNER_RUN_DIR_H_

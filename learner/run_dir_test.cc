@@ -1,0 +1,138 @@
+#include "learner/run_dir.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "common/nn/checkpoint/checkpoint.h"
+#include "learner/learner_core.h"
+#include "learner/test_support.h"
+
+namespace camrl::learner {
+namespace {
+
+namespace fs = std::filesystem;
+
+class RunDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = (fs::temp_directory_path() /
+            ("camrl_rundir_" + std::to_string(::getpid()) + "_" +
+             ::testing::UnitTest::GetInstance()->current_test_info()->name()))
+               .string();
+    fs::remove_all(dir_);
+    ASSERT_TRUE(EnsureDirectory(dir_).ok());
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  nn::LearnerState StateAt(std::int64_t step) {
+    auto core = LearnerCore::Create(testing::TestConfig("env { kind: \"dcs\" }"));
+    EXPECT_TRUE(core.ok());
+    nn::LearnerState s = (*core)->Snapshot();
+    s.learner_step = step;
+    s.extra["marker"] = std::to_string(step);
+    return s;
+  }
+
+  std::string dir_;
+};
+
+TEST_F(RunDirTest, ListsCheckpointsByStepAndIgnoresOtherFiles) {
+  for (const char* name : {"ckpt-20.pb", "ckpt-3.pb", "ckpt-100.pb", "ckpt-x.pb", "best.ckpt",
+                           "ckpt-5.pb.tmp", "metrics.csv"}) {
+    std::ofstream(fs::path(dir_) / name) << "x";
+  }
+  std::vector<CheckpointFile> files = ListCheckpoints(dir_);
+  ASSERT_EQ(files.size(), 3u);
+  EXPECT_EQ(files[0].step, 3);
+  EXPECT_EQ(files[1].step, 20);
+  EXPECT_EQ(files[2].step, 100);
+  EXPECT_TRUE(ListCheckpoints(dir_ + "/absent").empty());
+}
+
+TEST_F(RunDirTest, SaveKeepsOnlyTheNewestTwo) {
+  for (int step : {10, 20, 30}) ASSERT_TRUE(SaveStepCheckpoint(dir_, StateAt(step), 2).ok());
+  std::vector<CheckpointFile> files = ListCheckpoints(dir_);
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].step, 20);
+  EXPECT_EQ(files[1].step, 30);
+}
+
+TEST_F(RunDirTest, FreshDirectoryHasNothingToResume) {
+  auto r = ResumeFromNewestValid(dir_, [](const nn::LearnerState&) { return Status::Ok(); });
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->has_value());
+}
+
+TEST_F(RunDirTest, CorruptNewestFallsBackToThePreviousWithAWarning) {
+  ASSERT_TRUE(SaveStepCheckpoint(dir_, StateAt(10), 2).ok());
+  ASSERT_TRUE(SaveStepCheckpoint(dir_, StateAt(20), 2).ok());
+  {
+    // Flip bytes in the middle of the newest file.
+    const std::string newest = (fs::path(dir_) / "ckpt-20.pb").string();
+    std::fstream f(newest, std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(newest) / 2));
+    f.write("\xde\xad\xbe\xef", 4);
+  }
+  std::int64_t applied = -1;
+  auto r = ResumeFromNewestValid(dir_, [&](const nn::LearnerState& s) {
+    applied = s.learner_step;
+    return Status::Ok();
+  });
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  ASSERT_TRUE(r->has_value());
+  EXPECT_EQ((*r)->state.learner_step, 10);
+  EXPECT_EQ((*r)->state.extra.at("marker"), "10");
+  EXPECT_EQ(applied, 10);
+  ASSERT_EQ((*r)->warnings.size(), 1u);
+  EXPECT_NE((*r)->warnings[0].find("ckpt-20.pb"), std::string::npos);
+}
+
+TEST_F(RunDirTest, CheckpointsThatDoNotApplyAreSkippedAndNoneUsableIsAnError) {
+  ASSERT_TRUE(SaveStepCheckpoint(dir_, StateAt(10), 2).ok());
+  ASSERT_TRUE(SaveStepCheckpoint(dir_, StateAt(20), 2).ok());
+  auto r = ResumeFromNewestValid(
+      dir_, [](const nn::LearnerState&) { return InvalidArgumentError("architecture mismatch"); });
+  ASSERT_FALSE(r.ok());
+  EXPECT_EQ(r.status().code(), StatusCode::kDataLoss);
+  EXPECT_NE(r.status().message().find("architecture mismatch"), std::string::npos);
+  EXPECT_NE(r.status().message().find("ckpt-10.pb"), std::string::npos);
+}
+
+TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
+  const std::string path = (fs::path(dir_) / "metrics.csv").string();
+  {
+    auto m = MetricsCsv::Open(path);
+    ASSERT_TRUE(m.ok());
+    MetricsCsv::Row row;
+    row.update = 100;
+    row.env_steps = 132;
+    row.loss = 0.5;
+    ASSERT_TRUE(m->Append(row).ok());
+  }
+  {
+    auto m = MetricsCsv::Open(path);
+    ASSERT_TRUE(m.ok());
+    MetricsCsv::Row row;
+    row.update = 200;
+    row.has_eval = true;
+    row.eval_score = 12.5;
+    row.eval_a = 5;
+    row.eval_b = 7.5;
+    ASSERT_TRUE(m->Append(row).ok());
+  }
+  std::ifstream in(path);
+  std::string l1, l2, l3, l4;
+  std::getline(in, l1);
+  std::getline(in, l2);
+  std::getline(in, l3);
+  EXPECT_FALSE(std::getline(in, l4));
+  EXPECT_EQ(l1, MetricsCsv::Header());
+  EXPECT_EQ(l2.rfind("100,132,0.5,", 0), 0u) << l2;
+  EXPECT_NE(l2.find(",,,,"), std::string::npos) << l2;  // no eval on this row
+  EXPECT_NE(l3.find("12.5000,5.0000,7.5000"), std::string::npos) << l3;
+}
+
+}  // namespace
+}  // namespace camrl::learner

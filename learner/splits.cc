@@ -1,0 +1,64 @@
+#include "learner/splits.h"
+
+#include "common/config/config.h"
+#include "common/data/dataset.h"
+#include "learner/learner_core.h"
+
+namespace camrl::learner {
+namespace {
+
+struct Loaded {
+  std::shared_ptr<const env::EnvData> data;
+  Status status;
+  bool absent = false;  // none of the persons has a folder in the directory
+};
+
+Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::EnvKind kind) {
+  const bool dcs = kind == env::EnvKind::kDcs;
+  data::LoadOptions load;
+  load.faces = dcs;
+  load.scenes = dcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
+  StatusOr<data::Dataset> dataset = data::LoadHpid(dir, persons, load);
+  if (!dataset.ok()) {
+    return {nullptr, dataset.status(), dataset.status().code() == StatusCode::kFailedPrecondition};
+  }
+  env::EnvDataOptions prep;
+  prep.dcs = dcs;
+  prep.ccs = !dcs;
+  StatusOr<std::shared_ptr<const env::EnvData>> data = env::PrepareEnvData(*dataset, prep);
+  if (!data.ok()) return {nullptr, data.status()};
+  return {std::move(data).value(), Status::Ok()};
+}
+
+}  // namespace
+
+StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& data_dir) {
+  if (data_dir.empty()) return InvalidArgumentError("data.dir is empty (give --data DIR)");
+  CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, EnvKindFromConfig(config));
+  Splits splits;
+  const std::vector<int> train = config::TrainPersons(config);
+  const std::vector<int> test = config::TestPersons(config);
+  splits.train_persons = data::FormatPersonList(train);
+  splits.test_persons = data::FormatPersonList(test);
+
+  Loaded t = LoadOne(data_dir, train, kind);
+  if (!t.status.ok()) return t.status.WithContext("train split (persons " + splits.train_persons + ")");
+  splits.train = std::move(t.data);
+
+  if (test.empty()) {
+    splits.test_note = "no test persons configured";
+    return splits;
+  }
+  Loaded s = LoadOne(data_dir, test, kind);
+  if (s.absent) {
+    // None of the test persons is present (e.g. the real HPID without 11-15).
+    splits.test_note = "persons " + splits.test_persons + " not found in " + data_dir + ", not evaluated";
+  } else if (!s.status.ok()) {
+    return s.status.WithContext("test split (persons " + splits.test_persons + ")");
+  } else {
+    splits.test = std::move(s.data);
+  }
+  return splits;
+}
+
+}  // namespace camrl::learner
