@@ -1,6 +1,6 @@
 # camrl_data: the HPID loader, the synthetic data generator and the contact sheet. OpenCV
 # stays inside (PRIVATE): users see only plain byte buffers.
-add_library(camrl_data dataset.cc hpid_names.cc)
+add_library(camrl_data dataset.cc hpid_names.cc synth.cc contact_sheet.cc)
 target_link_libraries(camrl_data PUBLIC camrl_status PRIVATE camrl_opencv Threads::Threads)
 
 add_library(camrl_data_cli dataset_command.cc)

@@ -35,29 +35,34 @@ void CropResizer::Run(const std::uint8_t* src, int stride, int side, std::uint8_
   const int index = side / 2 - min_half_;
   CAMRL_CHECK(side % 2 == 0 && index >= 0 && index < static_cast<int>(tables_.size()));
   const Table& t = tables_[index];
-  // Horizontal taps and weights, expanded per channel so the inner loop is uniform.
+  // Two passes: a vertical blend of the two source rows over the window's width (contiguous,
+  // so the compiler vectorises it), then the horizontal taps on that row of 16-bit sums.
+  // Weights in 1/128 (7 bits): the vertical sum fits 16 bits, the product 32.
+  constexpr int kW = 128;
+  const int width = 3 * side;
+  alignas(64) std::uint16_t row[3 * 2 * 192 + 8];
   int xo[64];
-  std::int32_t xw1[64], xw0[64];
+  std::uint32_t xw1[64], xw0[64];
   for (int x = 0; x < 64; ++x) {
     xo[x] = 3 * t.offset[x];
-    xw1[x] = t.w1[x];
-    xw0[x] = kOne - t.w1[x];
+    xw1[x] = static_cast<std::uint32_t>((t.w1[x] * kW + kOne / 2) / kOne);
+    xw0[x] = kW - xw1[x];
   }
-  constexpr std::int32_t kRound = 1 << (kShift - 1);
   for (int y = 0; y < 64; ++y) {
-    const std::uint8_t* r0 = src + static_cast<std::ptrdiff_t>(t.offset[y]) * stride;
-    const std::uint8_t* r1 = r0 + stride;
-    const std::int32_t wy1 = t.w1[y], wy0 = kOne - wy1;
+    const std::uint8_t* __restrict r0 = src + static_cast<std::ptrdiff_t>(t.offset[y]) * stride;
+    const std::uint8_t* __restrict r1 = r0 + stride;
+    const std::uint16_t wy1 = static_cast<std::uint16_t>((t.w1[y] * kW + kOne / 2) / kOne);
+    const std::uint16_t wy0 = static_cast<std::uint16_t>(kW - wy1);
+    for (int i = 0; i < width; ++i) {
+      row[i] = static_cast<std::uint16_t>(r0[i] * wy0 + r1[i] * wy1);
+    }
     std::uint8_t* out = frame + y * 64 * 3;
     for (int x = 0; x < 64; ++x) {
-      const std::uint8_t* a = r0 + xo[x];
-      const std::uint8_t* b = r1 + xo[x];
-      const std::int32_t w0 = xw0[x], w1 = xw1[x];
-      for (int c = 0; c < 3; ++c) {
-        std::int32_t top = a[c] * w0 + a[c + 3] * w1;
-        std::int32_t bot = b[c] * w0 + b[c + 3] * w1;
-        out[3 * x + c] = static_cast<std::uint8_t>((top * wy0 + bot * wy1 + kRound) >> kShift);
-      }
+      const std::uint16_t* a = row + xo[x];
+      const std::uint32_t w0 = xw0[x], w1 = xw1[x];
+      out[3 * x + 0] = static_cast<std::uint8_t>((a[0] * w0 + a[3] * w1 + (1u << 13)) >> 14);
+      out[3 * x + 1] = static_cast<std::uint8_t>((a[1] * w0 + a[4] * w1 + (1u << 13)) >> 14);
+      out[3 * x + 2] = static_cast<std::uint8_t>((a[2] * w0 + a[5] * w1 + (1u << 13)) >> 14);
     }
   }
   if (tensor != nullptr) FrameToTensor(frame, tensor);

@@ -1,10 +1,96 @@
+// `camrl eval`: the paper's evaluation protocol for one agent on one split.
+#include <cstdio>
+#include <memory>
+
 #include "common/cli/commands.h"
+#include "common/data/dataset.h"
+#include "common/env/agent.h"
+#include "common/env/evaluate.h"
 
 namespace camrl::cli {
+namespace {
+
+struct EvalArgs {
+  std::string env = "dcs";
+  std::string agent = "stay";
+  std::string split = "train";
+  std::string data;
+  std::string persons_train = "01-10";
+  std::string persons_test = "11-15";
+  std::string checkpoint;
+  std::string reward = "hint";
+  env::EvalOptions options;
+  bool json = false;
+};
+
+Status RunEval(EvalArgs args) {
+  CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, env::ParseEnvKind(args.env));
+  CAMRL_ASSIGN_OR_RETURN(args.options.env.reward.kind, env::ParseRewardKind(args.reward));
+  CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(args.options.env.reward));
+  if (args.split != "train" && args.split != "test") {
+    return InvalidArgumentError("--split must be train or test, got '" + args.split + "'");
+  }
+  const std::string& list = args.split == "train" ? args.persons_train : args.persons_test;
+  auto persons = data::ParsePersonList(list);
+  if (!persons.ok()) return persons.status().WithContext("--persons-" + args.split);
+
+  env::AgentRegistry registry;
+  env::AddBuiltinAgents(&registry);
+  env::AddLearnedAgents(&registry);
+  env::AgentArgs agent_args;
+  agent_args.kind = kind;
+  agent_args.checkpoint = args.checkpoint;
+  agent_args.seed = args.options.seed;
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(args.agent, agent_args));
+
+  data::LoadOptions load;
+  load.faces = kind == env::EnvKind::kDcs;
+  load.scenes = kind == env::EnvKind::kDcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
+  auto dataset = data::LoadHpid(args.data, *persons, load);
+  if (!dataset.ok()) return dataset.status().WithContext(args.split + " split");
+  env::EnvDataOptions prep;
+  prep.dcs = load.faces;
+  prep.ccs = kind != env::EnvKind::kDcs;
+  CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> data, env::PrepareEnvData(*dataset, prep));
+  dataset = Status(StatusCode::kCancelled, "released");  // the env data holds its own copy
+
+  CAMRL_ASSIGN_OR_RETURN(env::EvalResult result, env::Evaluate(kind, data, *agent, args.options));
+  const std::string split = args.split + " (persons " + data::FormatPersonList(data->persons) + ")";
+  std::printf("%s", env::EvalResultTable(result, split, agent->name()).c_str());
+  if (args.json) std::printf("%s\n", env::EvalResultJson(result, args.split, agent->name()).c_str());
+  std::fflush(stdout);
+  return Status::Ok();
+}
+
+}  // namespace
 
 void AddEvalCommand(CLI::App& app) {
-  CLI::App* cmd = app.add_subcommand("eval", "Evaluate an agent with the paper's protocol (not built yet)");
-  cmd->callback([] { ExitOnError("eval", UnavailableError("not built yet")); });
+  auto args = std::make_shared<EvalArgs>();
+  env::AgentRegistry registry;
+  env::AddBuiltinAgents(&registry);
+  env::AddLearnedAgents(&registry);
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Evaluate an agent with the paper's protocol (fixed initial states, greedy agent)");
+  cmd->footer("Agents:\n" + registry.Help());
+  cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
+  cmd->add_option("--agent", args->agent, "agent name (see below)")->capture_default_str();
+  cmd->add_option("--checkpoint", args->checkpoint, "checkpoint file for a learned agent");
+  cmd->add_option("--split", args->split, "train | test")->capture_default_str();
+  cmd->add_option("--data", args->data, "HPID-layout data directory")->required();
+  cmd->add_option("--persons-train", args->persons_train, "persons of the train split")->capture_default_str();
+  cmd->add_option("--persons-test", args->persons_test, "persons of the test split")->capture_default_str();
+  cmd->add_option("--episodes", args->options.episodes, "episodes (same initial states for every agent)")
+      ->capture_default_str();
+  cmd->add_option("--seed", args->options.seed, "seed of the initial states")->capture_default_str();
+  cmd->add_option("--batch", args->options.batch, "episodes stepped together (agent batch size)")
+      ->capture_default_str();
+  cmd->add_option("--reward", args->reward, "reward for the reported mean episode reward: plain | clipped | hint")
+      ->capture_default_str();
+  cmd->add_option("--e-thres", args->options.env.reward.e_thres, "reward error threshold")->capture_default_str();
+  cmd->add_option("--a-p", args->options.env.reward.a_p, "hint penalty")->capture_default_str();
+  cmd->add_option("--a-r", args->options.env.reward.a_r, "hint bonus")->capture_default_str();
+  cmd->add_flag("--json", args->json, "print one JSON object as the last line of stdout");
+  cmd->callback([args] { ExitOnError("eval", RunEval(*args)); });
 }
 
 }  // namespace camrl::cli
