@@ -16,6 +16,7 @@
 
 #include "common/cli/run_process.h"
 #include "common/cli/run_progress.h"
+#include "common/transport/control_channel.h"
 #include "common/transport/participant.h"
 #include "common/transport/stats_channel.h"
 
@@ -36,6 +37,7 @@ struct Child {
   int restarts = 0;
   Clock::time_point restart_at{};    // when a crashed actor is due to be started again
   bool waiting_restart = false;
+  bool done = false;                 // exited 0 after the stop on the control topic
 };
 
 // Draws the progress line in place on a terminal, or one line per update otherwise.
@@ -81,6 +83,7 @@ class Orchestrator {
   const std::atomic<int>* signal_;
   std::vector<Child> children_;  // [0] replay, [1] learner, then actors
   std::unique_ptr<transport::StatsSubscriber> stats_;
+  std::unique_ptr<transport::ControlChannel> control_;  // sees the learner's stop
   ProgressLine line_;
   Clock::time_point start_ = Clock::now();
   milliseconds grace_{10000};
@@ -166,6 +169,7 @@ Status Orchestrator::Run() {
   CAMRL_ASSIGN_OR_RETURN(transport::Participant participant,
                          transport::Participant::Create(plan_.config.domain_id(), plan_.config.name()));
   CAMRL_ASSIGN_OR_RETURN(stats_, transport::StatsSubscriber::Create(participant));
+  CAMRL_ASSIGN_OR_RETURN(control_, transport::ControlChannel::Create(participant));
 
   auto add = [&](const std::string& role, std::vector<std::string> argv) {
     Child c;
@@ -214,8 +218,13 @@ Status Orchestrator::Run() {
         }
         continue;
       }
-      if (c.process->running()) continue;
+      if (c.done || c.process->running()) continue;
       if (i == 1 && c.process->succeeded()) return Finish();
+      // After the learner's stop the others may exit before the learner does.
+      if (i != 1 && c.process->succeeded() && control_->stop_requested()) {
+        c.done = true;
+        continue;
+      }
       const bool actor = i >= 2;
       if (actor && restart && c.restarts < static_cast<int>(rc.max_restarts())) {
         const double backoff = rc.restart_backoff_s() * std::pow(2.0, c.restarts);
