@@ -7,9 +7,70 @@
 
 namespace camrl::nn {
 
+namespace {
+// The paper's three shapes have kernel-row runs of 15, 48 and 96 floats; a compile-time
+// length lets the compiler emit a few vector moves instead of a memcpy call per run.
+template <int kRun>
+void Im2ColFixed(const ConvGeometry& g, const float* x, float* cols) {
+  const int oh = g.oh(), ow = g.ow(), patch = g.patch();
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      float* col = cols + (std::size_t(oy) * ow + ox) * patch;
+      for (int ky = 0; ky < g.k; ++ky) {
+        const float* src =
+            x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
+        float* dst = col + ky * kRun;
+        for (int i = 0; i < kRun; ++i) dst[i] = src[i];
+      }
+    }
+}
+}  // namespace
+
+void FrameToFloat(const std::uint8_t* frames, int n, float* out) {
+  // Channel pattern repeats every 3 values; 48 = lcm(3, 16) keeps the loop vectorised.
+  alignas(64) float mean[48];
+  for (int i = 0; i < 48; ++i) mean[i] = kChannelMean[i % 3];
+  const std::size_t total = std::size_t(n) * kFrameBytes;  // multiple of 48
+  for (std::size_t base = 0; base < total; base += 48)
+    for (int i = 0; i < 48; ++i) out[base + i] = float(frames[base + i]) - mean[i];
+}
+
+// Runs rounded up to whole 16-float vectors: the extra floats land where the next run (or
+// the next column) is written right after, and in the 16-float tail slack for the last.
+template <int kRun>
+void Im2ColPaddedFixed(const ConvGeometry& g, const float* x, float* cols) {
+  constexpr int kCopy = (kRun + 15) / 16 * 16;
+  const int oh = g.oh(), ow = g.ow(), patch = g.patch();
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      float* col = cols + (std::size_t(oy) * ow + ox) * patch;
+      for (int ky = 0; ky < g.k; ++ky) {
+        const float* src =
+            x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
+        float* dst = col + ky * kRun;
+        for (int i = 0; i < kCopy; ++i) dst[i] = src[i];
+      }
+    }
+}
+
+void Im2ColPadded(const ConvGeometry& g, const float* x, float* cols) {
+  switch (g.k * g.cin) {
+    case 15: return Im2ColPaddedFixed<15>(g, x, cols);
+    case 48: return Im2ColPaddedFixed<48>(g, x, cols);
+    case 96: return Im2ColPaddedFixed<96>(g, x, cols);
+    default: return Im2Col(g, x, cols);
+  }
+}
+
 void Im2Col(const ConvGeometry& g, const float* x, float* cols) {
-  const int oh = g.oh(), ow = g.ow();
   const int run = g.k * g.cin;  // one kernel row is contiguous in NHWC
+  switch (run) {
+    case 15: return Im2ColFixed<15>(g, x, cols);
+    case 48: return Im2ColFixed<48>(g, x, cols);
+    case 96: return Im2ColFixed<96>(g, x, cols);
+    default: break;
+  }
+  const int oh = g.oh(), ow = g.ow();
   for (int oy = 0; oy < oh; ++oy)
     for (int ox = 0; ox < ow; ++ox) {
       float* col = cols + (std::size_t(oy) * ow + ox) * g.patch();

@@ -58,7 +58,8 @@ Act ToAct(Activation a) { return a == Activation::kElu ? Act::kElu : Act::kRelu;
 void ActivationForward(Act act, float* x, std::size_t n) {
   Eigen::Map<Eigen::ArrayXf> a(x, static_cast<Eigen::Index>(n));
   switch (act) {
-    case Act::kElu: a = (a > 0.f).select(a, a.min(0.f).exp() - 1.f); break;
+    // max(x, 0) + expm1(min(x, 0)): no select(), which Eigen 3.4 does not vectorise.
+    case Act::kElu: a = a.max(0.f) + (a.min(0.f).exp() - 1.f); break;
     case Act::kRelu: a = a.max(0.f); break;
     case Act::kTanh: a = a.tanh(); break;
     case Act::kLinear: break;
@@ -74,7 +75,7 @@ void ActivationBackward(Act act, const Matrix& y, Matrix* dy) {
   auto d = dy->array();
   auto a = y.array();
   switch (act) {
-    case Act::kElu: d = (a > 0.f).select(d, d * (a + 1.f)); break;
+    case Act::kElu: d *= a.min(0.f) + 1.f; break;
     case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
     case Act::kTanh: d = d * (1.f - a * a); break;
     case Act::kLinear: break;

@@ -72,6 +72,11 @@ struct ConvGeometry {
 };
 // One sample: x [cin x h*w] -> cols [patch x oh*ow]; row index (ky, kx, c).
 void Im2Col(const ConvGeometry& g, const float* x, float* cols);
+// n uint8 frames -> mean-subtracted floats (common/frame.h FramesToTensor, vectorised).
+void FrameToFloat(const std::uint8_t* frames, int n, float* out);
+// Im2Col that may write 16 floats past the end of cols and read up to 15 floats past a
+// kernel row of x (REQUIRES that slack in both buffers); a few vector moves per run.
+void Im2ColPadded(const ConvGeometry& g, const float* x, float* cols);
 // The same from a uint8 frame (cin 3) with the common/frame.h mean subtracted.
 void Im2ColFrame(const ConvGeometry& g, const std::uint8_t* frame, float* cols);
 // dx += col2im(dcols) for one sample.

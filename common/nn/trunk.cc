@@ -16,7 +16,8 @@ ConvBlock::ConvBlock(ParamSet* params, ParamSet* buffers, const std::string& nam
           options.regularization == Regularization::kBatchNormDropout),
       dropout_(options.regularization == Regularization::kDropout ||
                options.regularization == Regularization::kBatchNormDropout),
-      act_(ToAct(options.activation)) {
+      act_(ToAct(options.activation)),
+      copy_input_((geometry.k * geometry.cin) % 16 != 0) {
   const ConvGeometry& g = geometry_;
   w_ = params->Add(name + "/kernel", {g.k, g.k, g.cin, g.cout});
   b_ = params->Add(name + "/bias", {g.cout});
@@ -51,32 +52,53 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
   mode_ = mode;
   n_ = n;
+  if (copy_input_ || frames != nullptr) {  // into a buffer with Im2ColPadded's slack
+    input_.resize(std::size_t(n) * in_size + kSlack);
+    if (frames != nullptr)
+      FrameToFloat(frames, n, input_.data());
+    else
+      std::memcpy(input_.data(), x, sizeof(float) * n * in_size);
+    x = input_.data();
+  }
+  CAMRL_CHECK(x != nullptr);
   x_ = x;
-  frames_ = frames;
   y_.resize(std::size_t(c) * n * opix);
-  cols_.resize(std::size_t(g.patch()) * opix);
+  cols_.resize(std::size_t(g.patch()) * opix + kSlack);
   ConstMatrixMap w(params->data(w_), c, g.patch());
   ConstVectorMap b(params->data(b_), c);
   MatrixMap cols(cols_.data(), g.patch(), opix);
+  const bool batch_stats = bn_ && mode == Mode::kTrain;
+  // Batch statistics accumulate while each sample's output is still in cache: per-sample
+  // float sums about the bias (a per-channel shift against cancellation), then doubles.
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(c), sumsq = Eigen::VectorXd::Zero(c);
+  Vector s1(c), s2(c);
   for (int s = 0; s < n; ++s) {
-    if (frames != nullptr)
-      Im2ColFrame(g, frames + s * kFrameBytes, cols_.data());
-    else
-      Im2Col(g, x + s * in_size, cols_.data());
+    Im2ColPadded(g, x + s * in_size, cols_.data());
     MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
-    ys.noalias() = w * cols;
+    ys.setZero();
+    ys.noalias() += w * cols;  // bias added below (or cancelled by BN)
+    if (batch_stats) {
+      s1.setZero();
+      s2.setZero();
+      for (int j = 0; j < opix; ++j) {
+        s1 += ys.col(j);
+        s2.array() += ys.col(j).array().square();
+      }
+      sum += s1.cast<double>();
+      sumsq += s2.cast<double>();
+    }
     ys.colwise() += b;
   }
 
   // Per-channel affine z = scale * y + shift that BN (or nothing) applies.
-  ConstMatrixMap y(y_.data(), c, std::size_t(n) * opix);
   if (bn_) {
     ConstVectorMap gamma(params->data(gamma_), c), beta(params->data(beta_), c);
     VectorMap rm(buffers->data(rmean_), c), rv(buffers->data(rvar_), c);
     if (mode == Mode::kTrain) {
       const double count = double(n) * opix;
-      mean_ = y.rowwise().mean();
-      Vector var = (y.colwise() - mean_).array().square().rowwise().mean();
+      const Eigen::VectorXd mean_wo_bias = sum / count;
+      Vector var = (sumsq / count - mean_wo_bias.cwiseAbs2()).cwiseMax(0.0).cast<float>();
+      mean_ = mean_wo_bias.cast<float>() + b;
       inv_std_ = (var.array() + options_.bn_epsilon).rsqrt();
       const float unbias = count > 1 ? float(count / (count - 1)) : 1.f;
       const float mom = options_.bn_momentum;
@@ -98,26 +120,29 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   argmax_.resize(pooled);
   a_.resize(pooled);
   const float* yd = y_.data();
+  const float* scale = scale_.data();
+  const float* shift = shift_.data();
+  const std::int32_t row = ow * c;
   for (int s = 0; s < n; ++s)
     for (int py = 0; py < ph; ++py)
       for (int px = 0; px < pw; ++px) {
         const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
         const std::int32_t p00 =
             std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
-        const std::int32_t cand[4] = {p00, p00 + c, p00 + ow * c, p00 + ow * c + c};
+        const float* y0 = yd + p00;
+        std::int32_t* am = argmax_.data() + o;
+        float* ao = a_.data() + o;
+        // Branch-free over channels so it vectorises; first maximum wins ties.
         for (int ch = 0; ch < c; ++ch) {
-          const float sc = scale_[ch];
-          std::int32_t best = cand[0] + ch;
-          float bv = sc * yd[best];
-          for (int q = 1; q < 4; ++q) {
-            const float v = sc * yd[cand[q] + ch];
-            if (v > bv) {
-              bv = v;
-              best = cand[q] + ch;
-            }
-          }
-          argmax_[o + ch] = best;
-          a_[o + ch] = bv + shift_[ch];
+          const float sc = scale[ch];
+          const float v0 = sc * y0[ch], v1 = sc * y0[ch + c];
+          const float v2 = sc * y0[ch + row], v3 = sc * y0[ch + row + c];
+          const bool up1 = v1 > v0, up3 = v3 > v2;
+          const float b01 = up1 ? v1 : v0, b23 = up3 ? v3 : v2;
+          const std::int32_t o01 = up1 ? c : 0, o23 = up3 ? row + c : row;
+          const bool hi = b23 > b01;
+          am[ch] = p00 + ch + (hi ? o23 : o01);
+          ao[ch] = (hi ? b23 : b01) + shift[ch];
         }
       }
   ActivationForward(act_, a_.data(), pooled);
@@ -144,7 +169,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
     Eigen::Map<Eigen::ArrayXf> d(dz.data(), Eigen::Index(pooled));
     Eigen::Map<const Eigen::ArrayXf> a(a_.data(), Eigen::Index(pooled));
     switch (act_) {
-      case Act::kElu: d = (a > 0.f).select(d, d * (a + 1.f)); break;
+      case Act::kElu: d *= a.min(0.f) + 1.f; break;  // select() does not vectorise
       case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
       default: break;
     }
@@ -187,17 +212,14 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   ConstMatrixMap w(params->data(w_), c, g.patch());
   MatrixMap dw(params->grad(w_), c, g.patch());
   VectorMap db(params->grad(b_), c);
-  cols_.resize(std::size_t(g.patch()) * opix);
+  cols_.resize(std::size_t(g.patch()) * opix + kSlack);
   dcols_.resize(std::size_t(g.patch()) * opix);
   MatrixMap cols(cols_.data(), g.patch(), opix);
   MatrixMap dcols(dcols_.data(), g.patch(), opix);
   if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
   for (int s = 0; s < n; ++s) {
     ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
-    if (frames_ != nullptr)
-      Im2ColFrame(g, frames_ + s * kFrameBytes, cols_.data());
-    else
-      Im2Col(g, x_ + s * in_size, cols_.data());
+    Im2ColPadded(g, x_ + s * in_size, cols_.data());
     dw.noalias() += dys * cols.transpose();
     db += dys.rowwise().sum();
     if (dx != nullptr) {

@@ -27,7 +27,8 @@ class ConvBlock {
             const ConvGeometry& geometry, const TrunkOptions& options);
   void Init(ParamSet* params, ParamSet* buffers, Rng* rng) const;
 
-  // Input: float x [cin x n*h*w] or, when frames != null (first block), uint8 frames.
+  // Input: float x [cin x n*h*w] or, when frames != null (first block), uint8 frames
+  // (converted once per forward, kept for backward).
   // Output: [cout x n*(oh/2)*(ow/2)].
   void Forward(ParamSet* params, ParamSet* buffers, const float* x,
                const std::uint8_t* frames, int n, Mode mode, Rng* rng, float* out);
@@ -46,14 +47,18 @@ class ConvBlock {
  private:
   ConvGeometry geometry_;
   TrunkOptions options_;
+  static constexpr std::size_t kSlack = 16;  // Im2ColPadded's over-read/over-write
   bool bn_, dropout_;
   Act act_;
+  // Kernel rows that are not whole 16-float vectors make Im2ColPadded read past a row, so
+  // such input (conv1's) is first copied into input_, which has the slack.
+  bool copy_input_;
   std::size_t w_, b_, gamma_ = 0, beta_ = 0, rmean_ = 0, rvar_ = 0;
   // Cache of the last forward.
   Mode mode_ = Mode::kInference;
   int n_ = 0;
   const float* x_ = nullptr;
-  const std::uint8_t* frames_ = nullptr;
+  FloatBuffer input_;                    // first block: the input as floats (+ slack)
   FloatBuffer y_;                 // conv output + bias [cout x n*oh*ow]
   std::vector<std::int32_t> argmax_;     // per pooled element: index into y_
   FloatBuffer a_;                 // pooled activations (before dropout)
