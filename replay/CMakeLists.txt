@@ -1,6 +1,6 @@
 # replay/: the replay-buffer service. camrl_replay_core knows nothing of DDS (only the plain
 # message structs); camrl_replay_service glues it to the transport.
-add_library(camrl_replay_core replay_table.cc rate_limiter.cc)
+add_library(camrl_replay_core replay_table.cc replay_snapshot.cc rate_limiter.cc)
 target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threads::Threads)
 
 add_library(camrl_replay_service replay_service.cc)

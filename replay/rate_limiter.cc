@@ -108,6 +108,15 @@ bool RateLimiter::CanSample(int n) const {
   return CanSampleLocked(n);
 }
 
+void RateLimiter::RestoreCounts(std::uint64_t inserted, std::uint64_t sampled) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    counters_.inserted = inserted;
+    counters_.sampled = sampled;
+  }
+  cv_.notify_all();
+}
+
 void RateLimiter::Cancel() {
   {
     std::lock_guard<std::mutex> lock(mu_);

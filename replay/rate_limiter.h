@@ -61,6 +61,9 @@ class RateLimiter {
   bool CanInsert(int n) const;
   bool CanSample(int n) const;
 
+  // Sets the inserted/sampled totals (restoring a replay snapshot), then wakes waiters.
+  void RestoreCounts(std::uint64_t inserted, std::uint64_t sampled);
+
   // Wakes every waiter with Cancelled, now and in the future. Irreversible.
   void Cancel();
 

@@ -1,5 +1,7 @@
 #include "replay/replay_service.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstdio>
 #include <mutex>
@@ -121,6 +123,13 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentC
   lo.max_insert = static_cast<int>(rc.chunk_length());
   lo.max_sample = static_cast<int>(config.learner().batch());
   CAMRL_ASSIGN_OR_RETURN(impl->limiter, RateLimiter::Create(lo));
+  if (!rc.snapshot_path().empty() && access(rc.snapshot_path().c_str(), F_OK) == 0) {
+    CAMRL_RETURN_IF_ERROR(impl->table->RestoreSnapshot(rc.snapshot_path()));
+    const auto tc = impl->table->counters();
+    impl->limiter->RestoreCounts(tc.inserted, tc.sampled);
+    std::printf("camrl replay: restored %llu transitions from %s\n",
+                static_cast<unsigned long long>(impl->table->size()), rc.snapshot_path().c_str());
+  }
 
   CAMRL_ASSIGN_OR_RETURN(transport::Participant p, transport::Participant::Create(config.domain_id(), config.name()));
   impl->participant = std::make_unique<transport::Participant>(p);
@@ -184,6 +193,9 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
   const auto period = std::chrono::duration_cast<milliseconds>(
       std::chrono::duration<double>(s.config.replay().stats_every_s()));
   auto next = std::chrono::steady_clock::now();
+  const std::string& snapshot = s.config.replay().snapshot_path();
+  const auto snapshot_period = std::chrono::seconds(s.config.replay().snapshot_every_s());
+  auto next_snapshot = next + snapshot_period;
   std::string why = "signal";
   for (;;) {
     if (stop && stop->load()) break;
@@ -197,6 +209,11 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
       if (!ps.ok()) std::fprintf(stderr, "camrl replay: %s\n", ps.ToString().c_str());
       next = now + period;
     }
+    if (!snapshot.empty() && snapshot_period.count() > 0 && now >= next_snapshot) {
+      Status ss = s.table->SaveSnapshot(snapshot);
+      if (!ss.ok()) std::fprintf(stderr, "camrl replay: %s\n", ss.ToString().c_str());
+      next_snapshot = now + snapshot_period;
+    }
     std::this_thread::sleep_for(milliseconds(20));
   }
   s.stopping = true;
@@ -204,6 +221,7 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
   s.reader.reset();
   s.server.reset();
   (void)s.stats->Publish(Stats());
+  if (!snapshot.empty()) CAMRL_RETURN_IF_ERROR(s.table->SaveSnapshot(snapshot));
   std::printf("camrl replay: stopped (%s): %llu chunks received, %llu stored, %llu rejected, %llu missing\n",
               why.c_str(), static_cast<unsigned long long>(s.chunks_received.load()),
               static_cast<unsigned long long>(s.chunks_stored.load()),

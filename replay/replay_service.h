@@ -7,7 +7,9 @@
 //  - a SampleServer thread answers sample requests once the limiter allows them, writing
 //    the sampled frames straight into the reply's buffers;
 //  - Run() publishes the "replay" stats every replay.stats_every_s seconds and returns on
-//    the caller's stop flag (SIGINT/SIGTERM) or a stop on the control topic.
+//    the caller's stop flag (SIGINT/SIGTERM) or a stop on the control topic;
+//  - with replay.snapshot_path set, the table is restored from it at start-up when the file
+//    exists, saved every replay.snapshot_every_s seconds (0 = never) and at a clean stop.
 #ifndef CAMRL_REPLAY_REPLAY_SERVICE_H_
 #define CAMRL_REPLAY_REPLAY_SERVICE_H_
 

@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <thread>
 
 #include "common/config/config.h"
@@ -127,6 +128,41 @@ TEST(ReplayServiceTest, StoresValidChunksRejectsHostileOnesAndServesSamples) {
   const auto final_stats = (*service)->Stats();
   EXPECT_EQ(Get(final_stats, "chunks_stored") + Get(final_stats, "chunks_rejected"),
             Get(final_stats, "chunks_received"));
+}
+
+TEST(ReplayServiceTest, SnapshotSurvivesRestart) {
+  const std::string snap = ::testing::TempDir() + "/replay-snap-" + std::to_string(getpid());
+  std::remove(snap.c_str());
+  const std::string text = "name: \"snap-" + std::to_string(getpid()) + "\"\ndomain_id: " +
+                           std::to_string(100 + getpid() % 120) +
+                           "\ndata { synthetic: true }\nreplay { capacity: 500 min_size_to_sample: 100 "
+                           "snapshot_path: \"" + snap + "\" }\n";
+  auto cfg = config::ParseConfig(text, "test");
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  {
+    auto service = ReplayService::Create(*cfg);
+    ASSERT_TRUE(service.ok()) << service.status().ToString();
+    std::atomic<bool> stop{false};
+    std::thread runner([&] { EXPECT_TRUE((*service)->Run(&stop).ok()); });
+    auto p = Participant::Create(cfg->domain_id(), cfg->name());
+    ASSERT_TRUE(p.ok());
+    auto writer = ChunkWriter::Create(*p, {});
+    ASSERT_TRUE(writer.ok());
+    ASSERT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
+    for (int i = 0; i < 7; ++i) {
+      TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
+      ASSERT_TRUE((*writer)->Write(&c).ok());
+    }
+    ASSERT_TRUE((*writer)->Flush(milliseconds(5000)).ok());
+    for (int i = 0; i < 100 && Get((*service)->Stats(), "chunks_stored") < 7; ++i) std::this_thread::sleep_for(milliseconds(20));
+    stop = true;
+    runner.join();
+  }
+  auto again = ReplayService::Create(*cfg);
+  ASSERT_TRUE(again.ok()) << again.status().ToString();
+  EXPECT_EQ(Get((*again)->Stats(), "size"), 70);
+  EXPECT_EQ(Get((*again)->Stats(), "transitions_inserted"), 70);
+  std::remove(snap.c_str());
 }
 
 }  // namespace

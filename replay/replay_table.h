@@ -12,7 +12,8 @@
 //
 // Sampling is uniform over the live transitions with a seedable RNG and writes frames
 // straight into the caller's SampleBatch buffers. The whole state is plain arrays plus a
-// few counters, so a snapshot/restore to a file can be added without redesign.
+// few counters, saved to and restored from a file by SaveSnapshot/RestoreSnapshot
+// (replay_snapshot.cc).
 //
 // Thread safety: all methods are thread-safe (one mutex; a 32-batch sample copies ~0.8 MB).
 #ifndef CAMRL_REPLAY_REPLAY_TABLE_H_
@@ -22,6 +23,7 @@
 #include <memory>
 #include <mutex>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "common/status.h"
@@ -54,6 +56,14 @@ class ReplayTable {
   // Draws `batch` transitions uniformly (with replacement) into *out, resized for them.
   // FailedPrecondition when the table is empty.
   Status Sample(std::uint32_t batch, transport::SampleBatch* out);
+
+  // Writes the whole state (live transitions, the frames they use, counters, RNG) to
+  // `path` atomically (temp file + fsync + rename). Inserts and samples wait meanwhile.
+  Status SaveSnapshot(const std::string& path) const;
+  // Replaces the state with a snapshot written by SaveSnapshot for a table with the same
+  // capacity, chunk length and action_dim. DataLoss on a truncated/corrupt file,
+  // InvalidArgument on mismatching options; the table is unchanged on error.
+  Status RestoreSnapshot(const std::string& path);
 
   std::uint64_t size() const;
   std::uint32_t capacity() const { return options_.capacity; }

@@ -2,7 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <cstdio>
 #include <cstring>
+#include <fstream>
+#include <iterator>
 #include <set>
 
 namespace camrl::replay {
@@ -166,6 +171,70 @@ TEST(ReplayTableTest, RefusesBadOptions) {
   EXPECT_FALSE(ReplayTable::Create(o).ok());
   o.capacity = 0;
   EXPECT_FALSE(ReplayTable::Create(o).ok());
+}
+
+}  // namespace
+}  // namespace camrl::replay
+
+namespace camrl::replay {
+namespace {
+
+std::string TempPath(const std::string& name) {
+  return ::testing::TempDir() + "/" + name + "-" + std::to_string(::getpid());
+}
+
+TEST(ReplayTableSnapshotTest, CanBeRestoredFromSnapshot) {
+  auto a = Make(97, 10);
+  for (std::uint32_t c = 0; c < 40; ++c) ASSERT_TRUE(a->Insert(MakeChunk(c, 1 + (c % 10))).ok());
+  const std::string path = TempPath("snap");
+  ASSERT_TRUE(a->SaveSnapshot(path).ok());
+  auto b = Make(97, 10);
+  Status s = b->RestoreSnapshot(path);
+  ASSERT_TRUE(s.ok()) << s.ToString();
+  EXPECT_EQ(b->size(), a->size());
+  EXPECT_EQ(b->counters().inserted, a->counters().inserted);
+  SampleBatch x, y;
+  ASSERT_TRUE(a->Sample(200, &x).ok());
+  ASSERT_TRUE(b->Sample(200, &y).ok());
+  EXPECT_EQ(x.rewards, y.rewards);  // same transitions and the same RNG state
+  EXPECT_EQ(x.obs, y.obs);
+  ExpectConsistent(y);
+  // Inserting after a restore keeps frames consistent too.
+  for (std::uint32_t c = 40; c < 60; ++c) ASSERT_TRUE(b->Insert(MakeChunk(c, 7)).ok());
+  ASSERT_TRUE(b->Sample(200, &y).ok());
+  ExpectConsistent(y);
+  std::remove(path.c_str());
+}
+
+TEST(ReplayTableSnapshotTest, RejectsCorruptTruncatedAndMismatchedSnapshots) {
+  auto a = Make(50, 5);
+  ASSERT_TRUE(a->Insert(MakeChunk(1, 5)).ok());
+  const std::string path = TempPath("snap-bad");
+  ASSERT_TRUE(a->SaveSnapshot(path).ok());
+  auto other = Make(60, 5);
+  Status s = other->RestoreSnapshot(path);
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument) << s.ToString();
+  EXPECT_NE(s.message().find("capacity 50"), std::string::npos) << s.message();
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size() / 2));
+  }
+  auto b = Make(50, 5);
+  EXPECT_EQ(b->RestoreSnapshot(path).code(), StatusCode::kDataLoss);
+  bytes[100] ^= 1;
+  {
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  }
+  EXPECT_EQ(b->RestoreSnapshot(path).code(), StatusCode::kDataLoss);
+  EXPECT_EQ(b->size(), 0u);  // unchanged on error
+  EXPECT_EQ(b->RestoreSnapshot(path + ".missing").code(), StatusCode::kNotFound);
+  std::remove(path.c_str());
 }
 
 }  // namespace
