@@ -20,7 +20,7 @@ void Im2ColFixed(const ConvGeometry& g, const float* x, float* cols) {
         const float* src =
             x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
         float* dst = col + ky * kRun;
-        for (int i = 0; i < kRun; ++i) dst[i] = src[i];
+        std::memcpy(dst, src, sizeof(float) * kRun);  // constant size: inlined vector moves
       }
     }
 }
@@ -48,7 +48,7 @@ void Im2ColPaddedFixed(const ConvGeometry& g, const float* x, float* cols) {
         const float* src =
             x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
         float* dst = col + ky * kRun;
-        for (int i = 0; i < kCopy; ++i) dst[i] = src[i];
+        std::memcpy(dst, src, sizeof(float) * kCopy);  // constant size: inlined vector moves
       }
     }
 }

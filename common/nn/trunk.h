@@ -53,12 +53,15 @@ class ConvBlock {
   // Kernel rows that are not whole 16-float vectors make Im2ColPadded read past a row, so
   // such input (conv1's) is first copied into input_, which has the slack.
   bool copy_input_;
+  // Sample s of the cached input, as floats with Im2ColPadded's slack.
+  const float* SampleInput(int s);
   std::size_t w_, b_, gamma_ = 0, beta_ = 0, rmean_ = 0, rvar_ = 0;
   // Cache of the last forward.
   Mode mode_ = Mode::kInference;
   int n_ = 0;
   const float* x_ = nullptr;
-  FloatBuffer input_;                    // first block: the input as floats (+ slack)
+  const std::uint8_t* frames_ = nullptr;
+  FloatBuffer input_;                    // one sample's input as floats (+ slack)
   FloatBuffer y_;                 // conv output + bias [cout x n*oh*ow]
   std::vector<std::int32_t> argmax_;     // per pooled element: index into y_
   FloatBuffer a_;                 // pooled activations (before dropout)
