@@ -7,3 +7,4 @@ add_library(camrl_data_cli dataset_command.cc)
 target_link_libraries(camrl_data_cli PUBLIC camrl_cli_base PRIVATE camrl_data)
 
 camrl_add_test(dataset_test SOURCES dataset_test.cc LIBS camrl_data camrl_opencv)
+camrl_add_test(synth_test SOURCES synth_test.cc LIBS camrl_data)

@@ -219,12 +219,14 @@ SynthImage RenderSyntheticPose(std::uint64_t seed, int person, int series, int t
     M3 inv;      // world -> unit-sphere frame (rotation part)
     V3 inv_r;    // 1 / radii
     M3 to_world; // part frame -> world rotation
+    double bound2;  // squared radius of the part's bounding circle in the image
   };
   std::vector<Prepared> prep;
   for (const Part& part : parts) {
     M3 rot = part.attached ? head * part.orientation : part.orientation;
     V3 c = part.attached ? centre + head * part.centre : centre + part.centre;
-    prep.push_back({c, rot.T(), {1 / part.radii.x, 1 / part.radii.y, 1 / part.radii.z}, rot});
+    double r = std::max({part.radii.x, part.radii.y, part.radii.z}) + 1;
+    prep.push_back({c, rot.T(), {1 / part.radii.x, 1 / part.radii.y, 1 / part.radii.z}, rot, r * r});
   }
 
   SynthImage out;
@@ -237,6 +239,8 @@ SynthImage RenderSyntheticPose(std::uint64_t seed, int person, int series, int t
       V3 best_q;
       for (size_t k = 0; k < parts.size(); ++k) {
         const Prepared& pr = prep[k];
+        const double ex = px + 0.5 - pr.c.x, ey = py + 0.5 - pr.c.y;
+        if (ex * ex + ey * ey > pr.bound2) continue;
         V3 o = pr.inv * (V3{px + 0.5, py + 0.5, -1000} - pr.c);
         V3 d = pr.inv * V3{0, 0, 1};
         o = {o.x * pr.inv_r.x, o.y * pr.inv_r.y, o.z * pr.inv_r.z};

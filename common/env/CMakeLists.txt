@@ -16,6 +16,6 @@ target_link_libraries(camrl_env_cli
   PRIVATE camrl_env camrl_data camrl_opencv nlohmann_json::nlohmann_json
           $<IF:$<TARGET_EXISTS:camrl_learned_agents>,camrl_learned_agents,camrl_no_learned_agents>)
 
-camrl_add_test(env_test SOURCES reward_test.cc dcs_test.cc ccs_test.cc vec_env_test.cc
+camrl_add_test(env_test SOURCES reward_test.cc dcs_test.cc ccs_test.cc vec_env_test.cc crop_resize_test.cc
                LIBS camrl_env camrl_opencv)
 camrl_add_test(evaluate_test SOURCES evaluate_test.cc LIBS camrl_env camrl_data)

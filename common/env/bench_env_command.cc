@@ -11,6 +11,7 @@
 
 #include "common/cli/commands.h"
 #include "common/data/dataset.h"
+#include "common/env/crop_resize.h"
 #include "common/env/env.h"
 #include "common/env/simulators.h"
 #include "common/env/test_env_data.h"
@@ -92,7 +93,8 @@ Status RunBench(const BenchArgs& args) {
   std::printf("camrl bench env: one thread, %d steps per kind, frame + tensor every step\n", args.steps);
   std::printf("data: %s\n", source.c_str());
   std::printf("  %-34s %12.0f steps/s\n", "dcs", rate[0]);
-  std::printf("  %-34s %12.0f steps/s\n", "ccs (precomputed bilinear, fused)", rate[1]);
+  std::printf("  %-34s %12.0f steps/s  (%s)\n", "ccs (precomputed bilinear, fused)", rate[1],
+              env::CropResizer::Vectorised() ? "AVX-512 VBMI path" : "portable scalar path");
   std::printf("  %-34s %12.0f steps/s\n", "ccs-cont", rate[2]);
   std::printf("  %-34s %12.0f steps/s  (ours %.2fx)\n", "ccs baseline (cv::resize+convertTo)",
               baseline, rate[1] / baseline);
@@ -103,6 +105,7 @@ Status RunBench(const BenchArgs& args) {
     j["ccs_cont_steps_per_s"] = rate[2];
     j["ccs_opencv_baseline_steps_per_s"] = baseline;
     j["steps"] = args.steps;
+    j["ccs_kernel"] = env::CropResizer::Vectorised() ? "avx512vbmi" : "scalar";
     std::printf("%s\n", j.dump().c_str());
   }
   return Status::Ok();

@@ -14,7 +14,7 @@ CcsEnv::CcsEnv(std::shared_ptr<const EnvData> data, const EnvOptions& options, b
     : Env(std::move(data), options,
           options.episode_length > 0 ? options.episode_length : DefaultEpisodeLength(EnvKind::kCcs)),
       continuous_(continuous),
-      frame_(static_cast<std::size_t>(kCcsFrameSide) * kCcsFrameSide * 3),
+      frame_(static_cast<std::size_t>(kCcsFrameSide) * kCcsFrameSide * 3 + kCropResizeReadAhead),
       resizer_(&CcsResizer()) {
   Reset(0);
 }

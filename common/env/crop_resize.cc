@@ -2,60 +2,98 @@
 
 #include <cmath>
 
+#if defined(__AVX512VBMI__) && defined(__AVX512BW__) && defined(__AVX512VL__)
+#define CAMRL_CROP_RESIZE_VBMI 1
+#include <immintrin.h>
+#endif
+
 #include "common/frame.h"
 #include "common/status.h"
 
 namespace camrl::env {
 namespace {
-constexpr int kBits = 11;            // OpenCV's INTER_RESIZE_COEF_BITS
-constexpr int kOne = 1 << kBits;     // 2048
-constexpr int kShift = 2 * kBits;    // two passes of weights
+constexpr int kOne = 2048;  // scalar weights: OpenCV's 11 bits
 }  // namespace
 
 CropResizer::CropResizer(int min_half, int max_half) : min_half_(min_half) {
+  CAMRL_CHECK(min_half >= 32 && max_half >= min_half);
   for (int half = min_half; half <= max_half; ++half) {
     const int side = 2 * half;
     const double scale = side / 64.0;
-    Table t;
+    Table t{};
+    int off[64];
+    double frac[64];
     for (int d = 0; d < 64; ++d) {
       double s = (d + 0.5) * scale - 0.5;
       int i = static_cast<int>(std::floor(s));
       double f = s - i;
       if (i < 0) { i = 0; f = 0; }
       if (i >= side - 1) { i = side - 2; f = 1; }
-      t.offset[d] = i;
-      t.w1[d] = static_cast<std::int32_t>(std::lround(f * kOne));
+      off[d] = i;
+      frac[d] = f;
+      t.xofs[d] = i;
+      t.w1x[d] = t.w1y[d] = static_cast<std::int32_t>(std::lround(f * kOne));
+      // 6-bit weights for the vector path; a weight of 64/64 moves to the next tap.
+      int w6 = static_cast<int>(std::lround(f * 64));
+      int row = i;
+      if (w6 == 64) { ++row; w6 = 0; }
+      t.row[d] = row;
+      t.wy[d] = static_cast<std::int16_t>(w6 << 9);
+    }
+    for (int g = 0; g < 12; ++g) {
+      int k0 = 3 * off[(16 * g) / 3] + (16 * g) % 3;
+      t.base[g] = k0;
+      for (int e = 0; e < 16; ++e) {
+        const int j = 16 * g + e, x = j / 3, c = j % 3;
+        int k = 3 * off[x] + c;
+        int w6 = static_cast<int>(std::lround(frac[x] * 64));
+        if (w6 == 64) { k += 3; w6 = 0; }
+        CAMRL_CHECK(k - k0 >= 0 && k + 3 - k0 < 128);
+        t.idx[g][2 * e] = static_cast<std::uint8_t>(k - k0);
+        t.idx[g][2 * e + 1] = static_cast<std::uint8_t>(k + 3 - k0);
+        for (int half_reg = 0; half_reg < 2; ++half_reg) {
+          t.wx[g][32 * half_reg + 2 * e] = static_cast<std::int8_t>(64 - w6);
+          t.wx[g][32 * half_reg + 2 * e + 1] = static_cast<std::int8_t>(w6);
+        }
+      }
+      for (int e = 32; e < 64; ++e) t.idx[g][e] = 0;
     }
     tables_.push_back(t);
   }
 }
 
-void CropResizer::Run(const std::uint8_t* src, int stride, int side, std::uint8_t* frame,
-                      float* tensor) const {
+bool CropResizer::Vectorised() {
+#ifdef CAMRL_CROP_RESIZE_VBMI
+  return true;
+#else
+  return false;
+#endif
+}
+
+void CropResizer::RunScalar(const std::uint8_t* src, int stride, int side, std::uint8_t* frame,
+                            float* tensor) const {
   const int index = side / 2 - min_half_;
   CAMRL_CHECK(side % 2 == 0 && index >= 0 && index < static_cast<int>(tables_.size()));
   const Table& t = tables_[index];
-  // Two passes: a vertical blend of the two source rows over the window's width (contiguous,
-  // so the compiler vectorises it), then the horizontal taps on that row of 16-bit sums.
-  // Weights in 1/128 (7 bits): the vertical sum fits 16 bits, the product 32.
+  // A vertical blend of the two source rows over the window's width (contiguous, so the
+  // compiler vectorises it), then the horizontal taps. Weights in 1/128: the vertical sum
+  // fits 16 bits, the product 32.
   constexpr int kW = 128;
   const int width = 3 * side;
   alignas(64) std::uint16_t row[3 * 2 * 192 + 8];
   int xo[64];
   std::uint32_t xw1[64], xw0[64];
   for (int x = 0; x < 64; ++x) {
-    xo[x] = 3 * t.offset[x];
-    xw1[x] = static_cast<std::uint32_t>((t.w1[x] * kW + kOne / 2) / kOne);
+    xo[x] = 3 * t.xofs[x];
+    xw1[x] = static_cast<std::uint32_t>((t.w1x[x] * kW + kOne / 2) / kOne);
     xw0[x] = kW - xw1[x];
   }
   for (int y = 0; y < 64; ++y) {
-    const std::uint8_t* __restrict r0 = src + static_cast<std::ptrdiff_t>(t.offset[y]) * stride;
+    const std::uint8_t* __restrict r0 = src + static_cast<std::ptrdiff_t>(t.xofs[y]) * stride;
     const std::uint8_t* __restrict r1 = r0 + stride;
-    const std::uint16_t wy1 = static_cast<std::uint16_t>((t.w1[y] * kW + kOne / 2) / kOne);
+    const std::uint16_t wy1 = static_cast<std::uint16_t>((t.w1y[y] * kW + kOne / 2) / kOne);
     const std::uint16_t wy0 = static_cast<std::uint16_t>(kW - wy1);
-    for (int i = 0; i < width; ++i) {
-      row[i] = static_cast<std::uint16_t>(r0[i] * wy0 + r1[i] * wy1);
-    }
+    for (int i = 0; i < width; ++i) row[i] = static_cast<std::uint16_t>(r0[i] * wy0 + r1[i] * wy1);
     std::uint8_t* out = frame + y * 64 * 3;
     for (int x = 0; x < 64; ++x) {
       const std::uint16_t* a = row + xo[x];
@@ -66,6 +104,50 @@ void CropResizer::Run(const std::uint8_t* src, int stride, int side, std::uint8_
     }
   }
   if (tensor != nullptr) FrameToTensor(frame, tensor);
+}
+
+void CropResizer::Run(const std::uint8_t* src, int stride, int side, std::uint8_t* frame,
+                      float* tensor) const {
+#ifndef CAMRL_CROP_RESIZE_VBMI
+  RunScalar(src, stride, side, frame, tensor);
+#else
+  const int index = side / 2 - min_half_;
+  CAMRL_CHECK(side % 2 == 0 && index >= 0 && index < static_cast<int>(tables_.size()));
+  const Table& t = tables_[index];
+  // The channel mean for a run of 16 outputs starting at channel phase 0, 1 or 2.
+  __m512 mean[3];
+  for (int phase = 0; phase < 3; ++phase) {
+    alignas(64) float m[16];
+    for (int e = 0; e < 16; ++e) m[e] = kChannelMean[(phase + e) % 3];
+    mean[phase] = _mm512_load_ps(m);
+  }
+  const __m256i round = _mm256_set1_epi16(32);
+  for (int y = 0; y < 64; ++y) {
+    const std::uint8_t* r0 = src + static_cast<std::ptrdiff_t>(t.row[y]) * stride;
+    const std::uint8_t* r1 = r0 + stride;
+    const __m256i wy = _mm256_set1_epi16(t.wy[y]);
+    std::uint8_t* out = frame + y * 192;
+    for (int g = 0; g < 12; ++g) {
+      const __m512i idx = _mm512_load_si512(t.idx[g]);
+      const std::uint8_t* a = r0 + t.base[g];
+      const std::uint8_t* b = r1 + t.base[g];
+      __m512i pa = _mm512_permutex2var_epi8(_mm512_loadu_si512(a), idx, _mm512_loadu_si512(a + 64));
+      __m512i pb = _mm512_permutex2var_epi8(_mm512_loadu_si512(b), idx, _mm512_loadu_si512(b + 64));
+      __m512i pairs = _mm512_inserti64x4(pa, _mm512_castsi512_si256(pb), 1);
+      __m512i h = _mm512_maddubs_epi16(pairs, _mm512_load_si512(t.wx[g]));  // 64 x value
+      __m256i top = _mm512_castsi512_si256(h);
+      __m256i bot = _mm512_extracti64x4_epi64(h, 1);
+      __m256i v = _mm256_add_epi16(top, _mm256_mulhrs_epi16(_mm256_sub_epi16(bot, top), wy));
+      v = _mm256_srli_epi16(_mm256_add_epi16(v, round), 6);
+      __m128i bytes = _mm256_cvtepi16_epi8(v);
+      _mm_storeu_si128(reinterpret_cast<__m128i*>(out + 16 * g), bytes);
+      if (tensor != nullptr) {
+        __m512 f = _mm512_cvtepi32_ps(_mm512_cvtepu8_epi32(bytes));
+        _mm512_storeu_ps(tensor + y * 192 + 16 * g, _mm512_sub_ps(f, mean[(16 * g) % 3]));
+      }
+    }
+  }
+#endif
 }
 
 }  // namespace camrl::env

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include "common/data/dataset.h"
+#include "common/data/synth.h"
 #include "common/env/test_env_data.h"
 
 namespace camrl::env {
@@ -31,6 +32,44 @@ std::shared_ptr<const EnvData> RealTrainData() {
   return cached;
 }
 
+// Two synthetic persons written to disk and read back through the loader, once per process.
+std::shared_ptr<const EnvData> SyntheticData() {
+  static std::shared_ptr<const EnvData> cached = [] {
+    fs::path dir = fs::temp_directory_path() / ("camrl_eval_synth_" + std::to_string(::getpid()));
+    data::SynthOptions opt;
+    opt.persons = 2;
+    CAMRL_CHECK(data::WriteSyntheticHpid(dir.string(), opt).ok());
+    data::LoadOptions lo;
+    lo.scenes = data::ScenePoses::kCcs;
+    auto ds = data::LoadHpid(dir.string(), data::DefaultTrainPersons(), lo);
+    CAMRL_CHECK(ds.ok());
+    fs::remove_all(dir);
+    return PrepareEnvData(*ds).value();
+  }();
+  return cached;
+}
+
+void ExpectPaperStayAndOracleFigures(std::shared_ptr<const EnvData> data) {
+  auto stay = MakeStayAgent();
+  auto oracle = MakeOracleAgent();
+  auto dcs = Evaluate(EnvKind::kDcs, data, *stay).value();
+  EXPECT_NEAR(dcs.tilt_error_deg, 30.0, 1.5);
+  EXPECT_NEAR(dcs.pan_error_deg, 48.5, 2.5);
+  auto ccs = Evaluate(EnvKind::kCcs, data, *stay).value();
+  EXPECT_NEAR(ccs.zoom_error_px, 40.0, 2.5);
+  auto best = Evaluate(EnvKind::kDcs, data, *oracle).value();
+  for (const EnvState& s : best.final_states) ASSERT_TRUE(s.tilt == 0 && s.pan == 0);
+  for (EnvKind k : {EnvKind::kCcs, EnvKind::kCcsCont}) {
+    auto r = Evaluate(k, data, *oracle).value();
+    EXPECT_LE(r.position_error_px, 10.0) << EnvKindName(k);
+    EXPECT_LE(r.zoom_error_px, 5.0) << EnvKindName(k);
+  }
+}
+
+TEST(Evaluate, StayAndOracleFiguresOnSyntheticPersons) {
+  ExpectPaperStayAndOracleFigures(SyntheticData());
+}
+
 TEST(Evaluate, StayOnDcsMatchesTheAnalyticMeans) {
   auto data = testing::MakeTestEnvData(4);
   auto stay = MakeStayAgent();
@@ -50,14 +89,17 @@ TEST(Evaluate, EveryAgentMeetsTheSameInitialStatesWhateverTheBatch) {
   auto oracle = MakeOracleAgent();
   EvalOptions small;
   small.batch = 7;
-  auto a = Evaluate(EnvKind::kCcs, data, *stay).value();
+  small.env.episode_length = 3;  // only the initial states matter here
+  EvalOptions full;
+  full.env.episode_length = 3;
+  auto a = Evaluate(EnvKind::kCcs, data, *stay, full).value();
   auto b = Evaluate(EnvKind::kCcs, data, *oracle, small).value();
   for (int i = 0; i < 500; ++i) {
     EXPECT_EQ(a.initial_states[i].cx, b.initial_states[i].cx);
     EXPECT_EQ(a.initial_states[i].z, b.initial_states[i].z);
     EXPECT_EQ(a.initial_states[i].fx, b.initial_states[i].fx);
   }
-  EvalOptions other;
+  EvalOptions other = full;
   other.seed = 1;
   auto c = Evaluate(EnvKind::kCcs, data, *stay, other).value();
   EXPECT_NE(a.initial_states[0].cx + 1000 * a.initial_states[1].cx,
@@ -86,20 +128,7 @@ TEST(Evaluate, OracleReachesTheFaceOnBothCcsKinds) {
 TEST(Evaluate, StayAndOracleFiguresOnRealPersons01To10) {
   auto data = RealTrainData();
   if (!data) GTEST_SKIP() << "real HPID not found at $CAMRL_SOURCE_DIR/../shared/hpid";
-  auto stay = MakeStayAgent();
-  auto oracle = MakeOracleAgent();
-  auto dcs = Evaluate(EnvKind::kDcs, data, *stay).value();
-  EXPECT_NEAR(dcs.tilt_error_deg, 30.0, 1.5);
-  EXPECT_NEAR(dcs.pan_error_deg, 48.5, 2.5);
-  auto ccs = Evaluate(EnvKind::kCcs, data, *stay).value();
-  EXPECT_NEAR(ccs.zoom_error_px, 40.0, 2.5);
-  auto best = Evaluate(EnvKind::kDcs, data, *oracle).value();
-  for (const EnvState& s : best.final_states) ASSERT_TRUE(s.tilt == 0 && s.pan == 0);
-  for (EnvKind k : {EnvKind::kCcs, EnvKind::kCcsCont}) {
-    auto r = Evaluate(k, data, *oracle).value();
-    EXPECT_LE(r.position_error_px, 10.0) << EnvKindName(k);
-    EXPECT_LE(r.zoom_error_px, 5.0) << EnvKindName(k);
-  }
+  ExpectPaperStayAndOracleFigures(data);
 }
 
 TEST(Evaluate, RejectsBadOptionsAndPassesOnAgentFailures) {
