@@ -1,6 +1,10 @@
 // im2col / col2im for the [channels x pixels] (NHWC) layout, and the reference conv.
 #include <cstring>
 
+#if defined(__AVX512F__) || defined(__AVX2__)
+#include <immintrin.h>
+#endif
+
 #include "common/frame.h"
 #include "common/nn/layers.h"
 #include "common/status.h"
@@ -49,6 +53,38 @@ void Im2ColPaddedFixed(const ConvGeometry& g, const float* x, float* cols) {
             x + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * g.cin;
         float* dst = col + ky * kRun;
         std::memcpy(dst, src, sizeof(float) * kCopy);  // constant size: inlined vector moves
+      }
+    }
+}
+
+void Im2ColFramePadded(const ConvGeometry& g, const std::uint8_t* frame, float* cols) {
+  CAMRL_CHECK(g.cin == kFrameChannels && g.k * g.cin <= 16);
+  const int oh = g.oh(), ow = g.ow(), patch = g.patch(), run = g.k * g.cin;
+  // The last 16-byte read must stay inside the frame.
+  CAMRL_CHECK((std::size_t((oh - 1) * g.stride + g.k - 1) * g.w + std::size_t(ow - 1) * g.stride) *
+                      g.cin + 16 <= std::size_t(g.h) * g.w * g.cin);
+  // Every run starts at a pixel, so the channel pattern B,G,R,B,... is the same for all.
+  alignas(64) float mean[16];
+  for (int i = 0; i < 16; ++i) mean[i] = kChannelMean[i % 3];
+  for (int oy = 0; oy < oh; ++oy)
+    for (int ox = 0; ox < ow; ++ox) {
+      float* col = cols + (std::size_t(oy) * ow + ox) * patch;
+      for (int ky = 0; ky < g.k; ++ky) {
+        const std::uint8_t* src =
+            frame + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * 3;
+        float* dst = col + ky * run;
+        // GCC leaves the plain loop scalar; 16 bytes -> 16 floats is one vector op chain.
+#if defined(__AVX512F__)
+        const __m512i v = _mm512_cvtepu8_epi32(_mm_loadu_si128(reinterpret_cast<const __m128i*>(src)));
+        _mm512_storeu_ps(dst, _mm512_sub_ps(_mm512_cvtepi32_ps(v), _mm512_load_ps(mean)));
+#elif defined(__AVX2__)
+        for (int h = 0; h < 16; h += 8) {
+          const __m256i v = _mm256_cvtepu8_epi32(_mm_loadl_epi64(reinterpret_cast<const __m128i*>(src + h)));
+          _mm256_storeu_ps(dst + h, _mm256_sub_ps(_mm256_cvtepi32_ps(v), _mm256_load_ps(mean + h)));
+        }
+#else
+        for (int i = 0; i < 16; ++i) dst[i] = float(src[i]) - mean[i];
+#endif
       }
     }
 }

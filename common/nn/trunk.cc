@@ -66,7 +66,7 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(c), sumsq = Eigen::VectorXd::Zero(c);
   Vector s1(c), s2(c);
   for (int s = 0; s < n; ++s) {
-    Im2ColPadded(g, SampleInput(s), cols_.data());
+    SampleIm2Col(s);
     MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
     ys.setZero();
     ys.noalias() += w * cols;  // bias added below (or cancelled by BN)
@@ -146,16 +146,23 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   }
 }
 
-const float* ConvBlock::SampleInput(int s) {
-  const std::size_t in_size = std::size_t(geometry_.h) * geometry_.w * geometry_.cin;
-  if (frames_ == nullptr && !copy_input_) return x_ + s * in_size;
-  // One sample at a time, so the floats stay in L1/L2 for im2col right after.
-  input_.resize(in_size + kSlack);
-  if (frames_ != nullptr)
-    FrameToFloat(frames_ + s * kFrameBytes, 1, input_.data());
-  else
-    std::memcpy(input_.data(), x_ + s * in_size, sizeof(float) * in_size);
-  return input_.data();
+void ConvBlock::SampleIm2Col(int s) {
+  const ConvGeometry& g = geometry_;
+  const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
+  if (frames_ != nullptr && g.k * g.cin <= 16) {  // conv1 on frames: convert inside im2col
+    Im2ColFramePadded(g, frames_ + s * kFrameBytes, cols_.data());
+    return;
+  }
+  const float* x = x_ + s * in_size;
+  if (frames_ != nullptr || copy_input_) {  // into a buffer with Im2ColPadded's slack
+    input_.resize(in_size + kSlack);
+    if (frames_ != nullptr)
+      FrameToFloat(frames_ + s * kFrameBytes, 1, input_.data());
+    else
+      std::memcpy(input_.data(), x, sizeof(float) * in_size);
+    x = input_.data();
+  }
+  Im2ColPadded(g, x, cols_.data());
 }
 
 void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
@@ -224,7 +231,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
   for (int s = 0; s < n; ++s) {
     ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
-    Im2ColPadded(g, SampleInput(s), cols_.data());
+    SampleIm2Col(s);
     dw.noalias() += dys * cols.transpose();
     db += dys.rowwise().sum();
     if (dx != nullptr) {

@@ -53,8 +53,8 @@ class ConvBlock {
   // Kernel rows that are not whole 16-float vectors make Im2ColPadded read past a row, so
   // such input (conv1's) is first copied into input_, which has the slack.
   bool copy_input_;
-  // Sample s of the cached input, as floats with Im2ColPadded's slack.
-  const float* SampleInput(int s);
+  // cols_ = im2col of sample s of the cached input.
+  void SampleIm2Col(int s);
   std::size_t w_, b_, gamma_ = 0, beta_ = 0, rmean_ = 0, rvar_ = 0;
   // Cache of the last forward.
   Mode mode_ = Mode::kInference;
