@@ -21,8 +21,11 @@ Status DdsBatchSource::Next(transport::SampleBatch* batch, std::chrono::millisec
   }
   Status s = client_->Next(batch, timeout, cancel);
   if (s.code() == StatusCode::kDeadlineExceeded) {
-    return DeadlineExceededError("the replay has not answered (still filling up to "
-                                 "replay.min_size_to_sample, or rate-limited by actors)");
+    const transport::SampleClient::Counters c = client_->counters();
+    return DeadlineExceededError(
+        "the replay has not answered (filling up to replay.min_size_to_sample, or held by "
+        "its rate limiter); requests sent " + std::to_string(c.requests_sent) + ", replies " +
+        std::to_string(c.replies_received) + ", rejected " + std::to_string(c.replies_rejected));
   }
   return s;
 }

@@ -346,9 +346,11 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
     }
     link->PublishStats(Stats(*source));
     if (!options_.quiet) {
-      std::fprintf(options_.out, "learner: %s at update %" PRId64 "; checkpoint %s saved\n",
-                   stop_reason.c_str(), core_->step(),
-                   Join(options_.run_dir, CheckpointFileName(core_->step())).c_str());
+      const std::string saved =
+          core_->step() > 0 ? "checkpoint " + Join(options_.run_dir, CheckpointFileName(core_->step()))
+                            : std::string("nothing to checkpoint");
+      std::fprintf(options_.out, "learner: %s at update %" PRId64 "; %s\n", stop_reason.c_str(),
+                   core_->step(), saved.c_str());
     }
     return RunOutcome::kStopped;
   }
