@@ -2,6 +2,7 @@
 // beside the FLOP roof of the same update (only the convolution GEMMs, timed with plain
 // Eigen at the shapes the engine uses), so the figure has a comparison.
 #include <sys/resource.h>
+#include <time.h>
 
 #include <chrono>
 #include <cstdio>
@@ -20,24 +21,40 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// Runs fn repeatedly for at least `seconds` (after one warm-up call); returns calls/s.
-double Rate(double seconds, const std::function<void()>& fn) {
+double ThreadCpuSeconds() {
+  timespec t{};
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &t);
+  return double(t.tv_sec) + 1e-9 * double(t.tv_nsec);
+}
+
+// Calls per wall-clock second and per second of CPU this thread actually got: on a shared
+// machine (other processes on the same cores) the second is what the code achieves, the
+// first what this run saw.
+struct Rates {
+  double wall = 0, cpu = 0;
+  Rates operator*(double k) const { return {wall * k, cpu * k}; }
+};
+
+// Runs fn repeatedly for at least `seconds` of CPU (after one warm-up call).
+Rates Rate(double seconds, const std::function<void()>& fn) {
   fn();
   int calls = 0;
   const auto start = Clock::now();
-  double elapsed = 0;
+  const double cpu_start = ThreadCpuSeconds();
+  double cpu = 0;
   do {
     fn();
     ++calls;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  } while (elapsed < seconds);
-  return calls / elapsed;
+    cpu = ThreadCpuSeconds() - cpu_start;
+  } while (cpu < seconds);
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  return {calls / wall, calls / cpu};
 }
 
 // The GEMMs of one DDQN update at batch 32: three forward passes (s train, s' online,
 // s' target), the weight gradients of all three convolutions, and the input gradients
 // of conv2 and conv3 -- one sample's shapes at a time, as the engine runs them.
-double GemmRoofUpdatesPerSecond(double seconds) {
+Rates GemmRoofUpdatesPerSecond(double seconds) {
   struct Shape { int cout, patch, pix; bool dx; };
   const Shape shapes[] = {{16, 75, 900, false}, {32, 144, 169, true}, {64, 288, 16, true}};
   std::vector<nn::Matrix> w, cols, y, dcols;
@@ -90,39 +107,52 @@ Status Run(const Options& o) {
   nn::DdqnLearner ddqn(dq);
   nn::DdqnBatch db{obs.data(), actions.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
-  const double ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
+  const Rates ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
 
   nn::DdpgLearner ddpg{nn::DdpgOptions{}};
   nn::DdpgBatch pb{obs.data(), cont.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
-  const double ddpg_rate = Rate(o.seconds, [&] { ddpg.Update(pb); });
+  const Rates ddpg_rate = Rate(o.seconds, [&] { ddpg.Update(pb); });
 
   std::vector<float> q(batch * 7);
   nn::QNetwork& net = ddqn.online();
-  const double infer1 =
+  const Rates infer1 =
       Rate(o.seconds, [&] { net.Predict(nn::Observations::Frames(obs.data(), 1), q.data()); });
-  const double infer32 = batch * Rate(o.seconds, [&] {
+  const Rates infer32 = Rate(o.seconds, [&] {
     net.Predict(nn::Observations::Frames(obs.data(), batch), q.data());
-  });
-  const double roof = GemmRoofUpdatesPerSecond(o.seconds);
+  }) * batch;
+  const Rates roof = GemmRoofUpdatesPerSecond(o.seconds);
+  double load = -1;
+  if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+    if (std::fscanf(f, "%lf", &load) != 1) load = -1;
+    std::fclose(f);
+  }
 
   rusage ru{};
   getrusage(RUSAGE_SELF, &ru);
   const double rss_mb = ru.ru_maxrss / 1024.0;
 
-  std::printf("camrl bench nn (1 thread, batch %d, Q net with 7 actions)\n", batch);
-  std::printf("  DDQN updates/s        %8.1f   (conv-GEMM roof of the same update: %.1f/s, %.0f%%)\n",
-              ddqn_rate, roof, 100.0 * ddqn_rate / roof);
-  std::printf("  DDPG updates/s        %8.1f\n", ddpg_rate);
-  std::printf("  inference/s batch 1   %8.0f\n", infer1);
-  std::printf("  inference/s batch 32  %8.0f\n", infer32);
-  std::printf("  peak RSS              %8.1f MB\n", rss_mb);
-  std::printf("  PyTorch 1.13 on this machine, 1 thread: 28 DDQN/s, 10-13 DDPG/s, 3,400 inf/s\n");
+  std::printf("camrl bench nn: 1 thread, batch %d, Q net 7 actions (load average %.2f)\n",
+              batch, load);
+  std::printf("                          per wall s   per CPU s\n");
+  std::printf("  DDQN updates            %10.1f  %10.1f\n", ddqn_rate.wall, ddqn_rate.cpu);
+  std::printf("  DDPG updates            %10.1f  %10.1f\n", ddpg_rate.wall, ddpg_rate.cpu);
+  std::printf("  inferences, batch 1     %10.0f  %10.0f\n", infer1.wall, infer1.cpu);
+  std::printf("  inferences, batch 32    %10.0f  %10.0f\n", infer32.wall, infer32.cpu);
+  std::printf("  baseline: conv GEMMs alone of one DDQN update (plain Eigen, same shapes)\n");
+  std::printf("  DDQN GEMM roof          %10.1f  %10.1f   (engine reaches %.0f%% of it)\n",
+              roof.wall, roof.cpu, 100.0 * ddqn_rate.cpu / roof.cpu);
+  std::printf("  PyTorch 1.13, 1 thread, this machine: 28 DDQN/s, 10-13 DDPG/s, 3,400 inf/s\n");
+  std::printf("  peak RSS %.1f MB\n", rss_mb);
   if (o.json)
     std::printf("{\"ddqn_updates_per_s\": %.2f, \"ddpg_updates_per_s\": %.2f, "
                 "\"infer1_per_s\": %.1f, \"infer32_per_s\": %.1f, \"peak_rss_mb\": %.1f, "
-                "\"gemm_roof_ddqn_updates_per_s\": %.2f, \"threads\": %d}\n",
-                ddqn_rate, ddpg_rate, infer1, infer32, rss_mb, roof, o.threads);
+                "\"ddqn_updates_per_cpu_s\": %.2f, \"ddpg_updates_per_cpu_s\": %.2f, "
+                "\"infer1_per_cpu_s\": %.1f, \"infer32_per_cpu_s\": %.1f, "
+                "\"gemm_roof_ddqn_updates_per_cpu_s\": %.2f, \"load_average\": %.2f, "
+                "\"threads\": %d}\n",
+                ddqn_rate.wall, ddpg_rate.wall, infer1.wall, infer32.wall, rss_mb, ddqn_rate.cpu,
+                ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, o.threads);
   return Status::Ok();
 }
 
@@ -134,7 +164,7 @@ void AddBenchNnCommand(CLI::App& app) {
       "nn", "NN engine speed: DDQN/DDPG updates/s (batch 32), inferences/s (batch 1, 32)");
   cmd->add_option("--threads", opts->threads, "worker threads (1)")->check(CLI::PositiveNumber);
   cmd->add_flag("--json", opts->json, "also print one JSON line (last line of stdout)");
-  cmd->add_option("--seconds", opts->seconds, "time per measurement (2.0)")
+  cmd->add_option("--seconds", opts->seconds, "CPU seconds per measurement (2.0)")
       ->check(CLI::Range(0.05, 600.0));
   cmd->callback([opts] { ExitOnError("bench nn", Run(*opts)); });
 }
