@@ -114,10 +114,10 @@ Identity MakeIdentity(std::uint64_t seed, int person, int series) {
   Identity id;
   id.head = r.U(64, 78);
   id.sx = r.U(0.85, 1.0);
-  id.sy = r.U(1.12, 1.3);
+  id.sy = r.U(1.08, 1.2);
   id.sz = r.U(0.98, 1.1);
   id.jaw_w = r.U(0.65, 0.9);
-  id.jaw_y = r.U(0.38, 0.52);
+  id.jaw_y = r.U(0.3, 0.4);
   id.eye_dx = r.U(0.32, 0.4);
   id.eye_y = r.U(-0.14, -0.02);
   id.eye_r = r.U(0.13, 0.17);
@@ -128,7 +128,7 @@ Identity MakeIdentity(std::uint64_t seed, int person, int series) {
   id.nose_w = r.U(0.09, 0.14);
   id.nose_z = r.U(0.15, 0.26);
   id.mouth_w = r.U(0.2, 0.3);
-  id.mouth_y = r.U(0.5, 0.62);
+  id.mouth_y = r.U(0.5, 0.58);
   id.ear_size = r.U(0.85, 1.15);
   id.hair_style = r.I(5);
   id.hairline = r.U(-0.62, -0.42);
@@ -142,7 +142,7 @@ Identity MakeIdentity(std::uint64_t seed, int person, int series) {
   id.hair = hairs[r.I(7)];
   static const Color irises[] = {{30, 50, 80}, {140, 100, 50}, {70, 120, 70}, {50, 90, 110}, {25, 30, 40}};
   id.iris = irises[r.I(5)];
-  id.lip = {id.skin[0] * 0.7, id.skin[1] * 0.65, std::min(255.0, id.skin[2] * 0.95 + 10)};
+  id.lip = {id.skin[0] * 0.55, id.skin[1] * 0.5, std::min(255.0, id.skin[2] * 0.85 + 15)};
   id.shirt = {r.U(20, 230), r.U(20, 230), r.U(20, 230)};
   double base = r.U(140, 235);
   id.bg = {base + r.U(-25, 25), base + r.U(-25, 25), base + r.U(-25, 25)};
@@ -169,9 +169,9 @@ std::vector<Part> MakeParts(const Identity& id) {
   auto add = [&](Material m, V3 c, V3 r, bool face, M3 o = M3()) {
     p.push_back({m, R * c, R * r, o, true, face});
   };
-  add(kSkin, {0, 0, 0}, {id.sx, id.sy, id.sz}, true);                               // skull + face
-  add(kSkin, {0, id.jaw_y, -0.18}, {id.jaw_w, 0.78, 0.78}, true);                   // jaw, chin
-  add(kHair, {0, -0.06, 0.04}, {id.sx * 1.07, id.sy * 1.05, id.sz * 1.08}, false);  // hair shell
+  add(kSkin, {0, -0.1, 0}, {id.sx, id.sy, id.sz}, true);                            // skull + face
+  add(kSkin, {0, id.jaw_y, -0.2}, {id.jaw_w, 0.66, 0.76}, true);                    // jaw, chin
+  add(kHair, {0, -0.16, 0.04}, {id.sx * 1.07, id.sy * 1.05, id.sz * 1.08}, false);  // hair shell
   for (int side : {-1, 1}) {
     add(kEye, {side * id.eye_dx, id.eye_y, -0.84 * id.sz}, {id.eye_r, id.eye_r * 0.8, id.eye_r}, true);
     add(kBrow, {side * id.eye_dx, id.brow_y, -0.88 * id.sz}, {0.22, id.brow_t, 0.1}, true,
@@ -179,7 +179,7 @@ std::vector<Part> MakeParts(const Identity& id) {
     add(kSkin, {side * 0.97 * id.sx, 0.08, 0.08}, {0.11 * id.ear_size, 0.26 * id.ear_size, 0.17}, false);
   }
   add(kSkin, {0, 0.14, -1.0 * id.sz + 0.05}, {id.nose_w, id.nose_len, id.nose_z}, true, RotX(0.25));
-  add(kLip, {0, id.mouth_y, -0.8}, {id.mouth_w, 0.065, 0.13}, true);
+  add(kLip, {0, id.mouth_y, -0.9}, {id.mouth_w, 0.06, 0.1}, true);
   // Neck and shoulders do not turn with the head.
   p.push_back({kNeck, {0, 1.15 * R, 0.15 * R}, {0.5 * R, 0.85 * R, 0.5 * R}, M3(), false, false});
   p.push_back({kShirt, {0, 2.75 * R, 0.35 * R}, {2.5 * R, 1.05 * R, 1.2 * R}, M3(), false, false});
@@ -286,7 +286,7 @@ SynthImage RenderSyntheticPose(std::uint64_t seed, int person, int series, int t
           case kEye: {
             // The iris looks along the part's -z axis (the head's forward direction).
             double facing = -best_q.z;
-            albedo = facing > 0.93 ? Color{20, 20, 20} : facing > 0.75 ? id.iris : Color{225, 228, 232};
+            albedo = facing > 0.95 ? Color{20, 20, 20} : facing > 0.8 ? id.iris : Color{200, 205, 212};
             gloss = 0.6;
             break;
           }
@@ -302,7 +302,7 @@ SynthImage RenderSyntheticPose(std::uint64_t seed, int person, int series, int t
           // hair, ears or neck: skull/jaw skin counts only on the head's front.
           V3 local = head.T() * (V3{px + 0.5, py + 0.5, -1000 + best_t} - centre);
           bool front = best > 1 || local.z < -0.3 * id.head;
-          if (front && local.y > (id.brow_y - 0.1) * id.head) {
+          if (front && local.y > (id.brow_y - 0.32) * id.head) {
             bx0 = std::min(bx0, px); bx1 = std::max(bx1, px);
             by0 = std::min(by0, py); by1 = std::max(by1, py);
           }
