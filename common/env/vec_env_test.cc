@@ -43,8 +43,35 @@ TEST(VecEnv, AutoResetsAtEpisodeEndAndReportsTheFinalState) {
       else EXPECT_EQ(states[i].step, t);
     }
   }
-  // The final frame is the 64-zoom window, the observation a fresh episode's.
-  EXPECT_EQ(finals.size(), frames.size());
+}
+
+// The test images encode (subject, tilt index, pan index) in every pixel.
+void ExpectFrameShows(const std::uint8_t* frame, const EnvState& s) {
+  int t = 0, p = 0;
+  while (kDcsTilts[t] != s.tilt) ++t;
+  while (kDcsPans[p] != s.pan) ++p;
+  EXPECT_EQ(frame[0], s.subject);
+  EXPECT_EQ(frame[1], t * 16);
+  EXPECT_EQ(frame[2], p * 16);
+}
+
+TEST(VecEnv, FinalFrameIsTheLastObservationAndTheBatchShowsTheNewEpisode) {
+  auto vec = VecEnv::Create(EnvKind::kDcs, testing::MakeTestEnvData(3), {}, 4, 9).value();
+  const int n = vec->size();
+  std::vector<std::uint8_t> frames(n * kFrameBytes), finals(n * kFrameBytes, 0);
+  std::vector<EnvState> states(n), final_states(n);
+  std::vector<StepResult> results(n);
+  std::vector<Action> actions(n, Action::Discrete(kDcsPanUp));
+  ObservationBatch out{frames.data(), nullptr, states.data()};
+  vec->Reset(out);
+  for (int t = 1; t <= 50; ++t) vec->Step(actions.data(), out, {results.data(), final_states.data(), finals.data()});
+  for (int i = 0; i < n; ++i) {
+    ASSERT_TRUE(results[i].done);
+    EXPECT_EQ(final_states[i].pan, 90);  // 50 pan-ups end at the grid edge
+    ExpectFrameShows(&finals[i * kFrameBytes], final_states[i]);
+    ExpectFrameShows(&frames[i * kFrameBytes], states[i]);
+    EXPECT_EQ(states[i].step, 0);
+  }
 }
 
 TEST(VecEnv, IsDeterministicForASeedAndEnvsDiffer) {
