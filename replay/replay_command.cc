@@ -21,9 +21,11 @@ struct ReplayFlags {
 };
 
 Status RunReplay(const ReplayFlags& f) {
-  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfig(f.config));
+  // Overrides first, then validation; the replay reads no images, so data.dir may be empty.
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfigUnvalidated(f.config));
   if (f.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(f.domain));
   if (!f.experiment.empty()) config.set_name(f.experiment);
+  CAMRL_RETURN_IF_ERROR(config::Validate(config, /*require_data=*/false).WithContext(f.config));
   std::signal(SIGINT, OnSignal);
   std::signal(SIGTERM, OnSignal);
   CAMRL_ASSIGN_OR_RETURN(auto service, replay::ReplayService::Create(config));

@@ -101,7 +101,7 @@ ReplayService::~ReplayService() {
 }
 
 StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentConfig& config) {
-  CAMRL_RETURN_IF_ERROR(config::Validate(config));
+  CAMRL_RETURN_IF_ERROR(config::Validate(config, /*require_data=*/false));
   auto impl = std::make_unique<Impl>();
   impl->config = config;
   const ReplayConfig& rc = config.replay();

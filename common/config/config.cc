@@ -175,7 +175,7 @@ int NumActions(const ExperimentConfig& c) {
 
 int ActionDim(const ExperimentConfig& c) { return c.env().kind() == "ccs-cont" ? 3 : 0; }
 
-Status Validate(const ExperimentConfig& c) {
+Status Validate(const ExperimentConfig& c, bool require_data) {
   if (c.name().empty()) return Field("name", "is empty");
   for (char ch : c.name()) {
     if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '_' && ch != '-' && ch != '.') {
@@ -185,7 +185,7 @@ Status Validate(const ExperimentConfig& c) {
   if (c.domain_id() > 230) return Field("domain_id", std::to_string(c.domain_id()) + " is outside 0..230");
 
   const DataConfig& d = c.data();
-  if (!d.synthetic() && d.dir().empty()) {
+  if (require_data && !d.synthetic() && d.dir().empty()) {
     return Field("data.dir", "is empty and data.synthetic is false: say where the images are");
   }
   if (d.synthetic_persons() < 1 || d.synthetic_persons() > 15) {
@@ -228,7 +228,9 @@ Status Validate(const ExperimentConfig& c) {
   return Status::Ok();
 }
 
-StatusOr<ExperimentConfig> ParseConfig(const std::string& text, const std::string& name) {
+namespace {
+
+StatusOr<ExperimentConfig> ParseOnly(const std::string& text, const std::string& name) {
   ExperimentConfig config;
   google::protobuf::TextFormat::Parser parser;
   ErrorCollector errors(name);
@@ -236,18 +238,35 @@ StatusOr<ExperimentConfig> ParseConfig(const std::string& text, const std::strin
   if (!parser.ParseFromString(text, &config)) {
     return InvalidArgumentError(errors.first().empty() ? name + ": cannot parse" : errors.first());
   }
+  return config;
+}
+
+StatusOr<std::string> ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  if (in.bad()) return DataLossError(path + ": read error");
+  return text.str();
+}
+
+}  // namespace
+
+StatusOr<ExperimentConfig> ParseConfig(const std::string& text, const std::string& name) {
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, ParseOnly(text, name));
   Status s = Validate(config);
   if (!s.ok()) return InvalidArgumentError(name + ": " + s.message());
   return config;
 }
 
 StatusOr<ExperimentConfig> LoadConfig(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open config file");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (in.bad()) return DataLossError(path + ": read error");
-  return ParseConfig(text.str(), path);
+  CAMRL_ASSIGN_OR_RETURN(std::string text, ReadFile(path));
+  return ParseConfig(text, path);
+}
+
+StatusOr<ExperimentConfig> LoadConfigUnvalidated(const std::string& path) {
+  CAMRL_ASSIGN_OR_RETURN(std::string text, ReadFile(path));
+  return ParseOnly(text, path);
 }
 
 std::string ToText(const ExperimentConfig& config) {

@@ -19,13 +19,19 @@ StatusOr<ExperimentConfig> LoadConfig(const std::string& path);
 // The same for text already in memory; `name` is used in messages instead of a path.
 StatusOr<ExperimentConfig> ParseConfig(const std::string& text, const std::string& name);
 
+// Parses `path` without Validate(), for callers that apply command-line overrides (e.g.
+// --data, --domain) first and validate afterwards. Same error format as LoadConfig.
+StatusOr<ExperimentConfig> LoadConfigUnvalidated(const std::string& path);
+
 // Checks ranges and combinations: unknown enum-like strings (env.kind, env.reward,
 // learner.algorithm, ...), algorithm vs env kind (ddpg needs ccs-cont and vice versa),
 // capacity < min_size_to_sample, samples_per_insert settings whose error buffer cannot
 // hold one chunk of inserts or one batch of samples (the rate limiter would deadlock),
 // overlapping train/test persons, a bad experiment name. The message names the field:
 // "replay.capacity: 100 is smaller than replay.min_size_to_sample 500".
-Status Validate(const ExperimentConfig& config);
+// require_data = false skips the "data.dir or data.synthetic" requirement, for roles that
+// never read images (the replay).
+Status Validate(const ExperimentConfig& config, bool require_data = true);
 
 // Text format of `config` (for writing the config used into a run directory).
 std::string ToText(const ExperimentConfig& config);

@@ -82,6 +82,14 @@ TEST(ConfigTest, RejectsMissingDataDir) {
   EXPECT_NE(c.status().message().find("data.dir"), std::string::npos);
 }
 
+TEST(ConfigTest, ReplayNeedsNoData) {
+  auto c = LoadConfigUnvalidated(SourceDir() + "/deploy/configs/dcs_hint.pbtxt");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  c->mutable_data()->clear_dir();
+  EXPECT_FALSE(Validate(*c).ok());
+  EXPECT_TRUE(Validate(*c, /*require_data=*/false).ok());
+}
+
 TEST(ConfigTest, MissingFileIsNotFound) {
   auto c = LoadConfig("/nonexistent/c.pbtxt");
   ASSERT_FALSE(c.ok());

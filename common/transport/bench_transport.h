@@ -22,7 +22,7 @@ namespace camrl::transport {
 struct BenchTransportOptions {
   int domain_id = -1;          // -1: 150 + pid % 70
   double ingest_seconds = 4;   // duration of the ingest phase (and of ddsperf's)
-  int writers = 2;             // writer processes
+  int writers = 1;             // writer processes (1 = the same one stream ddsperf measures)
   int chunk_length = 10;       // K steps per chunk -> K + 1 frames per message
   bool run_ddsperf = true;
   bool run_ingest = true, run_weights = true, run_sampling = true;  // which parts to run

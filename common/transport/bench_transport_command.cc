@@ -90,7 +90,7 @@ void AddBenchTransportCommand(CLI::App& app) {
   cmd->add_flag("--json", f->json, "Also print one JSON line (frames_per_s, ddsperf_msgs_per_s, lost, "
                                    "weights_p50_ms, weights_p99_ms, sample_rtt_p50_ms, ...)");
   cmd->add_option("--seconds", f->options.ingest_seconds, "Ingest phase duration (default 4)")->check(CLI::Range(0.5, 600.0));
-  cmd->add_option("--writers", f->options.writers, "Writer processes (default 2)")->check(CLI::Range(1, 32));
+  cmd->add_option("--writers", f->options.writers, "Writer processes (default 1, like ddsperf's one publisher)")->check(CLI::Range(1, 32));
   cmd->add_option("--chunk-length", f->options.chunk_length, "Steps per chunk K (K + 1 frames; default 10)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--domain", f->options.domain_id, "DDS domain id (default 150 + pid % 70)")->check(CLI::Range(0, 230));
