@@ -12,7 +12,8 @@ add_library(camrl_transport
   weights_channel.cc
   sample_channel.cc
   stats_channel.cc
-  control_channel.cc)
+  control_channel.cc
+  flow_channel.cc)
 target_link_libraries(camrl_transport
   PUBLIC camrl_messages camrl_status Threads::Threads
   PRIVATE camrl_idl_dds CycloneDDS::ddsc)
@@ -24,3 +25,4 @@ target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
 
 camrl_add_test(validate_test SOURCES validate_test.cc LIBS camrl_messages)
 camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport LABELS dds)
+camrl_add_test(flow_channel_test SOURCES flow_channel_test.cc LIBS camrl_transport LABELS dds)

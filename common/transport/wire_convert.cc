@@ -155,4 +155,22 @@ void FromWire(const camrl_wire_Control& in, ControlMessage* out) {
   out->reason = in.reason ? in.reason : "";
 }
 
+void ToWire(const FlowState& in, camrl_wire_FlowState* out) {
+  out->seq = in.sequence;
+  out->accepting = in.accepting;
+  out->inserted_total = in.inserted_total;
+  out->staged_chunks = in.staged_chunks;
+  out->staging_capacity = in.staging_capacity;
+  out->issued_ns = in.issued_ns;
+}
+
+void FromWire(const camrl_wire_FlowState& in, FlowState* out) {
+  out->sequence = in.seq;
+  out->accepting = in.accepting;
+  out->inserted_total = in.inserted_total;
+  out->staged_chunks = in.staged_chunks;
+  out->staging_capacity = in.staging_capacity;
+  out->issued_ns = in.issued_ns;
+}
+
 }  // namespace camrl::transport

@@ -6,6 +6,7 @@
 #define CAMRL_COMMON_TRANSPORT_WIRE_CONVERT_H_
 
 #include "camrl.h"
+#include "common/transport/flow_channel.h"
 #include "common/transport/messages.h"
 
 namespace camrl::transport {
@@ -28,6 +29,9 @@ void FromWire(const camrl_wire_RoleStats& in, RoleStats* out);
 
 void ToWire(const ControlMessage& in, camrl_wire_Control* out);
 void FromWire(const camrl_wire_Control& in, ControlMessage* out);
+
+void ToWire(const FlowState& in, camrl_wire_FlowState* out);
+void FromWire(const camrl_wire_FlowState& in, FlowState* out);
 
 }  // namespace camrl::transport
 
