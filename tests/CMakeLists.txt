@@ -6,7 +6,8 @@ set_target_properties(camrl_test_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMA
 
 add_library(camrl_test_harness harness.cc cluster.cc)
 target_link_libraries(camrl_test_harness PUBLIC camrl_run_cli camrl_transport PRIVATE camrl_data)
-target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+  CAMRL_TESTS_DEFAULT_BIN="${CMAKE_BINARY_DIR}/bin/camrl")
 
 camrl_add_test(distributed_test SOURCES distributed_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess)

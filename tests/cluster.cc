@@ -1,13 +1,27 @@
 #include "tests/cluster.h"
 
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+
 namespace camrl::tests {
 
 Cluster::Cluster(std::uint32_t domain, const std::string& tag, const std::string& config)
     : domain_(domain),
       experiment_(UniqueExperiment(tag)),
       dir_(MakeTempDir(tag)),
-      config_(config),
-      data_(TinyData()) {}
+      data_(TinyData()) {
+  // Every role validates its config on its own, so the data directory goes into the file.
+  std::string text = ReadFile(config);
+  const std::size_t at = text.find("data {");
+  if (at == std::string::npos) {
+    std::fprintf(stderr, "Cluster: %s has no 'data {' block\n", config.c_str());
+    std::abort();
+  }
+  text.insert(at + 6, "\n  dir: \"" + data_ + "\"");
+  config_ = dir_ + "/config.pbtxt";
+  std::ofstream(config_) << text;
+}
 
 std::vector<std::string> Cluster::Shared() const {
   return {"--config", config_, "--domain", std::to_string(domain_), "--experiment", experiment_};

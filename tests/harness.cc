@@ -32,12 +32,9 @@ fs::path BuildDir() {
 }  // namespace
 
 std::string CamrlBin() {
+  // ctest sets CAMRL_BIN; the build-time path of the camrl target is the fallback.
   const std::string bin = Env("CAMRL_BIN");
-  if (bin.empty()) {
-    std::fprintf(stderr, "CAMRL_BIN is not set (ctest sets it to <build>/bin/camrl)\n");
-    std::abort();
-  }
-  return bin;
+  return bin.empty() ? std::string(CAMRL_TESTS_DEFAULT_BIN) : bin;
 }
 
 std::string SourceDir() {

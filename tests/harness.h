@@ -19,6 +19,7 @@
 
 namespace camrl::tests {
 
+// $CAMRL_BIN, else <build>/bin/camrl of this build tree.
 std::string CamrlBin();
 std::string SourceDir();
 // $CAMRL_SOURCE_DIR/tests/configs/<name>.

@@ -165,6 +165,7 @@ Status Orchestrator::Run() {
   std::error_code ec;
   fs::create_directories(fs::path(plan_.run_dir) / "logs", ec);
   if (ec) return InternalError(plan_.run_dir + "/logs: cannot create: " + ec.message());
+  CAMRL_RETURN_IF_ERROR(WriteChildConfig(plan_));
 
   CAMRL_ASSIGN_OR_RETURN(transport::Participant participant,
                          transport::Participant::Create(plan_.config.domain_id(), plan_.config.name()));

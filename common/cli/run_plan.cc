@@ -7,6 +7,9 @@
 #include <sstream>
 #include <system_error>
 
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
 #include "common/config/config.h"
 #include "common/data/synth.h"
 
@@ -25,12 +28,33 @@ std::string SynthStamp(const ExperimentConfig& c) {
 
 }  // namespace
 
+StatusOr<ExperimentConfig> LoadConfigForOverrides(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) return NotFoundError(path + ": cannot read the config file");
+  std::stringstream text;
+  text << in.rdbuf();
+  // Quiet parse: on failure config::LoadConfig reports the error in our format.
+  struct Silent : google::protobuf::io::ErrorCollector {
+    void AddError(int, int, const std::string&) override {}
+  } silent;
+  google::protobuf::TextFormat::Parser parser;
+  parser.RecordErrorsTo(&silent);
+  ExperimentConfig c;
+  if (!parser.ParseFromString(text.str(), &c)) {
+    // Let the config library say where the syntax error is.
+    StatusOr<ExperimentConfig> detailed = config::LoadConfig(path);
+    return detailed.ok() ? StatusOr<ExperimentConfig>(InvalidArgumentError(path + ": cannot parse"))
+                         : detailed;
+  }
+  return c;
+}
+
 StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides& o,
                               const std::string& exe) {
   RunPlan plan;
   plan.exe = exe;
   plan.config_path = config_path;
-  CAMRL_ASSIGN_OR_RETURN(plan.config, config::LoadConfig(config_path));
+  CAMRL_ASSIGN_OR_RETURN(plan.config, LoadConfigForOverrides(config_path));
   ExperimentConfig& c = plan.config;
   if (o.domain >= 0) c.set_domain_id(static_cast<std::uint32_t>(o.domain));
   if (!o.experiment.empty()) c.set_name(o.experiment);
@@ -55,6 +79,7 @@ StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides
   plan.actors = static_cast<int>(c.run().actors());
   if (plan.actors < 1) return InvalidArgumentError(config_path + ": run.actors: must be at least 1");
   plan.total_updates = o.total_updates;
+  plan.child_config_path = (fs::path(plan.run_dir) / "camrl-run.pbtxt").string();
   return plan;
 }
 
@@ -91,10 +116,23 @@ Status EnsureSyntheticData(const RunPlan& plan) {
   return Status::Ok();
 }
 
+Status WriteChildConfig(const RunPlan& plan) {
+  std::error_code ec;
+  fs::create_directories(plan.run_dir, ec);
+  if (ec) return InternalError(plan.run_dir + ": cannot create directory: " + ec.message());
+  std::ofstream out(plan.child_config_path, std::ios::trunc);
+  out << "# Written by `camrl run` from " << plan.config_path
+      << " with its command-line overrides; every child reads this file.\n"
+      << config::ToText(plan.config);
+  out.close();
+  if (!out) return InternalError(plan.child_config_path + ": cannot write");
+  return Status::Ok();
+}
+
 namespace {
 
 void AddShared(const RunPlan& p, std::vector<std::string>* a) {
-  a->insert(a->end(), {"--config", p.config_path, "--domain", std::to_string(p.config.domain_id()),
+  a->insert(a->end(), {"--config", p.child_config_path, "--domain", std::to_string(p.config.domain_id()),
                        "--experiment", p.config.name()});
 }
 

@@ -26,7 +26,10 @@ struct RunOverrides {
 
 struct RunPlan {
   std::string exe;          // this executable (children are started from it)
-  std::string config_path;  // the config file every child reads
+  std::string config_path;  // the config file given to `camrl run`
+  // The effective config (overrides applied), written by WriteChildConfig into
+  // <run_dir>/camrl-run.pbtxt: the file every child reads, so all agree.
+  std::string child_config_path;
   ExperimentConfig config;  // effective config (overrides applied, validated)
   std::string run_dir;      // runs/<name> unless overridden
   std::string data_dir;     // HPID-layout directory every child loads
@@ -34,6 +37,11 @@ struct RunPlan {
   int actors = 1;
   std::int64_t total_updates = 0;  // 0 = the config's learner.total_updates
 };
+
+// Parses a config file WITHOUT validating it, so that command-line overrides (e.g. --data
+// for a config without data.dir) are applied before config::Validate. Syntax errors come
+// back as config::LoadConfig reports them (FILE:LINE:COL).
+StatusOr<ExperimentConfig> LoadConfigForOverrides(const std::string& path);
 
 // Loads the config, applies the overrides, validates, and picks the directories: data
 // from --data, else data.dir, else (data.synthetic) <run_dir>/data; an error naming the
@@ -44,6 +52,9 @@ StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides
 // Writes the synthetic set into plan.data_dir unless a complete one with the same
 // persons and seed is already there (a marker file is written last). Progress on stdout.
 Status EnsureSyntheticData(const RunPlan& plan);
+
+// Writes plan.config as text to plan.child_config_path (creating run_dir).
+Status WriteChildConfig(const RunPlan& plan);
 
 // The children's command lines (argv[0] = plan.exe).
 std::vector<std::string> ReplayCommand(const RunPlan& plan);
