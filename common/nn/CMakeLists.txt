@@ -5,8 +5,8 @@ add_compile_options(-Wno-maybe-uninitialized)
 
 add_library(camrl_nn
   tensor.cc params.cc layers.cc conv.cc trunk.cc network.cc losses.cc optimizer.cc
-  learner_state.cc ddqn_learner.cc ddpg_learner.cc pose_regressor.cc)
-target_link_libraries(camrl_nn PUBLIC camrl_status Eigen3::Eigen)
+  learner_state.cc thread_pool.cc ddqn_learner.cc ddpg_learner.cc pose_regressor.cc)
+target_link_libraries(camrl_nn PUBLIC camrl_status Eigen3::Eigen Threads::Threads)
 
 add_library(camrl_checkpoint checkpoint/checkpoint.cc)
 target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_proto_checkpoint)

@@ -54,6 +54,7 @@ Rates Rate(double seconds, const std::function<void()>& fn) {
 // The GEMMs of one DDQN update at batch 32: three forward passes (s train, s' online,
 // s' target), the weight gradients of all three convolutions, and the input gradients
 // of conv2 and conv3 -- one sample's shapes at a time, as the engine runs them.
+// (Single-threaded, whatever --threads says.)
 Rates GemmRoofUpdatesPerSecond(double seconds) {
   struct Shape { int cout, patch, pix; bool dx; };
   const Shape shapes[] = {{16, 75, 900, false}, {32, 144, 169, true}, {64, 288, 16, true}};
@@ -88,9 +89,6 @@ struct Options {
 };
 
 Status Run(const Options& o) {
-  if (o.threads != 1)
-    return InvalidArgumentError("--threads: only 1 is supported (the engine is single-threaded; "
-                                "run several learners or actors for more cores)");
   const int batch = 32;
   const auto obs = RandomFrames(batch, 1), next = RandomFrames(batch, 2);
   std::vector<std::int32_t> actions(batch);
@@ -104,12 +102,15 @@ Status Run(const Options& o) {
 
   nn::DdqnOptions dq;
   dq.network.outputs = 7;
+  dq.network.trunk.threads = o.threads;
   nn::DdqnLearner ddqn(dq);
   nn::DdqnBatch db{obs.data(), actions.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
   const Rates ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
 
-  nn::DdpgLearner ddpg{nn::DdpgOptions{}};
+  nn::DdpgOptions dp;
+  dp.network.trunk.threads = o.threads;
+  nn::DdpgLearner ddpg(dp);
   nn::DdpgBatch pb{obs.data(), cont.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
   const Rates ddpg_rate = Rate(o.seconds, [&] { ddpg.Update(pb); });
@@ -132,9 +133,10 @@ Status Run(const Options& o) {
   getrusage(RUSAGE_SELF, &ru);
   const double rss_mb = ru.ru_maxrss / 1024.0;
 
-  std::printf("camrl bench nn: 1 thread, batch %d, Q net 7 actions (load average %.2f)\n",
-              batch, load);
-  std::printf("                          per wall s   per CPU s\n");
+  std::printf("camrl bench nn: %d thread(s), batch %d, Q net 7 actions (load average %.2f)\n",
+              o.threads, batch, load);
+  std::printf("                          per wall s   per CPU s%s\n",
+              o.threads > 1 ? " (of the calling thread only)" : "");
   std::printf("  DDQN updates            %10.1f  %10.1f\n", ddqn_rate.wall, ddqn_rate.cpu);
   std::printf("  DDPG updates            %10.1f  %10.1f\n", ddpg_rate.wall, ddpg_rate.cpu);
   std::printf("  inferences, batch 1     %10.0f  %10.0f\n", infer1.wall, infer1.cpu);
@@ -162,7 +164,8 @@ void AddBenchNnCommand(CLI::App& app) {
   auto opts = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "nn", "NN engine speed: DDQN/DDPG updates/s (batch 32), inferences/s (batch 1, 32)");
-  cmd->add_option("--threads", opts->threads, "worker threads (1)")->check(CLI::PositiveNumber);
+  cmd->add_option("--threads", opts->threads, "threads for the conv loops (1)")
+      ->check(CLI::Range(1, 64));
   cmd->add_flag("--json", opts->json, "also print one JSON line (last line of stdout)");
   cmd->add_option("--seconds", opts->seconds, "CPU seconds per measurement (2.0)")
       ->check(CLI::Range(0.05, 600.0));

@@ -43,6 +43,8 @@ struct TrunkOptions {
   float dropout_rate = 0.2f;    // fraction dropped, when dropout is on
   float bn_momentum = 0.99f;    // running = momentum * running + (1 - momentum) * batch
   float bn_epsilon = 1e-3f;     // Keras default
+  int threads = 1;              // threads for the conv loops (1: the caller's only); does
+                                // not change results' layout, only their float rounding
 };
 
 // Input of a forward pass: exactly one of frames / tensors is non-null.

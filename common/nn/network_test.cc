@@ -274,3 +274,33 @@ TEST(ActorCriticTest, ActionsAreInRangeAndOutputLayersStartNearZero) {
 
 }  // namespace
 }  // namespace camrl::nn
+
+namespace camrl::nn {
+namespace {
+
+TEST(ThreadedTrunkTest, TwoThreadsMatchOneThread) {
+  QNetworkOptions one, two;
+  two.trunk.threads = 2;
+  QNetwork a(one, 41), b(two, 41);
+  const int n = 5;  // odd: uneven split
+  auto frames = RandomFrames(n, 42);
+  std::mt19937 rng(43);
+  Matrix r = RandomMatrix(7, n, &rng);
+  const Matrix qa = a.Forward(Observations::Frames(frames.data(), n), Mode::kTrain, nullptr);
+  const Matrix qb = b.Forward(Observations::Frames(frames.data(), n), Mode::kTrain, nullptr);
+  EXPECT_LT((qa - qb).cwiseAbs().maxCoeff(), 1e-4f * (1 + qa.cwiseAbs().maxCoeff()));
+  a.params().ZeroGrad();
+  b.params().ZeroGrad();
+  a.Backward(r);
+  b.Backward(r);
+  double diff = 0, norm = 0;
+  for (std::size_t i = 0; i < a.params().size(); ++i) {
+    diff = std::max(diff, double(std::fabs(a.params().grads()[i] - b.params().grads()[i])));
+    norm = std::max(norm, double(std::fabs(a.params().grads()[i])));
+  }
+  EXPECT_LT(diff, 1e-4 * (1 + norm));
+  EXPECT_EQ(a.buffers().values().size(), b.buffers().values().size());
+}
+
+}  // namespace
+}  // namespace camrl::nn

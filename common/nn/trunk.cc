@@ -56,31 +56,39 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   x_ = x;
   frames_ = frames;
   y_.resize(std::size_t(c) * n * opix);
-  cols_.resize(std::size_t(g.patch()) * opix + kSlack);
   ConstMatrixMap w(params->data(w_), c, g.patch());
   ConstVectorMap b(params->data(b_), c);
-  MatrixMap cols(cols_.data(), g.patch(), opix);
   const bool batch_stats = bn_ && mode == Mode::kTrain;
   // Batch statistics accumulate while each sample's output is still in cache: per-sample
   // float sums about the bias (a per-channel shift against cancellation), then doubles.
-  Eigen::VectorXd sum = Eigen::VectorXd::Zero(c), sumsq = Eigen::VectorXd::Zero(c);
-  Vector s1(c), s2(c);
-  for (int s = 0; s < n; ++s) {
-    SampleIm2Col(s);
-    MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
-    ys.setZero();
-    ys.noalias() += w * cols;  // bias added below (or cancelled by BN)
-    if (batch_stats) {
-      s1.setZero();
-      s2.setZero();
-      for (int j = 0; j < opix; ++j) {
-        s1 += ys.col(j);
-        s2.array() += ys.col(j).array().square();
+  RunSamples(n, [&](Scratch* sc, int begin, int end) {
+    sc->cols.resize(std::size_t(g.patch()) * opix + kSlack);
+    MatrixMap cols(sc->cols.data(), g.patch(), opix);
+    sc->sum.setZero(c);
+    sc->sumsq.setZero(c);
+    Vector s1(c), s2(c);
+    for (int s = begin; s < end; ++s) {
+      SampleIm2Col(s, sc);
+      MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
+      ys.setZero();
+      ys.noalias() += w * cols;  // bias added below (or cancelled by BN)
+      if (batch_stats) {
+        s1.setZero();
+        s2.setZero();
+        for (int j = 0; j < opix; ++j) {
+          s1 += ys.col(j);
+          s2.array() += ys.col(j).array().square();
+        }
+        sc->sum += s1.cast<double>();
+        sc->sumsq += s2.cast<double>();
       }
-      sum += s1.cast<double>();
-      sumsq += s2.cast<double>();
+      ys.colwise() += b;
     }
-    ys.colwise() += b;
+  });
+  Eigen::VectorXd sum = Eigen::VectorXd::Zero(c), sumsq = Eigen::VectorXd::Zero(c);
+  for (int k = 0; k < workers(); ++k) {  // fixed order: deterministic for a thread count
+    sum += scratch_[k].sum;
+    sumsq += scratch_[k].sumsq;
   }
 
   // Per-channel affine z = scale * y + shift that BN (or nothing) applies.
@@ -146,23 +154,23 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   }
 }
 
-void ConvBlock::SampleIm2Col(int s) {
+void ConvBlock::SampleIm2Col(int s, Scratch* sc) {
   const ConvGeometry& g = geometry_;
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
   if (frames_ != nullptr && g.k * g.cin <= 16) {  // conv1 on frames: convert inside im2col
-    Im2ColFramePadded(g, frames_ + s * kFrameBytes, cols_.data());
+    Im2ColFramePadded(g, frames_ + s * kFrameBytes, sc->cols.data());
     return;
   }
   const float* x = x_ + s * in_size;
   if (frames_ != nullptr || copy_input_) {  // into a buffer with Im2ColPadded's slack
-    input_.resize(in_size + kSlack);
+    sc->input.resize(in_size + kSlack);
     if (frames_ != nullptr)
-      FrameToFloat(frames_ + s * kFrameBytes, 1, input_.data());
+      FrameToFloat(frames_ + s * kFrameBytes, 1, sc->input.data());
     else
-      std::memcpy(input_.data(), x, sizeof(float) * in_size);
-    x = input_.data();
+      std::memcpy(sc->input.data(), x, sizeof(float) * in_size);
+    x = sc->input.data();
   }
-  Im2ColPadded(g, x, cols_.data());
+  Im2ColPadded(g, x, sc->cols.data());
 }
 
 void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
@@ -174,7 +182,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
 
   // dz on the pooled elements: through dropout and the activation.
-  FloatBuffer& dz = dcols_;  // reused scratch, resized below for the conv part
+  FloatBuffer& dz = dz_;
   dz.assign(d_out, d_out + pooled);
   if (dropout_ && mode_ == Mode::kTrain) DropoutBackward(mask_, dz.data(), pooled);
   {
@@ -220,25 +228,49 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   for (std::size_t i = 0; i < pooled; i += c)
     for (int ch = 0; ch < c; ++ch) dy_[argmax_[i + ch]] += scale_[ch] * dz[i + ch];
 
-  // Conv backward, one sample at a time (im2col recomputed, stays in cache).
+  // Conv backward, one sample at a time (im2col recomputed, stays in cache); each worker
+  // sums its samples' weight gradients, then the sums are added in worker order.
   ConstMatrixMap w(params->data(w_), c, g.patch());
+  if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
+  RunSamples(n, [&](Scratch* sc, int begin, int end) {
+    sc->cols.resize(std::size_t(g.patch()) * opix + kSlack);
+    sc->dcols.resize(std::size_t(g.patch()) * opix);
+    MatrixMap cols(sc->cols.data(), g.patch(), opix);
+    MatrixMap dcols(sc->dcols.data(), g.patch(), opix);
+    sc->dw.setZero(c, g.patch());
+    sc->db.setZero(c);
+    for (int s = begin; s < end; ++s) {
+      ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
+      SampleIm2Col(s, sc);
+      sc->dw.noalias() += dys * cols.transpose();
+      sc->db += dys.rowwise().sum();
+      if (dx != nullptr) {
+        dcols.noalias() = w.transpose() * dys;
+        Col2ImAdd(g, sc->dcols.data(), dx + s * in_size);
+      }
+    }
+  });
   MatrixMap dw(params->grad(w_), c, g.patch());
   VectorMap db(params->grad(b_), c);
-  cols_.resize(std::size_t(g.patch()) * opix + kSlack);
-  dcols_.resize(std::size_t(g.patch()) * opix);
-  MatrixMap cols(cols_.data(), g.patch(), opix);
-  MatrixMap dcols(dcols_.data(), g.patch(), opix);
-  if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
-  for (int s = 0; s < n; ++s) {
-    ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
-    SampleIm2Col(s);
-    dw.noalias() += dys * cols.transpose();
-    db += dys.rowwise().sum();
-    if (dx != nullptr) {
-      dcols.noalias() = w.transpose() * dys;
-      Col2ImAdd(g, dcols_.data(), dx + s * in_size);
-    }
+  for (int k = 0; k < workers(); ++k) {
+    dw += scratch_[k].dw;
+    db += scratch_[k].db;
   }
+}
+
+void ConvBlock::RunSamples(int n, const std::function<void(Scratch*, int, int)>& fn) {
+  scratch_.resize(workers());
+  if (pool_ == nullptr || pool_->size() == 1 || n < 2 * pool_->size()) {  // not worth a hand-off
+    for (int k = 1; k < workers(); ++k) {  // their partial sums must read as empty
+      scratch_[k].sum.setZero(geometry_.cout);
+      scratch_[k].sumsq.setZero(geometry_.cout);
+      scratch_[k].dw.setZero(geometry_.cout, geometry_.patch());
+      scratch_[k].db.setZero(geometry_.cout);
+    }
+    fn(&scratch_[0], 0, n);
+    return;
+  }
+  pool_->ParallelFor(n, [&](int worker, int begin, int end) { fn(&scratch_[worker], begin, end); });
 }
 
 // ---------------- Trunk ----------------
@@ -255,7 +287,12 @@ Trunk::Trunk(ParamSet* params, ParamSet* buffers, const TrunkOptions& options)
         blocks_.emplace_back(params, buffers, "conv3", g3, options);
         return Dense(params, "fc1", 2 * 2 * 64, kFeatures);
       }()),
-      act_(ToAct(options.activation)) {}
+      act_(ToAct(options.activation)) {
+  if (options.threads > 1) {
+    pool_ = std::make_shared<ThreadPool>(options.threads);
+    for (ConvBlock& b : blocks_) b.set_pool(pool_.get());
+  }
+}
 
 void Trunk::Init(ParamSet* params, ParamSet* buffers, Rng* rng) const {
   for (const ConvBlock& b : blocks_) b.Init(params, buffers, rng);

@@ -13,11 +13,14 @@
 #define CAMRL_COMMON_NN_TRUNK_H_
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "common/nn/layers.h"
 #include "common/nn/network.h"
+#include "common/nn/thread_pool.h"
 
 namespace camrl::nn {
 
@@ -41,6 +44,8 @@ class ConvBlock {
     return std::size_t(geometry_.cout) * n * pooled_h() * pooled_w();
   }
   const ConvGeometry& geometry() const { return geometry_; }
+  // Splits the per-sample loops over `pool` (null: the calling thread only). Not owned.
+  void set_pool(ThreadPool* pool) { pool_ = pool; }
   // Dropout mask of the last kTrain forward (0 or 1/(1-rate) per output element).
   const FloatBuffer& dropout_mask() const { return mask_; }
 
@@ -53,21 +58,32 @@ class ConvBlock {
   // Kernel rows that are not whole 16-float vectors make Im2ColPadded read past a row, so
   // such input (conv1's) is first copied into input_, which has the slack.
   bool copy_input_;
-  // cols_ = im2col of sample s of the cached input.
-  void SampleIm2Col(int s);
+  // Per-worker buffers of the per-sample loops.
+  struct Scratch {
+    FloatBuffer cols, dcols, input;
+    Eigen::VectorXd sum, sumsq;  // batch-norm partial sums
+    Matrix dw;
+    Vector db;
+  };
+  int workers() const { return pool_ != nullptr ? pool_->size() : 1; }
+  // fn(scratch, begin, end) over the samples [0, n), split across the pool's workers.
+  void RunSamples(int n, const std::function<void(Scratch*, int, int)>& fn);
+  // sc->cols = im2col of sample s of the cached input.
+  void SampleIm2Col(int s, Scratch* sc);
+  ThreadPool* pool_ = nullptr;
+  std::vector<Scratch> scratch_;
   std::size_t w_, b_, gamma_ = 0, beta_ = 0, rmean_ = 0, rvar_ = 0;
   // Cache of the last forward.
   Mode mode_ = Mode::kInference;
   int n_ = 0;
   const float* x_ = nullptr;
   const std::uint8_t* frames_ = nullptr;
-  FloatBuffer input_;                    // one sample's input as floats (+ slack)
   FloatBuffer y_;                 // conv output + bias [cout x n*oh*ow]
   std::vector<std::int32_t> argmax_;     // per pooled element: index into y_
   FloatBuffer a_;                 // pooled activations (before dropout)
   FloatBuffer mask_;              // dropout mask
   Vector mean_, inv_std_, scale_, shift_;
-  FloatBuffer cols_, dcols_, dy_;
+  FloatBuffer dz_, dy_;
 };
 
 // conv blocks + flatten + FC 128 act. Output features [128 x n].
@@ -85,6 +101,7 @@ class Trunk {
 
  private:
   TrunkOptions options_;
+  std::shared_ptr<ThreadPool> pool_;  // options.threads > 1
   std::vector<ConvBlock> blocks_;
   Dense fc_;
   Act act_;
