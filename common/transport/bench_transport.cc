@@ -269,11 +269,14 @@ Status BenchWeights(std::uint32_t domain, const std::string& experiment, const B
   w.architecture_hash = 77;
   w.payload.resize(o.weights_bytes);
   for (std::size_t i = 0; i < w.payload.size(); ++i) w.payload[i] = static_cast<std::uint8_t>(i);
+  std::vector<double> publish_ms;
   for (int round = 1; round <= o.weights_rounds; ++round) {
     w.version = static_cast<std::uint64_t>(round);
     w.payload[round % w.payload.size()] ^= 1;  // a different payload every time
     w.learner_step = static_cast<std::uint64_t>(NowNs());
+    const auto t0 = Clock::now();
     CAMRL_RETURN_IF_ERROR(pub->Publish(&w));
+    publish_ms.push_back(Ms(Clock::now() - t0));
     std::this_thread::sleep_for(milliseconds(50));  // rounds do not overlap
   }
   std::vector<double> latencies;
@@ -284,6 +287,7 @@ Status BenchWeights(std::uint32_t domain, const std::string& experiment, const B
   }
   if (latencies.empty()) return InternalError("bench: no weights latency reported");
   r->weights_p50_ms[subs] = Percentile(latencies, 0.5);
+  r->weights_publish_p50_ms[subs] = Percentile(publish_ms, 0.5);
   r->weights_p99_ms[subs] = Percentile(latencies, 0.99);
   return Status::Ok();
 }

@@ -42,6 +42,7 @@ struct BenchTransportResult {
   double ddsperf_msgs_per_s = 0;      // 0 when ddsperf was not run or failed
   std::string ddsperf_note;           // why ddsperf gave no figure
   std::map<int, double> weights_p50_ms, weights_p99_ms;  // by subscriber count
+  std::map<int, double> weights_publish_p50_ms;          // time inside Publish (sender side)
   double sample_rtt_p50_ms = 0, sample_rtt_p99_ms = 0;
   double sample_batches_per_s = 0;    // two requests in flight
 };

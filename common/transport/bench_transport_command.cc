@@ -48,8 +48,8 @@ Status Run(const Flags& f) {
     std::printf("  ddsperf ceiling: %s\n", r.ddsperf_note.empty() ? "not run" : r.ddsperf_note.c_str());
   }
   for (const auto& [n, p50] : r.weights_p50_ms) {
-    std::printf("  weights %.1f MB to %d subscriber(s): p50 %.2f ms  p99 %.2f ms\n", o.weights_bytes / 1e6, n, p50,
-                r.weights_p99_ms.at(n));
+    std::printf("  weights %.1f MB to %d subscriber(s): p50 %.2f ms  p99 %.2f ms  (publish call p50 %.2f ms)\n",
+                o.weights_bytes / 1e6, n, p50, r.weights_p99_ms.at(n), r.weights_publish_p50_ms.at(n));
   }
   if (o.run_sampling) std::printf("  sample batch %d: round trip p50 %.2f ms  p99 %.2f ms;  %.0f batches/s with 2 in flight\n",
               o.sample_batch, r.sample_rtt_p50_ms, r.sample_rtt_p99_ms, r.sample_batches_per_s);
@@ -69,6 +69,9 @@ Status Run(const Flags& f) {
     for (const auto& [n, v] : r.weights_p99_ms) p99[std::to_string(n)] = v;
     j["weights_p50_ms"] = p50;
     j["weights_p99_ms"] = p99;
+    nlohmann::json pub;
+    for (const auto& [n, v] : r.weights_publish_p50_ms) pub[std::to_string(n)] = v;
+    j["weights_publish_call_p50_ms"] = pub;
     j["weights_bytes"] = o.weights_bytes;
     j["sample_rtt_p50_ms"] = r.sample_rtt_p50_ms;
     j["sample_rtt_p99_ms"] = r.sample_rtt_p99_ms;
