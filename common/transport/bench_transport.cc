@@ -397,8 +397,30 @@ StatusOr<BenchTransportResult> RunBenchTransport(const BenchTransportOptions& o)
   const std::string experiment = "bench-" + std::to_string(getpid());
   BenchTransportResult r;
   if (o.run_ingest) {
-    CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment, o, &r));
-    if (o.run_ddsperf) BenchDdsperf(domain, o, &r);
+    // Alternate our run and ddsperf's so that load from other processes on the host hits
+    // both alike; report the median of each.
+    std::vector<double> ours, theirs;
+    std::uint64_t written = 0, lost = 0, timeouts = 0;
+    for (int round = 0; round < std::max(1, o.ingest_rounds); ++round) {
+      BenchTransportResult one;
+      CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment + "-i" + std::to_string(round), o, &one));
+      ours.push_back(one.chunks_per_s);
+      written += one.chunks_written;
+      lost += one.lost;
+      timeouts += one.write_timeouts;
+      r.message_bytes = one.message_bytes;
+      if (o.run_ddsperf) {
+        BenchDdsperf(domain, o, &one);
+        if (one.ddsperf_msgs_per_s > 0) theirs.push_back(one.ddsperf_msgs_per_s);
+        r.ddsperf_note = one.ddsperf_note;
+      }
+    }
+    r.chunks_per_s = Percentile(ours, 0.5);
+    r.frames_per_s = r.chunks_per_s * (o.chunk_length + 1);
+    r.chunks_written = written;
+    r.lost = lost;
+    r.write_timeouts = timeouts;
+    r.ddsperf_msgs_per_s = Percentile(theirs, 0.5);
   }
   if (o.run_weights) {
     for (int subs : {1, 4, 8}) CAMRL_RETURN_IF_ERROR(BenchWeights(domain, experiment, o, subs, &r));

@@ -21,7 +21,8 @@ namespace camrl::transport {
 
 struct BenchTransportOptions {
   int domain_id = -1;          // -1: 150 + pid % 70
-  double ingest_seconds = 4;   // duration of the ingest phase (and of ddsperf's)
+  double ingest_seconds = 3;   // duration of one ingest run (and of ddsperf's)
+  int ingest_rounds = 3;       // ours and ddsperf alternate this many times; medians reported
   int writers = 1;             // writer processes (1 = the same one stream ddsperf measures)
   int chunk_length = 10;       // K steps per chunk -> K + 1 frames per message
   bool run_ddsperf = true;

@@ -60,6 +60,7 @@ Status Run(const Flags& f) {
     j["message_bytes"] = r.message_bytes;
     j["writers"] = o.writers;
     j["chunks_written"] = r.chunks_written;
+    j["ingest_rounds"] = o.ingest_rounds;
     j["lost"] = r.lost;
     j["write_timeouts"] = r.write_timeouts;
     j["ddsperf_msgs_per_s"] = r.ddsperf_msgs_per_s;
@@ -92,7 +93,9 @@ void AddBenchTransportCommand(CLI::App& app) {
       "1.2 MB weight broadcast latency to 1/4/8 subscribers, sample request round trip");
   cmd->add_flag("--json", f->json, "Also print one JSON line (frames_per_s, ddsperf_msgs_per_s, lost, "
                                    "weights_p50_ms, weights_p99_ms, sample_rtt_p50_ms, ...)");
-  cmd->add_option("--seconds", f->options.ingest_seconds, "Ingest phase duration (default 4)")->check(CLI::Range(0.5, 600.0));
+  cmd->add_option("--rounds", f->options.ingest_rounds, "Alternating ingest/ddsperf rounds, medians reported (default 3)")
+      ->check(CLI::Range(1, 20));
+  cmd->add_option("--seconds", f->options.ingest_seconds, "Duration of one ingest run (default 3)")->check(CLI::Range(0.5, 600.0));
   cmd->add_option("--writers", f->options.writers, "Writer processes (default 1, like ddsperf's one publisher)")->check(CLI::Range(1, 32));
   cmd->add_option("--chunk-length", f->options.chunk_length, "Steps per chunk K (K + 1 frames; default 10)")
       ->check(CLI::Range(1, 64));
