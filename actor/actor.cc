@@ -15,6 +15,7 @@
 #include "common/frame.h"
 #include "common/transport/chunk_channel.h"
 #include "common/transport/control_channel.h"
+#include "common/transport/flow_channel.h"
 #include "common/transport/stats_channel.h"
 #include "common/transport/weights_channel.h"
 
@@ -116,6 +117,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   transport::ChunkWriterOptions wo;
   wo.actor_id = o.id;
   CAMRL_ASSIGN_OR_RETURN(auto writer, transport::ChunkWriter::Create(participant, wo));
+  CAMRL_ASSIGN_OR_RETURN(auto flow, transport::FlowSubscriber::Create(participant));
   transport::WeightsSubscriberOptions so;
   so.expected_architecture_hash = policy->architecture_hash();
   CAMRL_ASSIGN_OR_RETURN(auto weights, transport::WeightsSubscriber::Create(participant, so));
@@ -209,6 +211,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"global_steps", double(global.Estimate(s.env_steps))},
         {"chunks_written", double(wc.chunks_written)},
         {"write_timeouts", double(wc.write_timeouts)},
+        {"flow_blocked_s", flow->counters().blocked_ns * 1e-9},
         {"first_weights_s", first_weights_s},
         {"final", final ? 1.0 : 0.0},
     });
@@ -256,6 +259,10 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       episode_reward[i] += r.reward;
       if (builders[i].ready()) {
         builders[i].TakeChunk(&chunk);
+        // Credit from the replay (flow_channel.h); short waits so a stop is honoured.
+        while (!cancel.load() && !flow->WaitUntilAccepting(std::chrono::milliseconds(50))) {
+        }
+        if (cancel.load()) break;
         Status ws = writer->Write(&chunk, &cancel);
         if (ws.code() == StatusCode::kCancelled) break;
         if (!ws.ok()) failure = ws.WithContext("publishing a chunk");

@@ -5,13 +5,15 @@
 // Loop, per batch step: poll for newer weights (never waits once it has some), pick the
 // exploration level on the global-step schedule (exploration.h), one batched inference
 // over all copies (policy.h), step the VecEnv, append each copy's transition to its
-// ChunkBuilder and publish every chunk that is complete. ChunkWriter::Write blocks while
-// the replay pushes back, which is what paces the actors to the learner.
+// ChunkBuilder and publish every chunk that is complete, once the replay's flow state
+// (flow_channel.h) says it is accepting: that is what paces the actors to the learner.
+// ChunkWriter::Write still blocks if the replay pushes back through DDS.
 //
 // Stats (StatsPublisher "actor", id, about once a second): env_steps, episodes,
 // mean_final_error and mean_episode_reward (last 100 episodes), steps_per_s,
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
-// global_steps, chunks_written, write_timeouts, first_weights_s (seconds from subscribing
+// global_steps, chunks_written, write_timeouts, flow_blocked_s (time waiting for the
+// replay's credit), first_weights_s (seconds from subscribing
 // to the first weights loaded; -1 before), final (1 in the last publication).
 #ifndef CAMRL_ACTOR_ACTOR_H_
 #define CAMRL_ACTOR_ACTOR_H_

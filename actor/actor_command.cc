@@ -7,8 +7,6 @@
 #include <sstream>
 #include <string>
 
-#include <google/protobuf/io/tokenizer.h>
-#include <google/protobuf/text_format.h>
 
 #include "actor/actor.h"
 #include "common/cli/commands.h"
@@ -35,30 +33,9 @@ struct ActorFlags {
   bool quiet = false;
 };
 
-// Parses without validating, so the overrides apply before config::Validate (a config
-// without data.dir is fine with --data). Syntax errors as config::LoadConfig reports them.
-StatusOr<ExperimentConfig> LoadConfigForOverrides(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return NotFoundError(path + ": cannot read the config file");
-  std::stringstream text;
-  text << in.rdbuf();
-  // Quiet parse: on failure config::LoadConfig reports the error in our format.
-  struct Silent : google::protobuf::io::ErrorCollector {
-    void AddError(int, int, const std::string&) override {}
-  } silent;
-  google::protobuf::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&silent);
-  ExperimentConfig c;
-  if (!parser.ParseFromString(text.str(), &c)) {
-    StatusOr<ExperimentConfig> detailed = config::LoadConfig(path);
-    return detailed.ok() ? StatusOr<ExperimentConfig>(InvalidArgumentError(path + ": cannot parse"))
-                         : detailed;
-  }
-  return c;
-}
-
 Status RunActorCommand(const ActorFlags& f) {
-  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, LoadConfigForOverrides(f.config));
+  // Overrides first, then Validate: a config without data.dir is fine with --data.
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfigUnvalidated(f.config));
   if (f.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(f.domain));
   if (!f.experiment.empty()) config.set_name(f.experiment);
   if (!f.data.empty()) config.mutable_data()->set_dir(f.data);

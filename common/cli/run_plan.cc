@@ -7,8 +7,6 @@
 #include <sstream>
 #include <system_error>
 
-#include <google/protobuf/io/tokenizer.h>
-#include <google/protobuf/text_format.h>
 
 #include "common/config/config.h"
 #include "common/data/synth.h"
@@ -28,33 +26,12 @@ std::string SynthStamp(const ExperimentConfig& c) {
 
 }  // namespace
 
-StatusOr<ExperimentConfig> LoadConfigForOverrides(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return NotFoundError(path + ": cannot read the config file");
-  std::stringstream text;
-  text << in.rdbuf();
-  // Quiet parse: on failure config::LoadConfig reports the error in our format.
-  struct Silent : google::protobuf::io::ErrorCollector {
-    void AddError(int, int, const std::string&) override {}
-  } silent;
-  google::protobuf::TextFormat::Parser parser;
-  parser.RecordErrorsTo(&silent);
-  ExperimentConfig c;
-  if (!parser.ParseFromString(text.str(), &c)) {
-    // Let the config library say where the syntax error is.
-    StatusOr<ExperimentConfig> detailed = config::LoadConfig(path);
-    return detailed.ok() ? StatusOr<ExperimentConfig>(InvalidArgumentError(path + ": cannot parse"))
-                         : detailed;
-  }
-  return c;
-}
-
 StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides& o,
                               const std::string& exe) {
   RunPlan plan;
   plan.exe = exe;
   plan.config_path = config_path;
-  CAMRL_ASSIGN_OR_RETURN(plan.config, LoadConfigForOverrides(config_path));
+  CAMRL_ASSIGN_OR_RETURN(plan.config, config::LoadConfigUnvalidated(config_path));
   ExperimentConfig& c = plan.config;
   if (o.domain >= 0) c.set_domain_id(static_cast<std::uint32_t>(o.domain));
   if (!o.experiment.empty()) c.set_name(o.experiment);

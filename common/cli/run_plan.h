@@ -38,12 +38,7 @@ struct RunPlan {
   std::int64_t total_updates = 0;  // 0 = the config's learner.total_updates
 };
 
-// Parses a config file WITHOUT validating it, so that command-line overrides (e.g. --data
-// for a config without data.dir) are applied before config::Validate. Syntax errors come
-// back as config::LoadConfig reports them (FILE:LINE:COL).
-StatusOr<ExperimentConfig> LoadConfigForOverrides(const std::string& path);
-
-// Loads the config, applies the overrides, validates, and picks the directories: data
+// Loads the config (unvalidated), applies the overrides, validates, and picks the directories: data
 // from --data, else data.dir, else (data.synthetic) <run_dir>/data; an error naming the
 // config when there is none.
 StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides& overrides,
