@@ -2,8 +2,11 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <condition_variable>
 #include <cstdio>
+#include <deque>
 #include <mutex>
 #include <thread>
 #include <unordered_map>
@@ -11,6 +14,7 @@
 #include "common/config/config.h"
 #include "common/transport/chunk_channel.h"
 #include "common/transport/control_channel.h"
+#include "common/transport/flow_channel.h"
 #include "common/transport/participant.h"
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
@@ -24,20 +28,26 @@ using std::chrono::milliseconds;
 using transport::ChunkRejectReason;
 
 namespace {
-constexpr milliseconds kWaitSlice{200};  // limiter waits are sliced so stop is noticed
+constexpr milliseconds kWaitSlice{200};  // limiter and staging waits are sliced so stop is noticed
+using Clock = std::chrono::steady_clock;
+
+std::uint64_t NanosSince(Clock::time_point t0) {
+  return static_cast<std::uint64_t>(std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now() - t0).count());
 }
+}  // namespace
 
 struct ReplayService::Impl {
   ExperimentConfig config;
+  ReplayServiceOptions options;
+  std::size_t staging_capacity = 0;
+  std::size_t low_watermark = 0;
   transport::ChunkLimits limits;
   std::unique_ptr<ReplayTable> table;
   std::unique_ptr<RateLimiter> limiter;
   std::unique_ptr<transport::Participant> participant;
   std::unique_ptr<transport::StatsPublisher> stats;
   std::unique_ptr<transport::ControlChannel> control;
-  // Threads last: destroyed (joined) first.
-  std::unique_ptr<transport::SampleServer> server;
-  std::unique_ptr<transport::ChunkReader> reader;
+  std::unique_ptr<transport::FlowPublisher> flow;
 
   std::atomic<bool> stopping{false};
   std::atomic<std::uint64_t> chunks_received{0}, chunks_stored{0}, chunks_rejected{0};
@@ -47,6 +57,55 @@ struct ReplayService::Impl {
   mutable std::mutex log_mu;
   std::string last_rejection;  // guarded by log_mu
 
+  // Staging queue: the reader thread pushes, the inserter reads the front in place and
+  // pops it once inserted (deque push_back keeps references to elements valid).
+  std::mutex staging_mu;
+  std::condition_variable chunk_cv;  // inserter: a chunk was staged, or stopping
+  std::condition_variable space_cv;  // reader: a slot was freed, or stopping
+  std::deque<transport::TrajectoryChunk> staging;  // guarded by staging_mu
+  std::atomic<std::uint64_t> staged{0}, max_staged{0};
+  std::atomic<std::uint64_t> staging_full_waits{0}, staging_full_blocked_ns{0}, chunks_discarded{0};
+
+  // Flow thread wake-ups.
+  std::mutex flow_mu;
+  std::condition_variable flow_cv;
+  bool flow_dirty = false;  // guarded by flow_mu
+  std::atomic<bool> flow_accepting{false};
+
+  std::thread inserter_thread, flow_thread;
+  // Threads last: destroyed (joined) first.
+  std::unique_ptr<transport::SampleServer> server;
+  std::unique_ptr<transport::ChunkReader> reader;
+
+  ~Impl() { Shutdown(); }
+
+  // Stops every thread (idempotent); staged chunks left over are counted as discarded.
+  void Shutdown() {
+    stopping = true;
+    if (limiter) limiter->Cancel();
+    { std::lock_guard<std::mutex> lock(staging_mu); }
+    chunk_cv.notify_all();
+    space_cv.notify_all();
+    PokeFlow();
+    reader.reset();
+    server.reset();
+    if (inserter_thread.joinable()) inserter_thread.join();
+    if (flow_thread.joinable()) flow_thread.join();
+    std::lock_guard<std::mutex> lock(staging_mu);
+    chunks_discarded.fetch_add(staging.size());
+    staging.clear();
+    staged = 0;
+  }
+
+  void PokeFlow() {
+    {
+      std::lock_guard<std::mutex> lock(flow_mu);
+      flow_dirty = true;
+    }
+    flow_cv.notify_one();
+  }
+
+  // Reader thread: validate, then stage. Blocks only while the staging queue is full.
   void OnChunk(transport::TrajectoryChunk&& chunk) {
     chunks_received.fetch_add(1);
     auto [it, fresh] = next_sequence.try_emplace(chunk.actor_id, 0);
@@ -59,18 +118,88 @@ struct ReplayService::Impl {
       Reject(reason, "actor " + std::to_string(chunk.actor_id) + " " + s.message());
       return;
     }
-    const int n = chunk.num_steps();
-    for (;;) {  // back-pressure: block here, so nothing more is taken from DDS
-      Status w = limiter->AwaitCanInsert(n, kWaitSlice);
-      if (w.ok()) break;
-      if (w.code() == StatusCode::kCancelled) return;
+    {
+      std::unique_lock<std::mutex> lock(staging_mu);
+      if (staging.size() >= staging_capacity) {  // actors ignored the flow state: last resort
+        staging_full_waits.fetch_add(1);
+        const auto t0 = Clock::now();
+        while (staging.size() >= staging_capacity && !stopping.load()) space_cv.wait_for(lock, kWaitSlice);
+        staging_full_blocked_ns.fetch_add(NanosSince(t0));
+      }
+      staging.push_back(std::move(chunk));
+      staged = staging.size();
+      if (staging.size() > max_staged.load()) max_staged = staging.size();
     }
-    if (!table->Insert(chunk).ok()) {  // cannot happen after ValidateChunk; counted anyway
-      Reject(ChunkRejectReason::kFieldSize, "table refused a validated chunk");
-      return;
+    chunk_cv.notify_one();
+    PokeFlow();
+  }
+
+  // Inserter thread: the front chunk waits for the limiter, is inserted, then popped.
+  void InserterLoop() {
+    for (;;) {
+      const transport::TrajectoryChunk* chunk = nullptr;
+      {
+        std::unique_lock<std::mutex> lock(staging_mu);
+        chunk_cv.wait(lock, [&] { return stopping.load() || !staging.empty(); });
+        if (stopping.load()) return;
+        chunk = &staging.front();
+      }
+      const int n = chunk->num_steps();
+      for (;;) {
+        Status w = limiter->AwaitCanInsert(n, kWaitSlice);
+        if (w.ok()) break;
+        if (w.code() == StatusCode::kCancelled || stopping.load()) return;  // left staged: discarded
+      }
+      if (table->Insert(*chunk).ok()) {
+        limiter->RecordInsert(n);
+        chunks_stored.fetch_add(1);
+      } else {  // cannot happen after ValidateChunk; counted anyway
+        Reject(ChunkRejectReason::kFieldSize, "table refused a validated chunk");
+      }
+      {
+        std::lock_guard<std::mutex> lock(staging_mu);
+        staging.pop_front();
+        staged = staging.size();
+      }
+      space_cv.notify_one();
+      PokeFlow();
     }
-    limiter->RecordInsert(n);
-    chunks_stored.fetch_add(1);
+  }
+
+  transport::FlowState CurrentFlow() const {
+    transport::FlowState f;
+    f.staged_chunks = static_cast<std::uint32_t>(staged.load());
+    f.staging_capacity = static_cast<std::uint32_t>(staging_capacity);
+    f.inserted_total = limiter->counters().inserted;
+    f.accepting = !stopping.load() && f.staged_chunks < low_watermark && limiter->CanInsert(limits.max_steps);
+    return f;
+  }
+
+  // Flow thread: publishes on every change of `accepting` and every flow_heartbeat.
+  void FlowLoop() {
+    bool published_any = false;
+    Clock::time_point last_publish;
+    std::string last_error;
+    std::unique_lock<std::mutex> lock(flow_mu);
+    for (;;) {
+      flow_cv.wait_for(lock, options.flow_heartbeat, [&] { return flow_dirty; });
+      flow_dirty = false;
+      const bool final = stopping.load();
+      lock.unlock();
+      const transport::FlowState f = CurrentFlow();
+      const auto now = Clock::now();
+      if (final || !published_any || f.accepting != flow_accepting.load() ||
+          now - last_publish >= options.flow_heartbeat) {
+        Status ps = flow->Publish(f);
+        if (!ps.ok() && ps.message() != last_error) std::fprintf(stderr, "camrl replay: %s\n", ps.ToString().c_str());
+        last_error = ps.ok() ? "" : ps.message();
+        flow_accepting = f.accepting;
+        published_any = true;
+        last_publish = now;
+      }
+      if (final) return;  // the last state says "not accepting"
+      lock.lock();
+    }
   }
 
   void Reject(ChunkRejectReason reason, const std::string& why) {
@@ -87,23 +216,29 @@ struct ReplayService::Impl {
       if (s.ok()) break;
       if (s.code() == StatusCode::kCancelled) return s;
     }
+    PokeFlow();  // the sample may have made room for an insert
     return table->Sample(request.batch_size, reply);
   }
 };
 
 ReplayService::ReplayService(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-ReplayService::~ReplayService() {
-  impl_->stopping = true;
-  if (impl_->limiter) impl_->limiter->Cancel();
-  impl_->reader.reset();
-  impl_->server.reset();
-}
+ReplayService::~ReplayService() { impl_->Shutdown(); }
 
-StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentConfig& config) {
+StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentConfig& config,
+                                                               const ReplayServiceOptions& options) {
   CAMRL_RETURN_IF_ERROR(config::Validate(config, /*require_data=*/false));
+  if (options.staging_chunks < 1) return InvalidArgumentError("replay service: staging_chunks must be at least 1");
+  if (options.low_watermark < 0 || options.low_watermark > options.staging_chunks) {
+    return InvalidArgumentError("replay service: low_watermark must be in [0, staging_chunks]");
+  }
+  if (options.flow_heartbeat.count() <= 0) return InvalidArgumentError("replay service: flow_heartbeat must be positive");
   auto impl = std::make_unique<Impl>();
   impl->config = config;
+  impl->options = options;
+  impl->staging_capacity = static_cast<std::size_t>(options.staging_chunks);
+  impl->low_watermark = options.low_watermark > 0 ? static_cast<std::size_t>(options.low_watermark)
+                                                  : std::max<std::size_t>(1, impl->staging_capacity / 4);
   const ReplayConfig& rc = config.replay();
   impl->limits.num_actions = config::NumActions(config);
   impl->limits.continuous_dim = 3;
@@ -135,7 +270,10 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentC
   impl->participant = std::make_unique<transport::Participant>(p);
   CAMRL_ASSIGN_OR_RETURN(impl->stats, transport::StatsPublisher::Create(p, "replay", 0));
   CAMRL_ASSIGN_OR_RETURN(impl->control, transport::ControlChannel::Create(p));
+  CAMRL_ASSIGN_OR_RETURN(impl->flow, transport::FlowPublisher::Create(p));
   Impl* raw = impl.get();
+  impl->inserter_thread = std::thread([raw] { raw->InserterLoop(); });
+  impl->flow_thread = std::thread([raw] { raw->FlowLoop(); });
   transport::SampleServerOptions so;
   so.max_batch = 4096;
   CAMRL_ASSIGN_OR_RETURN(impl->server,
@@ -169,6 +307,14 @@ std::vector<std::pair<std::string, double>> ReplayService::Stats() const {
       {"sample_waits", double(lc.sample_waits)},
       {"insert_blocked_s", lc.insert_blocked_ns * 1e-9},
       {"sample_blocked_s", lc.sample_blocked_ns * 1e-9},
+      {"chunks_staged", double(s.staged.load())},
+      {"max_staged", double(s.max_staged.load())},
+      {"staging_capacity", double(s.staging_capacity)},
+      {"staging_full_waits", double(s.staging_full_waits.load())},
+      {"staging_full_blocked_s", s.staging_full_blocked_ns.load() * 1e-9},
+      {"chunks_discarded_at_stop", double(s.chunks_discarded.load())},
+      {"flow_accepting", s.flow_accepting.load() ? 1.0 : 0.0},
+      {"flow_published", double(s.flow ? s.flow->published() : 0)},
   };
   if (s.server) {
     const auto sc = s.server->counters();
@@ -216,17 +362,17 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
     }
     std::this_thread::sleep_for(milliseconds(20));
   }
-  s.stopping = true;
-  s.limiter->Cancel();
-  s.reader.reset();
-  s.server.reset();
+  s.Shutdown();
   (void)s.stats->Publish(Stats());
   if (!snapshot.empty()) CAMRL_RETURN_IF_ERROR(s.table->SaveSnapshot(snapshot));
-  std::printf("camrl replay: stopped (%s): %llu chunks received, %llu stored, %llu rejected, %llu missing\n",
+  std::printf("camrl replay: stopped (%s): %llu chunks received, %llu stored, %llu rejected, %llu missing, "
+              "%llu discarded at stop, %llu staging-full waits\n",
               why.c_str(), static_cast<unsigned long long>(s.chunks_received.load()),
               static_cast<unsigned long long>(s.chunks_stored.load()),
               static_cast<unsigned long long>(s.chunks_rejected.load()),
-              static_cast<unsigned long long>(s.chunks_missing.load()));
+              static_cast<unsigned long long>(s.chunks_missing.load()),
+              static_cast<unsigned long long>(s.chunks_discarded.load()),
+              static_cast<unsigned long long>(s.staging_full_waits.load()));
   std::fflush(stdout);
   return Status::Ok();
 }

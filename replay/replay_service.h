@@ -1,9 +1,18 @@
 // ReplayService: the process behind `camrl replay`. Glues the DDS-free core (ReplayTable +
 // RateLimiter) to the transport:
 //  - a ChunkReader thread validates each chunk (rejects are counted by reason and never
-//    crash the service), waits for the rate limiter to allow the insert and inserts it.
-//    While it waits it takes nothing more from DDS, so reliable KEEP_ALL flow control
-//    pushes back on the actors instead of dropping their data;
+//    crash the service) and pushes it into a bounded staging queue, returning at once;
+//  - an inserter thread pops staged chunks, waits for the rate limiter to allow each
+//    insert and inserts it;
+//  - a flow thread publishes the admission state on "camrl_flow" (flow_channel.h) when it
+//    changes and every ReplayServiceOptions::flow_heartbeat: accepting = staged chunks
+//    below the low watermark AND the limiter admits one chunk. Actors write only while
+//    accepting, so the staging queue does not fill.
+//    Why not simply block the reader thread: Cyclone 0.10 delivers all remote data of a
+//    process on ONE thread, which retries forever on a full KEEP_ALL reader, so a full
+//    chunk reader would also stall sample requests and stop (inserts wait for samples,
+//    samples wait for inserts: deadlock). Only when staging is full does the reader thread
+//    block (the last-resort DDS back-pressure, counted as staging_full_waits);
 //  - a SampleServer thread answers sample requests once the limiter allows them, writing
 //    the sampled frames straight into the reply's buffers;
 //  - Run() publishes the "replay" stats every replay.stats_every_s seconds and returns on
@@ -14,6 +23,7 @@
 #define CAMRL_REPLAY_REPLAY_SERVICE_H_
 
 #include <atomic>
+#include <chrono>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -26,15 +36,29 @@
 
 namespace camrl::replay {
 
+struct ReplayServiceOptions {
+  // Bound of the staging queue between the chunk reader and the inserter, in chunks
+  // (each up to (K + 1) * 12 KiB: 512 chunks of K = 10 are ~70 MB).
+  int staging_chunks = 512;
+  // Flow control says "accepting" only while fewer chunks than this are staged;
+  // 0 = staging_chunks / 4. The rest of the queue absorbs the actors' reaction time.
+  int low_watermark = 0;
+  // The flow state is republished at least this often even when unchanged.
+  std::chrono::milliseconds flow_heartbeat{100};
+};
+
 class ReplayService {
  public:
-  // Joins DDS domain config.domain_id() in partition config.name() and starts the reader
-  // and server threads.
-  static StatusOr<std::unique_ptr<ReplayService>> Create(const ExperimentConfig& config);
+  // Joins DDS domain config.domain_id() in partition config.name() and starts the reader,
+  // inserter, flow and server threads.
+  static StatusOr<std::unique_ptr<ReplayService>> Create(const ExperimentConfig& config,
+                                                         const ReplayServiceOptions& options = {});
   ~ReplayService();
 
   // Blocks until *stop becomes true or a stop arrives on the control topic, publishing
-  // stats periodically; then stops the threads. Returns OK on a clean stop.
+  // stats periodically; then stops the threads. Chunks still staged then are discarded
+  // and counted (chunks_discarded_at_stop), so received = stored + rejected + staged +
+  // discarded always holds. Returns OK on a clean stop.
   Status Run(const std::atomic<bool>* stop);
 
   // Counters and gauges, as published on the stats topic ("chunks_received", ...).

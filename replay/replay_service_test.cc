@@ -1,6 +1,9 @@
 // The replay service in one process with an actor and a learner on loopback: valid chunks
 // are stored, hostile ones rejected by reason and survived, the learner's samples come back,
-// the counts add up and a stop on the control topic ends Run().
+// the counts add up and a stop on the control topic ends Run(). The paper protocol
+// (samples_per_insert 32) with actors far faster than the learner once deadlocked the
+// service (a full chunk reader stalled Cyclone's single delivery thread, so sample
+// requests and stop never arrived); the last two tests reproduce that scenario.
 #include "replay/replay_service.h"
 
 #include <unistd.h>
@@ -8,8 +11,11 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 #include <cstdio>
 #include <thread>
+
+#include "common/transport/flow_channel.h"
 
 #include "common/config/config.h"
 #include "common/transport/chunk_channel.h"
@@ -106,7 +112,7 @@ TEST(ReplayServiceTest, StoresValidChunksRejectsHostileOnesAndServesSamples) {
   std::optional<RoleStats> st;
   for (int i = 0; i < 100; ++i) {
     st = (*stats_sub)->Latest("replay", 0);
-    if (st && st->Get("chunks_received") == 24) break;
+    if (st && st->Get("chunks_received") == 24 && st->Get("chunks_stored") == 20) break;
     std::this_thread::sleep_for(milliseconds(50));
   }
   ASSERT_TRUE(st.has_value());
@@ -163,6 +169,164 @@ TEST(ReplayServiceTest, SnapshotSurvivesRestart) {
   EXPECT_EQ(Get((*again)->Stats(), "size"), 70);
   EXPECT_EQ(Get((*again)->Stats(), "transitions_inserted"), 70);
   std::remove(snap.c_str());
+}
+
+// Paper protocol: samples_per_insert 32, a small min size, the smallest error buffer the
+// limiter accepts (max(32 * K, batch) = 320), on a domain of its own.
+ExperimentConfig PaperProtocolConfig(const std::string& tag) {
+  auto cfg = config::ParseConfig(
+      "name: \"" + tag + "-" + std::to_string(getpid()) + "\"\ndomain_id: " +
+          std::to_string(100 + (getpid() + 61) % 120) +
+          "\ndata { synthetic: true }\n"
+          "replay { capacity: 100000 min_size_to_sample: 40 samples_per_insert: 32 error_buffer: 320 "
+          "chunk_length: 10 stats_every_s: 0.1 }\nlearner { batch: 32 }\n",
+      "test");
+  EXPECT_TRUE(cfg.ok()) << cfg.status().ToString();
+  return *cfg;
+}
+
+// Waits until the service's counters satisfy `done`.
+bool WaitForStats(const ReplayService& service,
+                  const std::function<bool(const std::vector<std::pair<std::string, double>>&)>& done) {
+  for (int i = 0; i < 500; ++i) {
+    if (done(service.Stats())) return true;
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  return false;
+}
+
+// Actors that ignore flow control and write 150 chunks at once, far more than the chunk
+// reader's 64-chunk history plus the 5 chunks the limiter admits before sampling: the
+// staging queue absorbs them, sample requests keep being answered and stop still arrives.
+TEST(ReplayServiceTest, FastActorsDoNotStarveSampleRequestsOrStop) {
+  const ExperimentConfig cfg = PaperProtocolConfig("hol");
+  auto service = ReplayService::Create(cfg);
+  ASSERT_TRUE(service.ok()) << service.status().ToString();
+  std::atomic<bool> stop{false};
+  Status run_status;
+  std::thread runner([&] { run_status = (*service)->Run(&stop); });
+
+  auto p = Participant::Create(cfg.domain_id(), cfg.name());
+  ASSERT_TRUE(p.ok());
+  ChunkWriterOptions wo;
+  wo.actor_id = 3;
+  auto writer = ChunkWriter::Create(*p, wo);
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
+  constexpr int kChunks = 150;
+  std::atomic<int> written{0};
+  std::thread actor([&] {
+    for (int i = 0; i < kChunks; ++i) {
+      TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
+      if (!(*writer)->Write(&c).ok()) return;
+      ++written;
+    }
+  });
+
+  SampleClientOptions so;
+  so.batch_size = 32;
+  auto client = SampleClient::Create(*p, so);
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(milliseconds(5000)).ok());
+  SampleBatch b;
+  for (int i = 0; i < 100; ++i) {
+    Status s = (*client)->Next(&b, milliseconds(5000));
+    ASSERT_TRUE(s.ok()) << "batch " << i << ": " << s.ToString();
+  }
+  actor.join();
+  ASSERT_EQ(written.load(), kChunks);
+  ASSERT_TRUE(WaitForStats(**service, [](const auto& v) { return Get(v, "chunks_received") == kChunks; }));
+  auto v = (*service)->Stats();
+  EXPECT_EQ(Get(v, "staging_full_waits"), 0);
+  EXPECT_EQ(Get(v, "chunks_missing"), 0);
+  EXPECT_EQ(Get(v, "chunks_rejected"), 0);
+  EXPECT_GE(Get(v, "chunks_stored"), 10);               // 3200 samples admit >= 100 transitions
+  EXPECT_LT(Get(v, "chunks_stored"), kChunks);          // the rest wait for the learner
+  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_staged"), kChunks);
+  EXPECT_EQ(Get(v, "flow_accepting"), 0);               // staged chunks wait for the limiter
+
+  auto control = ControlChannel::Create(*p);
+  ASSERT_TRUE(control.ok());
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE((*control)->RequestStop("test done").ok());
+  runner.join();
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
+  EXPECT_TRUE(run_status.ok()) << run_status.ToString();
+  v = (*service)->Stats();
+  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_rejected") + Get(v, "chunks_discarded_at_stop"), kChunks);
+  EXPECT_EQ(Get(v, "chunks_staged"), 0);
+}
+
+// Well-behaved actors wait on the flow topic before each write: they are paced to the
+// learner, the staging queue never fills, every chunk written is received and accounted
+// for, and the learner's requests are answered throughout.
+TEST(ReplayServiceTest, FlowControlPacesActorsToTheLearner) {
+  const ExperimentConfig cfg = PaperProtocolConfig("flow");
+  ReplayServiceOptions options;
+  options.staging_chunks = 256;  // low watermark 64
+  auto service = ReplayService::Create(cfg, options);
+  ASSERT_TRUE(service.ok()) << service.status().ToString();
+  std::atomic<bool> stop{false};
+  Status run_status;
+  std::thread runner([&] { run_status = (*service)->Run(&stop); });
+
+  auto p = Participant::Create(cfg.domain_id(), cfg.name());
+  ASSERT_TRUE(p.ok());
+  auto flow = FlowSubscriber::Create(*p);
+  ASSERT_TRUE(flow.ok());
+  ChunkWriterOptions wo;
+  wo.actor_id = 4;
+  auto writer = ChunkWriter::Create(*p, wo);
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
+  for (int i = 0; i < 250 && !(*flow)->Latest(); ++i) std::this_thread::sleep_for(milliseconds(20));
+  ASSERT_TRUE((*flow)->Latest().has_value()) << "no flow state from the replay";
+  EXPECT_EQ((*flow)->Latest()->staging_capacity, 256u);
+
+  std::atomic<bool> actor_done{false};
+  std::atomic<int> written{0};
+  std::thread actor([&] {
+    for (int i = 0; !actor_done.load(); ++i) {
+      if (!(*flow)->WaitUntilAccepting(milliseconds(50))) continue;
+      TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
+      if (!(*writer)->Write(&c, &actor_done).ok()) return;
+      ++written;
+    }
+  });
+
+  SampleClientOptions so;
+  so.batch_size = 32;
+  auto client = SampleClient::Create(*p, so);
+  ASSERT_TRUE(client.ok());
+  ASSERT_TRUE((*client)->WaitForServer(milliseconds(5000)).ok());
+  SampleBatch b;
+  for (int i = 0; i < 200; ++i) {
+    Status s = (*client)->Next(&b, milliseconds(5000));
+    ASSERT_TRUE(s.ok()) << "batch " << i << ": " << s.ToString();
+  }
+  actor_done = true;
+  actor.join();
+  ASSERT_TRUE((*writer)->Flush(milliseconds(5000)).ok());
+  const int n = written.load();
+  ASSERT_TRUE(WaitForStats(**service, [n](const auto& v) { return Get(v, "chunks_received") == n; }))
+      << "written " << n << ", received " << Get((*service)->Stats(), "chunks_received");
+  const auto v = (*service)->Stats();
+  EXPECT_EQ(Get(v, "staging_full_waits"), 0);
+  EXPECT_LT(Get(v, "max_staged"), 256);
+  EXPECT_EQ(Get(v, "chunks_missing"), 0);
+  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_rejected") + Get(v, "chunks_staged"), n);
+  EXPECT_GE(Get(v, "chunks_stored"), 20);  // 6400 samples admit >= 200 transitions
+  EXPECT_GT(Get(v, "flow_published"), 2);
+  // The learner, not the actor, set the pace: the actor spent time held back by the flow.
+  EXPECT_GT((*flow)->counters().waits, 0u);
+  EXPECT_GT((*flow)->counters().blocked_ns, 0u);
+
+  stop = true;
+  runner.join();
+  EXPECT_TRUE(run_status.ok()) << run_status.ToString();
+  // The last flow state says "not accepting" (the replay takes nothing more).
+  for (int i = 0; i < 100 && (*flow)->Latest()->accepting; ++i) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_FALSE((*flow)->Latest()->accepting);
 }
 
 }  // namespace
