@@ -20,3 +20,8 @@ if(CAMRL_BUILD_TESTS)
   add_dependencies(distributed_test camrl camrl_test_rogue)
   add_dependencies(clean_stop_test camrl)
 endif()
+
+# Unit tests of `camrl run`'s plan and progress line (sources beside the code in common/cli;
+# registered here because tests/ is where the run tooling's tests are built).
+camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
+               LIBS camrl_run_cli LABELS run)

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <fstream>
 #include <thread>
 
 #include "tests/harness.h"
@@ -71,6 +72,58 @@ TEST(CleanStop, RunEndsWhenTheLearnerFinishesPrintsTheTableAndLeavesNoProcess) {
   for (const char* log : {"replay", "learner", "actor-0", "actor-1"}) {
     EXPECT_FALSE(ReadFile(dir + "/run/logs/" + std::string(log) + ".log").empty()) << log;
   }
+}
+
+// issue 6 item 3: with run.restart_policy "on-failure" a crashed actor is started again
+// (after the back-off) and the run goes on; the restarted actor gets the newest weights.
+TEST(CleanStop, RunRestartsACrashedActorAndStillStopsEverything) {
+  const std::string dir = MakeTempDir("restart");
+  const std::string exp = UniqueExperiment("restart");
+  const std::uint32_t domain = 207;
+  std::string text = ReadFile(TestConfig("tiny_dcs.pbtxt"));
+  const std::size_t at = text.find("run {");
+  ASSERT_NE(at, std::string::npos);
+  text.insert(at + 5, "\n  restart_policy: \"on-failure\"\n  restart_backoff_s: 0.5\n  max_restarts: 2");
+  const std::string config = dir + "/restart.pbtxt";
+  std::ofstream(config) << text;
+  StatsWatch w(domain, exp);
+  ASSERT_TRUE(w.ok());
+  auto run = StartCamrl({"run", "--config", config, "--data", TinyData(), "--domain", std::to_string(domain),
+                         "--experiment", exp, "--run-dir", dir + "/run", "--total-updates", "1000000"},
+                        dir + "/run.log");
+  ASSERT_TRUE(StatsWatch::WaitUntil([&] {
+    auto a1 = w.Get("actor", 1);
+    return a1 && a1->Get("weights_version") > 0;
+  }, seconds(90))) << cli::TailOfFile(dir + "/run.log", 20);
+  const auto victims = ProcessesMentioning("actor --config");
+  int killed = 0;
+  for (int pid : victims) {
+    const std::string cmd = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
+    std::string flat = cmd;
+    for (char& c : flat) {
+      if (c == '\0') c = ' ';
+    }
+    if (flat.find(exp) != std::string::npos && flat.find("--id 1 ") != std::string::npos) {
+      ::kill(pid, SIGKILL);
+      ++killed;
+    }
+  }
+  ASSERT_EQ(killed, 1);
+  // The restarted actor 1 starts counting its steps from zero again.
+  const bool back = StatsWatch::WaitUntil([&] {
+    return ReadFile(dir + "/run.log").find("restarting actor-1 (restart 1 of 2)") != std::string::npos;
+  }, seconds(20));
+  ASSERT_TRUE(back) << ReadFile(dir + "/run.log");
+  EXPECT_TRUE(StatsWatch::WaitUntil([&] {
+    const std::string log = ReadFile(dir + "/run/logs/actor-1.log");
+    const std::size_t first = log.find("first weights");
+    return first != std::string::npos && log.find("first weights", first + 1) != std::string::npos;
+  }, seconds(30))) << ReadFile(dir + "/run/logs/actor-1.log");
+  EXPECT_TRUE(run->running());
+  ::kill(run->pid(), SIGTERM);
+  ASSERT_TRUE(run->WaitFor(seconds(30)));
+  EXPECT_EQ(run->exit_code(), 130);
+  ExpectNoProcessLeft(exp);
 }
 
 }  // namespace
