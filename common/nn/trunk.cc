@@ -8,6 +8,26 @@
 
 namespace camrl::nn {
 
+namespace {
+// One 2x2 window across all channels: signed max (see trunk.h) and its index. Branch-free
+// with restrict pointers so the channel loop vectorises; the first maximum wins ties.
+void PoolChannels(const float* __restrict y0, int c, std::int32_t row, std::int32_t p00,
+                  const float* __restrict scale, const float* __restrict shift,
+                  std::int32_t* __restrict am, float* __restrict ao) {
+  for (int ch = 0; ch < c; ++ch) {
+    const float sc = scale[ch];
+    const float v0 = sc * y0[ch], v1 = sc * y0[ch + c];
+    const float v2 = sc * y0[ch + row], v3 = sc * y0[ch + row + c];
+    const bool up1 = v1 > v0, up3 = v3 > v2;
+    const float b01 = up1 ? v1 : v0, b23 = up3 ? v3 : v2;
+    const std::int32_t o01 = up1 ? c : 0, o23 = up3 ? row + c : row;
+    const bool hi = b23 > b01;
+    am[ch] = p00 + ch + (hi ? o23 : o01);
+    ao[ch] = (hi ? b23 : b01) + shift[ch];
+  }
+}
+}  // namespace
+
 ConvBlock::ConvBlock(ParamSet* params, ParamSet* buffers, const std::string& name,
                      const ConvGeometry& geometry, const TrunkOptions& options)
     : geometry_(geometry),
@@ -130,21 +150,7 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
         const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
         const std::int32_t p00 =
             std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
-        const float* y0 = yd + p00;
-        std::int32_t* am = argmax_.data() + o;
-        float* ao = a_.data() + o;
-        // Branch-free over channels so it vectorises; first maximum wins ties.
-        for (int ch = 0; ch < c; ++ch) {
-          const float sc = scale[ch];
-          const float v0 = sc * y0[ch], v1 = sc * y0[ch + c];
-          const float v2 = sc * y0[ch + row], v3 = sc * y0[ch + row + c];
-          const bool up1 = v1 > v0, up3 = v3 > v2;
-          const float b01 = up1 ? v1 : v0, b23 = up3 ? v3 : v2;
-          const std::int32_t o01 = up1 ? c : 0, o23 = up3 ? row + c : row;
-          const bool hi = b23 > b01;
-          am[ch] = p00 + ch + (hi ? o23 : o01);
-          ao[ch] = (hi ? b23 : b01) + shift[ch];
-        }
+        PoolChannels(yd + p00, c, row, p00, scale, shift, argmax_.data() + o, a_.data() + o);
       }
   ActivationForward(act_, a_.data(), pooled);
   std::memcpy(out, a_.data(), sizeof(float) * pooled);
