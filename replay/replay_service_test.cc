@@ -6,11 +6,14 @@
 // requests and stop never arrived); the last two tests reproduce that scenario.
 #include "replay/replay_service.h"
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 #include <cstdio>
 #include <thread>
@@ -195,65 +198,105 @@ bool WaitForStats(const ReplayService& service,
   return false;
 }
 
-// Actors that ignore flow control and write 150 chunks at once, far more than the chunk
-// reader's 64-chunk history plus the 5 chunks the limiter admits before sampling: the
-// staging queue absorbs them, sample requests keep being answered and stop still arrives.
+// The peer process of the next test (skipped unless started by it): an actor that ignores
+// flow control and writes 150 chunks at once, far more than the chunk reader's 64-chunk
+// history plus the 5 chunks the limiter admits before sampling, and a learner that needs
+// 100 batches answered, then sends stop. It must be another process: in one process
+// Cyclone delivers on the writer's own thread, and the deadlock lived in the receiving
+// process's single delivery thread.
+constexpr int kPeerChunks = 150;
+
+TEST(ReplayServicePeer, DISABLED_FastActorAndLearner) {
+  const char* name = std::getenv("CAMRL_TEST_PEER_NAME");
+  const char* domain = std::getenv("CAMRL_TEST_PEER_DOMAIN");
+  if (name == nullptr || domain == nullptr) GTEST_SKIP() << "started only by FastActorsDoNotStarveSampleRequestsOrStop";
+  auto p = Participant::Create(static_cast<std::uint32_t>(std::atoi(domain)), name);
+  ASSERT_TRUE(p.ok()) << p.status().ToString();
+  ChunkWriterOptions wo;
+  wo.actor_id = 3;
+  auto writer = ChunkWriter::Create(*p, wo);
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE((*writer)->WaitForReader(milliseconds(10000)));
+  std::atomic<bool> actor_stop{false};
+  std::atomic<int> written{0};
+  std::thread actor([&] {
+    for (int i = 0; i < kPeerChunks; ++i) {
+      TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
+      if (!(*writer)->Write(&c, &actor_stop).ok()) return;
+      ++written;
+    }
+  });
+  SampleClientOptions so;
+  so.batch_size = 32;
+  auto client = SampleClient::Create(*p, so);
+  ASSERT_TRUE(client.ok());
+  Status ws = (*client)->WaitForServer(milliseconds(10000));
+  SampleBatch b;
+  int answered = 0;
+  for (; ws.ok() && answered < 100; ++answered) {
+    ws = (*client)->Next(&b, milliseconds(5000));
+    if (!ws.ok()) break;
+  }
+  EXPECT_EQ(answered, 100) << ws.ToString();
+  for (int i = 0; i < 500 && written.load() < kPeerChunks; ++i) std::this_thread::sleep_for(milliseconds(10));
+  EXPECT_EQ(written.load(), kPeerChunks);
+  actor_stop = true;
+  actor.join();
+  EXPECT_TRUE((*writer)->Flush(milliseconds(5000)).ok());
+  auto control = ControlChannel::Create(*p);
+  ASSERT_TRUE(control.ok());
+  ASSERT_TRUE((*control)->RequestStop("peer done").ok());
+  std::this_thread::sleep_for(milliseconds(300));  // let the stop reach the replay
+}
+
+// Runs the replay here and the peer above in a child process: sample requests and the stop
+// must reach the replay although its chunk reader is flooded.
 TEST(ReplayServiceTest, FastActorsDoNotStarveSampleRequestsOrStop) {
   const ExperimentConfig cfg = PaperProtocolConfig("hol");
   auto service = ReplayService::Create(cfg);
   ASSERT_TRUE(service.ok()) << service.status().ToString();
   std::atomic<bool> stop{false};
+  std::atomic<bool> run_done{false};
   Status run_status;
-  std::thread runner([&] { run_status = (*service)->Run(&stop); });
-
-  auto p = Participant::Create(cfg.domain_id(), cfg.name());
-  ASSERT_TRUE(p.ok());
-  ChunkWriterOptions wo;
-  wo.actor_id = 3;
-  auto writer = ChunkWriter::Create(*p, wo);
-  ASSERT_TRUE(writer.ok());
-  ASSERT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
-  constexpr int kChunks = 150;
-  std::atomic<int> written{0};
-  std::thread actor([&] {
-    for (int i = 0; i < kChunks; ++i) {
-      TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
-      if (!(*writer)->Write(&c).ok()) return;
-      ++written;
-    }
+  std::thread runner([&] {
+    run_status = (*service)->Run(&stop);
+    run_done = true;
   });
 
-  SampleClientOptions so;
-  so.batch_size = 32;
-  auto client = SampleClient::Create(*p, so);
-  ASSERT_TRUE(client.ok());
-  ASSERT_TRUE((*client)->WaitForServer(milliseconds(5000)).ok());
-  SampleBatch b;
-  for (int i = 0; i < 100; ++i) {
-    Status s = (*client)->Next(&b, milliseconds(5000));
-    ASSERT_TRUE(s.ok()) << "batch " << i << ": " << s.ToString();
+  const std::string domain = std::to_string(cfg.domain_id());
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // exec at once: nothing of this process's DDS state is used
+    setenv("CAMRL_TEST_PEER_NAME", cfg.name().c_str(), 1);
+    setenv("CAMRL_TEST_PEER_DOMAIN", domain.c_str(), 1);
+    execl("/proc/self/exe", "replay_service_test", "--gtest_filter=ReplayServicePeer.DISABLED_FastActorAndLearner",
+          "--gtest_also_run_disabled_tests", static_cast<char*>(nullptr));
+    _exit(127);
   }
-  actor.join();
-  ASSERT_EQ(written.load(), kChunks);
-  ASSERT_TRUE(WaitForStats(**service, [](const auto& v) { return Get(v, "chunks_received") == kChunks; }));
-  auto v = (*service)->Stats();
+  int wstatus = 0;
+  bool exited = false;
+  for (int i = 0; i < 600 && !exited; ++i) {  // 60 s
+    exited = waitpid(child, &wstatus, WNOHANG) == child;
+    if (!exited) std::this_thread::sleep_for(milliseconds(100));
+  }
+  if (!exited) {
+    kill(child, SIGKILL);
+    waitpid(child, &wstatus, 0);
+  }
+  EXPECT_TRUE(exited) << "peer hung";
+  EXPECT_TRUE(exited && WIFEXITED(wstatus) && WEXITSTATUS(wstatus) == 0) << "peer failed (see its output above)";
+  for (int i = 0; i < 100 && !run_done.load(); ++i) std::this_thread::sleep_for(milliseconds(50));
+  EXPECT_TRUE(run_done.load()) << "the peer's stop on the control topic did not end Run()";
+  stop = true;
+  runner.join();
+  EXPECT_TRUE(run_status.ok()) << run_status.ToString();
+  const auto v = (*service)->Stats();
+  EXPECT_EQ(Get(v, "chunks_received"), kPeerChunks);
   EXPECT_EQ(Get(v, "staging_full_waits"), 0);
   EXPECT_EQ(Get(v, "chunks_missing"), 0);
   EXPECT_EQ(Get(v, "chunks_rejected"), 0);
-  EXPECT_GE(Get(v, "chunks_stored"), 10);               // 3200 samples admit >= 100 transitions
-  EXPECT_LT(Get(v, "chunks_stored"), kChunks);          // the rest wait for the learner
-  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_staged"), kChunks);
-  EXPECT_EQ(Get(v, "flow_accepting"), 0);               // staged chunks wait for the limiter
-
-  auto control = ControlChannel::Create(*p);
-  ASSERT_TRUE(control.ok());
-  const auto t0 = std::chrono::steady_clock::now();
-  ASSERT_TRUE((*control)->RequestStop("test done").ok());
-  runner.join();
-  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(5));
-  EXPECT_TRUE(run_status.ok()) << run_status.ToString();
-  v = (*service)->Stats();
-  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_rejected") + Get(v, "chunks_discarded_at_stop"), kChunks);
+  EXPECT_GE(Get(v, "chunks_stored"), 10);  // 3200 samples admit >= 100 transitions
+  EXPECT_EQ(Get(v, "chunks_stored") + Get(v, "chunks_discarded_at_stop"), kPeerChunks);
   EXPECT_EQ(Get(v, "chunks_staged"), 0);
 }
 
