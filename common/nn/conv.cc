@@ -118,24 +118,6 @@ void Im2Col(const ConvGeometry& g, const float* x, float* cols) {
     }
 }
 
-void Im2ColFrame(const ConvGeometry& g, const std::uint8_t* frame, float* cols) {
-  CAMRL_CHECK(g.cin == kFrameChannels && g.h == kFrameSide && g.w == kFrameSide);
-  const int oh = g.oh(), ow = g.ow();
-  const int run = g.k * g.cin;
-  float mean[64];
-  for (int i = 0; i < run; ++i) mean[i] = kChannelMean[i % 3];
-  for (int oy = 0; oy < oh; ++oy)
-    for (int ox = 0; ox < ow; ++ox) {
-      float* col = cols + (std::size_t(oy) * ow + ox) * g.patch();
-      for (int ky = 0; ky < g.k; ++ky) {
-        const std::uint8_t* src =
-            frame + (std::size_t(oy * g.stride + ky) * g.w + std::size_t(ox) * g.stride) * 3;
-        float* dst = col + ky * run;
-        for (int i = 0; i < run; ++i) dst[i] = static_cast<float>(src[i]) - mean[i];
-      }
-    }
-}
-
 void Col2ImAdd(const ConvGeometry& g, const float* dcols, float* dx) {
   const int oh = g.oh(), ow = g.ow();
   const int run = g.k * g.cin;

@@ -80,8 +80,6 @@ void Im2ColPadded(const ConvGeometry& g, const float* x, float* cols);
 // Im2ColFrame with 16-value runs (REQUIRES k * 3 <= 16, and 16 floats of slack in cols);
 // reads 16 bytes per kernel row, CHECKed to stay inside the frame.
 void Im2ColFramePadded(const ConvGeometry& g, const std::uint8_t* frame, float* cols);
-// The same from a uint8 frame (cin 3) with the common/frame.h mean subtracted.
-void Im2ColFrame(const ConvGeometry& g, const std::uint8_t* frame, float* cols);
 // dx += col2im(dcols) for one sample.
 void Col2ImAdd(const ConvGeometry& g, const float* dcols, float* dx);
 

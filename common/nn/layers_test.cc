@@ -6,6 +6,7 @@
 
 #include <random>
 
+#include "common/frame.h"
 #include "common/nn/grad_check.h"
 #include "common/nn/trunk.h"
 
@@ -121,6 +122,27 @@ TEST(ConvTest, MatchesDirectConvolutionInNhwcLayout) {
                    x(c, (oy + ky) * g.w + ox + kx);
         EXPECT_NEAR(y[(oy * g.ow() + ox) * g.cout + o], s, 1e-4);
       }
+}
+
+TEST(ConvTest, FrameIm2ColEqualsConversionThenIm2Col) {
+  std::mt19937 rng(15);
+  std::vector<std::uint8_t> frame(kFrameBytes);
+  for (auto& v : frame) v = static_cast<std::uint8_t>(rng() & 0xff);
+  std::vector<float> ref(kFrameBytes), mine(kFrameBytes);
+  FramesToTensor(frame.data(), 1, ref.data());  // common/frame.h
+  FrameToFloat(frame.data(), 1, mine.data());
+  EXPECT_EQ(ref, mine);
+  const ConvGeometry g{64, 64, 3, 5, 2, 16};
+  std::vector<float> a(g.patch() * g.oh() * g.ow()), b(a.size() + 16);
+  Im2Col(g, ref.data(), a.data());
+  Im2ColFramePadded(g, frame.data(), b.data());
+  b.resize(a.size());
+  EXPECT_EQ(a, b);
+  std::vector<float> padded(kFrameBytes + 16), c(a.size() + 16);
+  std::copy(ref.begin(), ref.end(), padded.begin());
+  Im2ColPadded(g, padded.data(), c.data());
+  c.resize(a.size());
+  EXPECT_EQ(a, c);
 }
 
 TEST(MaxPoolTest, GradientGoesToTheMaximum) {
