@@ -77,7 +77,8 @@ void FrameToFloat(const std::uint8_t* frames, int n, float* out);
 // Im2Col that may write 16 floats past the end of cols and read up to 15 floats past a
 // kernel row of x (REQUIRES that slack in both buffers); a few vector moves per run.
 void Im2ColPadded(const ConvGeometry& g, const float* x, float* cols);
-// Im2ColFrame with 16-value runs (REQUIRES k * 3 <= 16, and 16 floats of slack in cols);
+// Im2Col straight from a uint8 frame (cin 3), the common/frame.h mean subtracted, with
+// 16-value runs (REQUIRES k * 3 <= 16, and 16 floats of slack in cols);
 // reads 16 bytes per kernel row, CHECKed to stay inside the frame.
 void Im2ColFramePadded(const ConvGeometry& g, const std::uint8_t* frame, float* cols);
 // dx += col2im(dcols) for one sample.
