@@ -41,7 +41,9 @@ function(camrl_add_test name)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
   gtest_discover_tests(${name}
     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR}
-    PROPERTIES ENVIRONMENT "CAMRL_SOURCE_DIR=${CMAKE_SOURCE_DIR};CAMRL_BIN=${CMAKE_BINARY_DIR}/bin/camrl"
+    # One variable only: gtest_discover_tests splits a ';'-list of them apart (and with
+    # it the LABELS). Tests that run bin/camrl compile its path in (tests/harness.cc).
+    PROPERTIES ENVIRONMENT "CAMRL_SOURCE_DIR=${CMAKE_SOURCE_DIR}"
                LABELS "${T_LABELS}"
     DISCOVERY_TIMEOUT 60)
 endfunction()

@@ -1,5 +1,5 @@
 # tests/: multi-process tests (real processes on loopback, one DDS domain id each).
-# They run build/bin/camrl (env CAMRL_BIN, set by camrl_add_test) and a rogue publisher.
+# They run build/bin/camrl (or $CAMRL_BIN) and a rogue publisher.
 add_executable(camrl_test_rogue rogue_publisher.cc)
 target_link_libraries(camrl_test_rogue PRIVATE camrl_transport)
 set_target_properties(camrl_test_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

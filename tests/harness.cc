@@ -32,7 +32,7 @@ fs::path BuildDir() {
 }  // namespace
 
 std::string CamrlBin() {
-  // ctest sets CAMRL_BIN; the build-time path of the camrl target is the fallback.
+  // $CAMRL_BIN when set (to test another binary); else the build-time path of camrl.
   const std::string bin = Env("CAMRL_BIN");
   return bin.empty() ? std::string(CAMRL_TESTS_DEFAULT_BIN) : bin;
 }
