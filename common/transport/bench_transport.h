@@ -3,7 +3,8 @@
 //    them into a replay-like reader (validate + copy every frame into a ring), zero loss
 //    checked by count and sequence; ddsperf (cyclonedds-tools) is run as a child process
 //    pair for the same message size in the same run to give the ceiling;
-//  - weights: 1.2 MB weights broadcast to 1, 4 and 8 subscriber processes, publish -> validated
+//  - weights: a weights payload (the CLI uses the real serialised DDQN network) broadcast to
+//    1, 4 and 8 subscriber processes, publish -> validated
 //    and available in each subscriber (p50/p99);
 //  - sampling: request -> reply round trip of a batch-32 sample (one in flight), and the
 //    batch rate with two in flight.

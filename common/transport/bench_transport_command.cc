@@ -4,13 +4,25 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli/commands.h"
+#include "common/nn/checkpoint/checkpoint.h"
+#include "common/nn/network.h"
 #include "common/transport/bench_transport.h"
 
 namespace camrl::cli {
 namespace {
 
+// The size of what the learner really broadcasts: the serialised online network of the
+// paper's CCS DDQN agent (7 actions, batch norm), so the latency is the deployment's.
+std::size_t RealWeightsPayloadBytes() {
+  nn::QNetworkOptions q;
+  q.outputs = 7;
+  nn::QNetwork net(q, /*seed=*/1);
+  return checkpoint::SerializeWeights(net, /*version=*/1, /*learner_step=*/0).size();
+}
+
 struct Flags {
   transport::BenchTransportOptions options;
+  std::size_t weights_bytes = 0;  // 0: RealWeightsPayloadBytes()
   bool json = false;
   bool no_ddsperf = false;
   std::vector<std::string> parts;
@@ -21,6 +33,7 @@ struct Flags {
 Status Run(const Flags& f) {
   if (!f.child_role.empty()) return transport::RunBenchTransportChild(f.child_role, f.child_args);
   transport::BenchTransportOptions o = f.options;
+  o.weights_bytes = f.weights_bytes > 0 ? f.weights_bytes : RealWeightsPayloadBytes();
   o.run_ddsperf = !f.no_ddsperf;
   if (!f.parts.empty()) {
     o.run_ingest = o.run_weights = o.run_sampling = false;
@@ -90,7 +103,7 @@ void AddBenchTransportCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "transport",
       "DDS figures: chunk ingest frames/s with zero loss beside ddsperf's ceiling for the same message size, "
-      "1.2 MB weight broadcast latency to 1/4/8 subscribers, sample request round trip");
+      "weight broadcast latency to 1/4/8 subscribers (the real DDQN payload), sample request round trip");
   cmd->add_flag("--json", f->json, "Also print one JSON line (frames_per_s, ddsperf_msgs_per_s, lost, "
                                    "weights_p50_ms, weights_p99_ms, sample_rtt_p50_ms, ...)");
   cmd->add_option("--rounds", f->options.ingest_rounds, "Alternating ingest/ddsperf rounds, medians reported (default 3)")
@@ -100,7 +113,8 @@ void AddBenchTransportCommand(CLI::App& app) {
   cmd->add_option("--chunk-length", f->options.chunk_length, "Steps per chunk K (K + 1 frames; default 10)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--domain", f->options.domain_id, "DDS domain id (default 150 + pid % 70)")->check(CLI::Range(0, 230));
-  cmd->add_option("--weights-bytes", f->options.weights_bytes, "Weights payload size (default 1200000)");
+  cmd->add_option("--weights-bytes", f->weights_bytes,
+                  "Weights payload size in bytes (default: the serialised 7-action DDQN network, ~265 KB)");
   cmd->add_option("--parts", f->parts, "Parts to run: ingest weights sampling (default all)")->delimiter(',');
   cmd->add_flag("--no-ddsperf", f->no_ddsperf, "Skip the ddsperf ceiling");
   cmd->add_option("--child", f->child_role, "Internal: run as the benchmark's helper process")->group("");
