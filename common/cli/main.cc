@@ -1,9 +1,16 @@
 // camrl: one executable, one subcommand per job. See `camrl --help`.
+#include <malloc.h>
+
 #include <cstdio>
 
 #include "common/cli/commands.h"
 
 int main(int argc, char** argv) {
+  // Every role moves 100-300 KB messages (trajectory chunks, sample batches, weights). With
+  // glibc's defaults each such buffer is fresh mmap'd or trimmed-and-regrown heap, and page
+  // faults were the largest cost of chunk ingest (perf). Keep freed memory for reuse.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 64 << 20);
   CLI::App app{
       "camrl: deep RL for frontal close-up shooting with a camera drone\n"
       "(Passalis & Tefas 2019) on a distributed actor-learner system over DDS."};

@@ -87,9 +87,11 @@ struct ChunkReader::Impl {
 
   void OnData() {
     batch.clear();
-    // One at a time: while the handler blocks, the rest stays in DDS (back-pressure).
+    // Up to 16 per wake-up: one waitset round trip per chunk cost a third of the ingest
+    // rate. The replay's handler only stages (it blocks only when its staging queue is full,
+    // the last-resort back-pressure); chunks taken meanwhile wait here, never dropped.
     TakeInto<camrl_wire_TrajectoryChunk>(
-        reader.get(), 1, [](const camrl_wire_TrajectoryChunk& w, TrajectoryChunk* c) { FromWire(w, c); }, &batch);
+        reader.get(), 16, [](const camrl_wire_TrajectoryChunk& w, TrajectoryChunk* c) { FromWire(w, c); }, &batch);
     for (auto& c : batch) {
       taken.fetch_add(1);
       handler(std::move(c));

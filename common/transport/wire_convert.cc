@@ -16,10 +16,13 @@ void View(const std::vector<T>& v, Seq* seq) {
   seq->_release = false;
 }
 
+// assign, not resize + memcpy: resize would zero-fill the new storage first, which for
+// frame sequences doubled the memory traffic of every received chunk.
 template <typename Seq, typename T>
 void Copy(const Seq& seq, std::vector<T>* v) {
-  v->resize(seq._length);
-  if (seq._length > 0) std::memcpy(v->data(), seq._buffer, sizeof(T) * seq._length);
+  static_assert(sizeof(*seq._buffer) == sizeof(T), "element size mismatch");
+  const T* begin = reinterpret_cast<const T*>(seq._buffer);
+  v->assign(begin, begin + seq._length);
 }
 
 }  // namespace
