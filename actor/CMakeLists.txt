@@ -6,7 +6,7 @@ target_link_libraries(camrl_actor
   PRIVATE camrl_checkpoint Threads::Threads)
 
 add_library(camrl_actor_cli actor_command.cc)
-target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base
+target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base camrl_cli_experiment
   PRIVATE camrl_actor camrl_config camrl_data camrl_env camrl_transport)
 
 camrl_add_test(actor_test SOURCES exploration_test.cc chunk_builder_test.cc policy_test.cc

@@ -10,6 +10,7 @@
 
 #include "actor/actor.h"
 #include "common/cli/commands.h"
+#include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
 #include "common/data/dataset.h"
 #include "common/env/env_data.h"
@@ -18,16 +19,9 @@
 namespace camrl::cli {
 namespace {
 
-std::atomic<bool> g_stop_signal{false};  // set by SIGINT/SIGTERM; async-signal-safe
-
-extern "C" void OnStopSignal(int) { g_stop_signal.store(true); }
-
 struct ActorFlags {
-  std::string config;
+  ExperimentFlags experiment;  // --config --domain --experiment --data
   std::uint32_t id = 0;
-  int domain = -1;
-  std::string experiment;
-  std::string data;
   int num_envs = 0;
   int actors = 0;
   bool quiet = false;
@@ -35,13 +29,10 @@ struct ActorFlags {
 
 Status RunActorCommand(const ActorFlags& f) {
   // Overrides first, then Validate: a config without data.dir is fine with --data.
-  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfigUnvalidated(f.config));
-  if (f.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(f.domain));
-  if (!f.experiment.empty()) config.set_name(f.experiment);
-  if (!f.data.empty()) config.mutable_data()->set_dir(f.data);
-  CAMRL_RETURN_IF_ERROR(config::Validate(config).WithContext(f.config));
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, LoadConfigWithOverrides(f.experiment));
+  CAMRL_RETURN_IF_ERROR(config::Validate(config).WithContext(f.experiment.config));
   if (config.data().dir().empty()) {
-    return InvalidArgumentError(f.config + ": data.dir is empty: pass --data DIR (camrl run "
+    return InvalidArgumentError(f.experiment.config + ": data.dir is empty: pass --data DIR (camrl run "
                                 "generates synthetic data and passes it)");
   }
   CAMRL_ASSIGN_OR_RETURN(actor::ActorOptions options,
@@ -70,10 +61,9 @@ Status RunActorCommand(const ActorFlags& f) {
                 config.domain_id(), config.name().c_str());
     std::fflush(stdout);
   }
-  std::signal(SIGINT, OnStopSignal);
-  std::signal(SIGTERM, OnStopSignal);
+  const std::atomic<bool>* stop = InstallStopSignalHandlers();
   actor::ActorSummary summary;
-  return actor::RunActor(options, env_data, participant, &g_stop_signal, &summary);
+  return actor::RunActor(options, env_data, participant, stop, &summary);
 }
 
 }  // namespace
@@ -83,13 +73,9 @@ void AddActorCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "actor", "An actor process: steps environment copies with the newest weights and "
                "publishes trajectory chunks to the replay");
-  cmd->add_option("--config", flags->config, "Experiment config (protobuf text format)")
-      ->required()->check(CLI::ExistingFile);
+  AddExperimentFlags(cmd, &flags->experiment, /*with_data=*/true);
   cmd->add_option("--id", flags->id, "This actor's index 0..N-1 (env seed actor.seed + 1000 * id)")
       ->required();
-  cmd->add_option("--domain", flags->domain, "DDS domain id (overrides domain_id)")->check(CLI::Range(0, 230));
-  cmd->add_option("--experiment", flags->experiment, "Experiment name / DDS partition (overrides name)");
-  cmd->add_option("--data", flags->data, "HPID-layout data directory (overrides data.dir)");
   cmd->add_option("--num-envs", flags->num_envs, "Environment copies (overrides actor.num_envs)")
       ->check(CLI::Range(1, 1024));
   cmd->add_option("--actors", flags->actors,

@@ -12,6 +12,10 @@ add_subdirectory(nn)
 add_subdirectory(config)
 add_subdirectory(transport)
 
+# Flags and stop signals shared by the role commands (replay, learner, actor).
+add_library(camrl_cli_experiment cli/experiment_flags.cc)
+target_link_libraries(camrl_cli_experiment PUBLIC camrl_cli_base camrl_config)
+
 add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
   cli/run_progress.cc cli/run_orchestrator.cc)
 target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config

@@ -19,7 +19,7 @@ target_link_libraries(camrl_learner
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(camrl_learner_cli learner_command.cc dds_link.cc)
-target_link_libraries(camrl_learner_cli PUBLIC camrl_cli_base PRIVATE camrl_learner camrl_transport camrl_config)
+target_link_libraries(camrl_learner_cli PUBLIC camrl_cli_base camrl_cli_experiment PRIVATE camrl_learner camrl_transport camrl_config)
 
 camrl_add_test(learner_test
   SOURCES network_agents_test.cc learner_core_test.cc run_dir_test.cc eval_report_test.cc

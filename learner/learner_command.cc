@@ -3,6 +3,7 @@
 #include <cstdio>
 
 #include "common/cli/commands.h"
+#include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
 #include "learner/dds_link.h"
 #include "learner/learner_service.h"
@@ -11,34 +12,15 @@
 namespace camrl::cli {
 namespace {
 
-// Set by SIGINT/SIGTERM; the service checkpoints and exits cleanly. A signal handler can
-// only reach a static.
-std::atomic<bool> g_interrupted{false};
-static_assert(std::atomic<bool>::is_always_lock_free);
-
-void OnSignal(int) { g_interrupted.store(true); }
-
-void InstallSignalHandlers() {
-  struct sigaction sa {};
-  sa.sa_handler = OnSignal;
-  sigemptyset(&sa.sa_mask);
-  sigaction(SIGINT, &sa, nullptr);
-  sigaction(SIGTERM, &sa, nullptr);
-}
-
 struct LearnerArgs {
-  std::string config;
-  int domain = -1;
-  std::string experiment, run_dir, data;
+  ExperimentFlags experiment;  // --config --domain --experiment --data
+  std::string run_dir;
   long long total_updates = -1;
   bool quiet = false;
 };
 
 Status RunLearner(const LearnerArgs& args) {
-  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, config::LoadConfig(args.config));
-  if (args.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(args.domain));
-  if (!args.experiment.empty()) config.set_name(args.experiment);
-  if (!args.data.empty()) config.mutable_data()->set_dir(args.data);
+  CAMRL_ASSIGN_OR_RETURN(ExperimentConfig config, LoadConfigWithOverrides(args.experiment));
   if (args.total_updates >= 0) {
     config.mutable_learner()->set_total_updates(static_cast<std::uint64_t>(args.total_updates));
   }
@@ -49,9 +31,10 @@ Status RunLearner(const LearnerArgs& args) {
     config.mutable_data()->set_dir(run_dir + "/data");  // where `camrl run` generates it
   }
   Status valid = config::Validate(config);
-  if (!valid.ok()) return valid.WithContext(args.config + " (with command-line overrides)");
+  if (!valid.ok()) return valid.WithContext(args.experiment.config + " (with command-line overrides)");
 
-  InstallSignalHandlers();
+  // The service checkpoints and exits cleanly when this is set.
+  const std::atomic<bool>* interrupted = InstallStopSignalHandlers();
   if (!args.quiet) {
     std::printf("learner: %s %s on %s, experiment '%s' domain %u, run directory %s\n",
                 config.learner().algorithm().c_str(), config.env().reward().c_str(),
@@ -86,7 +69,7 @@ Status RunLearner(const LearnerArgs& args) {
   learner::ServiceOptions options;
   options.run_dir = run_dir;
   options.quiet = args.quiet;
-  options.interrupted = &g_interrupted;
+  options.interrupted = interrupted;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::LearnerService> service,
                          learner::LearnerService::Create(config, std::move(splits), options));
   CAMRL_ASSIGN_OR_RETURN(learner::RunOutcome outcome, service->Run(source.get(), link.get()));
@@ -102,15 +85,9 @@ void AddLearnerCommand(CLI::App& app) {
       "learner",
       "The learner service: trains DDQN/DDPG on batches from `camrl replay`, broadcasts weights,\n"
       "evaluates on the train split, keeps best.ckpt and writes the run directory");
-  cmd->add_option("--config", args->config, "Experiment config (protobuf text format)")
-      ->required()
-      ->check(CLI::ExistingFile);
-  cmd->add_option("--domain", args->domain, "DDS domain id (overrides domain_id)")
-      ->check(CLI::Range(0, 230));
-  cmd->add_option("--experiment", args->experiment, "Experiment name / DDS partition (overrides name)");
+  AddExperimentFlags(cmd, &args->experiment, /*with_data=*/true);
   cmd->add_option("--run-dir", args->run_dir,
                   "Run directory (overrides learner.run_dir; default runs/<name>)");
-  cmd->add_option("--data", args->data, "HPID-layout data directory (overrides data.dir)");
   cmd->add_option("--total-updates", args->total_updates,
                   "Updates to train (overrides learner.total_updates)")
       ->check(CLI::NonNegativeNumber);

@@ -7,7 +7,7 @@ add_library(camrl_replay_service replay_service.cc)
 target_link_libraries(camrl_replay_service PUBLIC camrl_replay_core camrl_transport camrl_config)
 
 add_library(camrl_replay_cli replay_command.cc)
-target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_replay_service camrl_config)
+target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_cli_experiment camrl_replay_service camrl_config)
 
 camrl_add_test(replay_table_test SOURCES replay_table_test.cc LIBS camrl_replay_core)
 camrl_add_test(rate_limiter_test SOURCES rate_limiter_test.cc LIBS camrl_replay_core)
