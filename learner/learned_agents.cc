@@ -1,7 +1,8 @@
 // The learned-agent hook of `camrl eval` (common/env/agent.h): "dqn" and "ddpg" read the
-// learner checkpoint named by --checkpoint.
+// learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one.
 #include "common/env/agent.h"
 #include "learner/network_agents.h"
+#include "learner/pose_training.h"
 
 namespace camrl::env {
 namespace {
@@ -26,6 +27,12 @@ void AddLearnedAgents(AgentRegistry* registry) {
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "ddpg"));
                   return learner::LoadDdpgAgent(path, args.kind);
+                });
+  registry->Add("pose-regression",
+                "pose CNN from --checkpoint (camrl train-pose) + one grid step toward frontal (dcs)",
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "pose-regression"));
+                  return learner::LoadPoseRegressionAgent(path, args.kind);
                 });
 }
 

@@ -29,6 +29,7 @@ void AddBenchTransportCommand(CLI::App& bench);// common/transport: bench transp
 void AddReplayCommand(CLI::App& app);          // replay: replay
 void AddLearnerCommand(CLI::App& app);         // learner: learner
 void AddActorCommand(CLI::App& app);           // actor: actor
+void AddTrainPoseCommand(CLI::App& app);     // learner: train-pose
 void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 
 }  // namespace camrl::cli

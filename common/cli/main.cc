@@ -22,6 +22,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddLearnerCommand(app);
   camrl::cli::AddActorCommand(app);
   camrl::cli::AddEvalCommand(app);
+  camrl::cli::AddTrainPoseCommand(app);
   camrl::cli::AddDatasetCommand(app);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print measured figures");
   bench->require_subcommand(1);
