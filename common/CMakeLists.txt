@@ -11,6 +11,7 @@ add_subdirectory(env)
 add_subdirectory(nn)
 add_subdirectory(config)
 add_subdirectory(transport)
+add_subdirectory(tb)
 
 # Flags and stop signals shared by the role commands (replay, learner, actor).
 add_library(camrl_cli_experiment cli/experiment_flags.cc)

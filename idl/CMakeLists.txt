@@ -27,3 +27,15 @@ protobuf_generate(TARGET camrl_proto_checkpoint
 target_include_directories(camrl_proto_checkpoint PUBLIC ${CMAKE_BINARY_DIR})
 target_link_libraries(camrl_proto_checkpoint PUBLIC protobuf::libprotobuf)
 # ---- END NN checkpoint block ----
+
+# ---- BEGIN TensorBoard event block (owner: common/tb) ----
+# TensorBoard events: ${CMAKE_BINARY_DIR}/idl/tb_event.pb.{h,cc}, included as
+# "idl/tb_event.pb.h". Only camrl_tb links it.
+add_library(camrl_proto_tb_event)
+protobuf_generate(TARGET camrl_proto_tb_event
+                  PROTOS ${CMAKE_CURRENT_SOURCE_DIR}/tb_event.proto
+                  IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  PROTOC_OUT_DIR ${CMAKE_BINARY_DIR}/idl)
+target_include_directories(camrl_proto_tb_event PUBLIC ${CMAKE_BINARY_DIR})
+target_link_libraries(camrl_proto_tb_event PUBLIC protobuf::libprotobuf)
+# ---- END TensorBoard event block ----

@@ -95,10 +95,20 @@ StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
     std::fprintf(f, "%s\n", Header());
     std::fflush(f);
   }
-  return MetricsCsv(f, path);
+  MetricsCsv m(f, path);
+  const std::string dir = fs::path(path).parent_path().string();
+  StatusOr<tb::TbWriter> w = tb::TbWriter::Open(dir.empty() ? "." : dir);
+  if (w.ok()) {
+    m.tb_ = std::make_unique<tb::TbWriter>(std::move(*w));
+  } else {
+    std::fprintf(stderr, "camrl learner: warning: no TensorBoard events: %s\n",
+                 w.status().message().c_str());
+  }
+  return m;
 }
 
-MetricsCsv::MetricsCsv(MetricsCsv&& o) noexcept : file_(o.file_), path_(std::move(o.path_)) {
+MetricsCsv::MetricsCsv(MetricsCsv&& o) noexcept
+    : file_(o.file_), path_(std::move(o.path_)), tb_(std::move(o.tb_)) {
   o.file_ = nullptr;
 }
 
@@ -107,6 +117,7 @@ MetricsCsv& MetricsCsv::operator=(MetricsCsv&& o) noexcept {
     if (file_ != nullptr) std::fclose(file_);
     file_ = o.file_;
     path_ = std::move(o.path_);
+    tb_ = std::move(o.tb_);
     o.file_ = nullptr;
   }
   return *this;
@@ -142,7 +153,28 @@ Status MetricsCsv::Append(const Row& row) {
   if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
     return InternalError(path_ + ": write failed: " + std::strerror(errno));
   }
+  WriteTensorBoard(row);
   return Status::Ok();
+}
+
+void MetricsCsv::WriteTensorBoard(const Row& r) {
+  if (tb_ == nullptr) return;
+  std::vector<tb::Scalar> s = {{"train/loss", r.loss},
+                               {"train/mean_q", r.mean_q},
+                               {"train/updates_per_s", r.updates_per_s},
+                               {"train/env_steps", static_cast<double>(r.env_steps)}};
+  if (r.has_eval) {
+    s.push_back({"eval/score", r.eval_score});
+    s.push_back({"eval/a", r.eval_a});
+    s.push_back({"eval/b", r.eval_b});
+    s.push_back({"eval/mean_final_error", r.eval_mean_final_error});
+  }
+  Status st = tb_->Write(r.update, s);
+  if (!st.ok()) {
+    std::fprintf(stderr, "camrl learner: warning: TensorBoard events disabled: %s\n",
+                 st.message().c_str());
+    tb_.reset();
+  }
 }
 
 }  // namespace camrl::learner

@@ -1,6 +1,7 @@
 // The learner's run directory:
 //   config.pbtxt      the effective config (config::ToText)
 //   metrics.csv       one row per metrics interval and per evaluation (MetricsCsv)
+//   events.out.tfevents.*  the same scalars for TensorBoard (common/tb, best effort)
 //   ckpt-<step>.pb    periodic checkpoints, the newest `keep` kept (SaveStepCheckpoint)
 //   best.ckpt         the checkpoint of the best train-split evaluation so far
 //   eval.md, eval.json  the final table (eval_report.h)
@@ -13,12 +14,14 @@
 #include <cstdint>
 #include <cstdio>
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "common/nn/learner_state.h"
 #include "common/status.h"
+#include "common/tb/tb_writer.h"
 
 namespace camrl::learner {
 
@@ -58,6 +61,10 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
 //   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s
 // where eval_a/eval_b are tilt/pan error (degrees) on DCS and position/zoom error (pixels)
 // on CCS; the eval columns are empty on rows without an evaluation.
+// Every row also goes to a TensorBoard event file in the same directory (tags train/loss,
+// train/mean_q, train/updates_per_s, train/env_steps, and eval/score, eval/a, eval/b,
+// eval/mean_final_error on evaluation rows). That file is best effort: a failure to open or
+// write it prints one warning to stderr and disables it; the CSV is what must not fail.
 class MetricsCsv {
  public:
   static StatusOr<MetricsCsv> Open(const std::string& path);
@@ -80,8 +87,10 @@ class MetricsCsv {
 
  private:
   MetricsCsv(std::FILE* file, std::string path) : file_(file), path_(std::move(path)) {}
+  void WriteTensorBoard(const Row& row);
   std::FILE* file_ = nullptr;
   std::string path_;
+  std::unique_ptr<tb::TbWriter> tb_;  // null when disabled
 };
 
 }  // namespace camrl::learner

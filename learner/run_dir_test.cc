@@ -4,6 +4,8 @@
 
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <vector>
 
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/learner_core.h"
@@ -132,6 +134,34 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
   EXPECT_EQ(l2.rfind("100,132,0.5,", 0), 0u) << l2;
   EXPECT_NE(l2.find(",,,,"), std::string::npos) << l2;  // no eval on this row
   EXPECT_NE(l3.find("12.5000,5.0000,7.5000"), std::string::npos) << l3;
+}
+
+TEST_F(RunDirTest, MetricsCsvAlsoWritesEveryRowAsTensorBoardEvents) {
+  {
+    auto m = MetricsCsv::Open((fs::path(dir_) / "metrics.csv").string());
+    ASSERT_TRUE(m.ok());
+    MetricsCsv::Row row;
+    row.update = 100;
+    row.loss = 0.5;
+    ASSERT_TRUE(m->Append(row).ok());
+    row.update = 200;
+    row.has_eval = true;
+    row.eval_a = 5;
+    ASSERT_TRUE(m->Append(row).ok());
+  }
+  std::vector<std::string> events;
+  for (const auto& e : fs::directory_iterator(dir_)) {
+    if (e.path().filename().string().rfind("events.out.tfevents.", 0) == 0) events.push_back(e.path().string());
+  }
+  ASSERT_EQ(events.size(), 1u);
+  std::ifstream in(events[0], std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto records = tb::ParseRecords(bytes);
+  ASSERT_TRUE(records.ok()) << records.status().ToString();
+  ASSERT_EQ(records->size(), 3u);  // file_version + one per row
+  EXPECT_NE((*records)[1].find("train/loss"), std::string::npos);
+  EXPECT_EQ((*records)[1].find("eval/a"), std::string::npos);
+  EXPECT_NE((*records)[2].find("eval/a"), std::string::npos);
 }
 
 }  // namespace

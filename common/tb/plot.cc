@@ -1,0 +1,258 @@
+#include "common/tb/plot.h"
+
+#include <algorithm>
+#include <array>
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace camrl::tb {
+namespace {
+
+std::vector<std::string> SplitCsv(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : line) {
+    if (c == ',') {
+      out.push_back(cur);
+      cur.clear();
+    } else if (c != '\r') {
+      cur.push_back(c);
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+bool ParseDouble(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  *v = std::strtod(s.c_str(), &end);
+  return errno == 0 && end == s.c_str() + s.size() && std::isfinite(*v);
+}
+
+struct Curve {
+  const std::vector<double>* x;
+  const std::vector<double>* y;
+  cv::Scalar color;
+  std::string name;
+};
+
+// Tick positions covering [lo, hi] with a 1/2/5 x 10^k step, about `n` of them.
+std::vector<double> NiceTicks(double lo, double hi, int n) {
+  const double raw = (hi - lo) / std::max(1, n);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  double step = mag;
+  for (double m : {1.0, 2.0, 5.0, 10.0}) {
+    step = m * mag;
+    if (step >= raw) break;
+  }
+  std::vector<double> t;
+  for (double v = std::ceil(lo / step) * step; v <= hi + step * 1e-9; v += step) {
+    t.push_back(std::abs(v) < step * 1e-9 ? 0.0 : v);
+  }
+  return t;
+}
+
+std::string Label(double v) {
+  char buf[32];
+  if (v != 0 && (std::abs(v) >= 1e7 || std::abs(v) < 1e-3)) {
+    std::snprintf(buf, sizeof buf, "%.0e", v);
+  } else {
+    std::snprintf(buf, sizeof buf, "%g", v);
+  }
+  return buf;
+}
+
+void Text(cv::Mat* img, const std::string& s, cv::Point p, double scale = 0.4,
+          cv::Scalar color = cv::Scalar(0, 0, 0)) {
+  cv::putText(*img, s, p, cv::FONT_HERSHEY_SIMPLEX, scale, color, 1, cv::LINE_AA);
+}
+
+int TextWidth(const std::string& s, double scale = 0.4) {
+  int base = 0;
+  return cv::getTextSize(s, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base).width;
+}
+
+// One panel: frame, ticks with labels, grid, curves, legend. Log y uses log10 values.
+void DrawPanel(cv::Mat* img, cv::Rect area, const std::string& title, double x_lo, double x_hi,
+               const std::vector<Curve>& curves, bool allow_log) {
+  const cv::Rect plot(area.x + 70, area.y + 25, area.width - 110, area.height - 55);
+  Text(img, title, cv::Point(plot.x, area.y + 16), 0.5);
+  cv::rectangle(*img, plot, cv::Scalar(0, 0, 0), 1);
+  double y_lo = INFINITY, y_hi = -INFINITY;
+  bool positive = true;
+  for (const Curve& c : curves) {
+    for (double v : *c.y) {
+      y_lo = std::min(y_lo, v);
+      y_hi = std::max(y_hi, v);
+      positive = positive && v > 0;
+    }
+  }
+  if (!std::isfinite(y_lo)) {
+    Text(img, "no data", cv::Point(plot.x + plot.width / 2 - 25, plot.y + plot.height / 2), 0.5);
+    return;
+  }
+  const bool log_y = allow_log && positive && y_hi / y_lo > 30;
+  auto ty = [log_y](double v) { return log_y ? std::log10(v) : v; };
+  double lo = ty(y_lo), hi = ty(y_hi);
+  if (hi - lo < 1e-12) {
+    lo -= 0.5 + std::abs(lo) * 0.05;
+    hi += 0.5 + std::abs(hi) * 0.05;
+  }
+  const double pad = (hi - lo) * 0.05;
+  lo -= pad;
+  hi += pad;
+  if (x_hi - x_lo < 1e-12) x_hi = x_lo + 1;
+  auto px = [&](double x) { return plot.x + static_cast<int>(std::lround((x - x_lo) / (x_hi - x_lo) * plot.width)); };
+  auto py = [&](double y) {
+    return plot.y + plot.height - static_cast<int>(std::lround((ty(y) - lo) / (hi - lo) * plot.height));
+  };
+  const cv::Scalar grid(225, 225, 225);
+  if (log_y) {
+    for (int k = static_cast<int>(std::ceil(lo)); k <= static_cast<int>(std::floor(hi)); ++k) {
+      const int y = py(std::pow(10.0, k));
+      cv::line(*img, {plot.x + 1, y}, {plot.x + plot.width - 1, y}, grid);
+      cv::line(*img, {plot.x - 4, y}, {plot.x, y}, cv::Scalar(0, 0, 0));
+      const std::string s = "1e" + std::to_string(k);
+      Text(img, s, {plot.x - 8 - TextWidth(s), y + 4});
+    }
+    Text(img, "(log)", {area.x + 4, plot.y + 10}, 0.35, cv::Scalar(90, 90, 90));
+  } else {
+    for (double v : NiceTicks(lo, hi, 5)) {
+      const int y = py(v);
+      cv::line(*img, {plot.x + 1, y}, {plot.x + plot.width - 1, y}, grid);
+      cv::line(*img, {plot.x - 4, y}, {plot.x, y}, cv::Scalar(0, 0, 0));
+      Text(img, Label(v), {plot.x - 8 - TextWidth(Label(v)), y + 4});
+    }
+  }
+  for (double v : NiceTicks(x_lo, x_hi, 8)) {
+    const int x = px(v);
+    cv::line(*img, {x, plot.y + 1}, {x, plot.y + plot.height - 1}, grid);
+    cv::line(*img, {x, plot.y + plot.height}, {x, plot.y + plot.height + 4}, cv::Scalar(0, 0, 0));
+    Text(img, Label(v), {x - TextWidth(Label(v)) / 2, plot.y + plot.height + 17});
+  }
+  cv::rectangle(*img, plot, cv::Scalar(0, 0, 0), 1);
+  int legend_x = plot.x + plot.width;
+  for (const Curve& c : curves) {
+    std::vector<cv::Point> pts;
+    for (std::size_t i = 0; i < c.x->size(); ++i) pts.emplace_back(px((*c.x)[i]), py((*c.y)[i]));
+    if (pts.size() == 1) cv::circle(*img, pts[0], 3, c.color, cv::FILLED, cv::LINE_8);
+    if (pts.size() > 1) cv::polylines(*img, pts, false, c.color, 2, cv::LINE_8);
+  }
+  for (auto it = curves.rbegin(); it != curves.rend(); ++it) {  // legend, right-aligned
+    if (it->name.empty()) continue;
+    legend_x -= TextWidth(it->name) + 30;
+    cv::line(*img, {legend_x, area.y + 12}, {legend_x + 18, area.y + 12}, it->color, 2);
+    Text(img, it->name, {legend_x + 22, area.y + 16});
+  }
+}
+
+}  // namespace
+
+StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) return InvalidArgumentError(source + ": empty file, no header");
+  const std::vector<std::string> header = SplitCsv(line);
+  auto col = [&](const std::string& name) {
+    auto it = std::find(header.begin(), header.end(), name);
+    return it == header.end() ? -1 : static_cast<int>(it - header.begin());
+  };
+  const int c_update = col("update"), c_loss = col("loss"), c_q = col("mean_q");
+  const int c_a = col("eval_a"), c_b = col("eval_b");
+  for (const char* need : {"update", "loss", "mean_q", "eval_a", "eval_b"}) {
+    if (col(need) < 0) return InvalidArgumentError(source + ":1: header has no column '" + need + "'");
+  }
+  MetricsSeries s;
+  std::vector<std::array<double, 3>> eval_rows;  // update, loss, mean_q
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line == "\r") continue;
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = source + ":" + std::to_string(n) + ": ";
+    if (f.size() != header.size()) {
+      return InvalidArgumentError(where + "has " + std::to_string(f.size()) + " fields, header has " +
+                                  std::to_string(header.size()));
+    }
+    auto num = [&](int c, double* v) -> Status {
+      if (!ParseDouble(f[c], v)) {
+        return InvalidArgumentError(where + "column '" + header[c] + "': '" + f[c] + "' is not a number");
+      }
+      return Status::Ok();
+    };
+    double u, loss, q;
+    CAMRL_RETURN_IF_ERROR(num(c_update, &u));
+    CAMRL_RETURN_IF_ERROR(num(c_loss, &loss));
+    CAMRL_RETURN_IF_ERROR(num(c_q, &q));
+    if (!f[c_a].empty() || !f[c_b].empty()) {
+      double a, b;
+      CAMRL_RETURN_IF_ERROR(num(c_a, &a));
+      CAMRL_RETURN_IF_ERROR(num(c_b, &b));
+      s.eval_update.push_back(u);
+      s.eval_a.push_back(a);
+      s.eval_b.push_back(b);
+      eval_rows.push_back({u, loss, q});
+    } else {
+      s.update.push_back(u);
+      s.loss.push_back(loss);
+      s.mean_q.push_back(q);
+    }
+  }
+  if (s.update.empty()) {  // only evaluation rows: their loss/Q are all there is
+    for (const auto& r : eval_rows) {
+      s.update.push_back(r[0]);
+      s.loss.push_back(r[1]);
+      s.mean_q.push_back(r[2]);
+    }
+  }
+  if (s.update.empty()) return InvalidArgumentError(source + ": no data rows after the header");
+  return s;
+}
+
+StatusOr<MetricsSeries> ReadMetricsCsv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open (missing metrics.csv?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseMetricsCsv(ss.str(), path);
+}
+
+Status WritePlotPng(const MetricsSeries& s, const std::string& title, const std::string& path) {
+  const int w = 1000, panel_h = 300, top = 36;
+  cv::Mat img(top + 3 * panel_h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  Text(&img, title, {12, 24}, 0.6);
+  double x_lo = INFINITY, x_hi = -INFINITY;
+  for (double u : s.update) {
+    x_lo = std::min(x_lo, u);
+    x_hi = std::max(x_hi, u);
+  }
+  if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1;
+  x_lo = std::min(x_lo, 0.0);
+  DrawPanel(&img, {0, top, w, panel_h}, "loss (mean per interval) vs update", x_lo, x_hi,
+            {{&s.update, &s.loss, cv::Scalar(200, 80, 0), ""}}, true);
+  DrawPanel(&img, {0, top + panel_h, w, panel_h}, "mean Q vs update", x_lo, x_hi,
+            {{&s.update, &s.mean_q, cv::Scalar(0, 140, 0), ""}}, false);
+  DrawPanel(&img, {0, top + 2 * panel_h, w, panel_h},
+            "eval error vs update (DCS: tilt/pan deg, CCS: position/zoom px)", x_lo, x_hi,
+            {{&s.eval_update, &s.eval_a, cv::Scalar(0, 0, 220), "eval_a"},
+             {&s.eval_update, &s.eval_b, cv::Scalar(220, 0, 160), "eval_b"}},
+            false);
+  try {  // imwrite throws on some backend errors; library code reports a Status instead.
+    if (!cv::imwrite(path, img)) return InvalidArgumentError(path + ": cannot write PNG");
+  } catch (const cv::Exception& e) {
+    return InvalidArgumentError(path + ": cannot write PNG: " + e.what());
+  }
+  return Status::Ok();
+}
+
+}  // namespace camrl::tb

@@ -1,0 +1,36 @@
+// camrl plot RUN_DIR --out FILE.png
+#include <memory>
+#include <string>
+
+#include "common/cli/commands.h"
+#include "common/tb/plot.h"
+
+namespace camrl::cli {
+namespace {
+
+struct PlotArgs {
+  std::string run_dir;
+  std::string out;
+};
+
+Status RunPlot(const PlotArgs& a) {
+  CAMRL_ASSIGN_OR_RETURN(tb::MetricsSeries s, tb::ReadMetricsCsv(a.run_dir + "/metrics.csv"));
+  CAMRL_RETURN_IF_ERROR(tb::WritePlotPng(s, a.run_dir, a.out));
+  std::printf("plot: %zu rows (%zu evaluations) -> %s\n", s.update.size(), s.eval_update.size(),
+              a.out.c_str());
+  return Status::Ok();
+}
+
+}  // namespace
+
+void AddPlotCommand(CLI::App& app) {
+  auto args = std::make_shared<PlotArgs>();
+  CLI::App* cmd = app.add_subcommand(
+      "plot", "Draw a run's training curves (loss, mean Q, eval error a/b vs update) from "
+              "RUN_DIR/metrics.csv as a PNG");
+  cmd->add_option("run_dir", args->run_dir, "run directory holding metrics.csv")->required();
+  cmd->add_option("--out", args->out, "output PNG file")->required();
+  cmd->callback([args] { ExitOnError("plot", RunPlot(*args)); });
+}
+
+}  // namespace camrl::cli

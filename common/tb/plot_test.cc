@@ -1,0 +1,103 @@
+#include "common/tb/plot.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <opencv2/imgcodecs.hpp>
+#include <string>
+
+namespace camrl::tb {
+namespace {
+
+namespace fs = std::filesystem;
+
+const char* kHeader =
+    "update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s\n";
+
+std::string Csv() {
+  return std::string(kHeader) +
+         "100,660,2.39576,3.89675,0.00,,,,,0.910\n"
+         "200,760,0.542766,1.63278,111.41,,,,,1.793\n"
+         "200,760,0.5,1.6,111.41,18.69,8.28,10.41,0.067,1.9\n"
+         "300,860,0.0304918,1.52929,109.31,,,,,2.815\n"
+         "400,960,0.0213301,1.39977,97.91,12.0,4.5,7.5,0.02,3.831\n";
+}
+
+TEST(ParseMetricsCsvTest, SplitsTrainingAndEvaluationRows) {
+  auto s = ParseMetricsCsv(Csv(), "m.csv");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->update.size(), 3u);  // evaluation rows are not training points
+  EXPECT_DOUBLE_EQ(s->loss[0], 2.39576);
+  EXPECT_DOUBLE_EQ(s->update[2], 300);
+  EXPECT_DOUBLE_EQ(s->mean_q[2], 1.52929);
+  ASSERT_EQ(s->eval_update.size(), 2u);
+  EXPECT_DOUBLE_EQ(s->eval_update[1], 400);
+  EXPECT_DOUBLE_EQ(s->eval_a[0], 8.28);
+  EXPECT_DOUBLE_EQ(s->eval_b[1], 7.5);
+}
+
+TEST(ParseMetricsCsvTest, UsesEvaluationRowsForLossWhenThereAreNoOthers) {
+  auto s = ParseMetricsCsv(std::string(kHeader) + "500,1,0.25,2,0,9,3,4,0.1,1\n", "m.csv");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->update.size(), 1u);
+  EXPECT_DOUBLE_EQ(s->loss[0], 0.25);
+  EXPECT_EQ(s->eval_a.size(), 1u);
+}
+
+TEST(ParseMetricsCsvTest, NamesTheLineAndColumnOfABadNumber) {
+  auto s = ParseMetricsCsv(std::string(kHeader) + "100,1,0.5,1,0,,,,,1\n200,1,abc,1,0,,,,,1\n", "m.csv");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().message(), "m.csv:3: column 'loss': 'abc' is not a number");
+}
+
+TEST(ParseMetricsCsvTest, RejectsMissingColumnsWrongFieldCountsAndEmptyFiles) {
+  EXPECT_NE(ParseMetricsCsv("update,loss\n1,2\n", "m.csv").status().message().find("no column 'mean_q'"),
+            std::string::npos);
+  EXPECT_NE(ParseMetricsCsv(std::string(kHeader) + "1,2,3\n", "m.csv").status().message().find("3 fields"),
+            std::string::npos);
+  EXPECT_FALSE(ParseMetricsCsv("", "m.csv").ok());
+  EXPECT_NE(ParseMetricsCsv(kHeader, "m.csv").status().message().find("no data rows"), std::string::npos);
+}
+
+TEST(ReadMetricsCsvTest, MissingFileIsNotFoundNamingThePath) {
+  auto s = ReadMetricsCsv("/nonexistent/run/metrics.csv");
+  ASSERT_FALSE(s.ok());
+  EXPECT_EQ(s.status().code(), StatusCode::kNotFound);
+  EXPECT_NE(s.status().message().find("/nonexistent/run/metrics.csv"), std::string::npos);
+}
+
+TEST(WritePlotPngTest, DrawsCurvesInTheirColoursIntoAReadablePng) {
+  auto s = ParseMetricsCsv(Csv(), "m.csv");
+  ASSERT_TRUE(s.ok());
+  const std::string path =
+      (fs::temp_directory_path() / ("camrl_plot_" + std::to_string(::getpid()) + ".png")).string();
+  ASSERT_TRUE(WritePlotPng(*s, "test run", path).ok());
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  fs::remove(path);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.cols, 1000);
+  // Each curve colour appears (loss blue-ish, mean Q green, eval_a red); the legend swatch
+  // alone is under 50 pixels, so eval_a needs its curve too.
+  int loss_px = 0, q_px = 0, a_px = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      const cv::Vec3b p = img.at<cv::Vec3b>(y, x);
+      loss_px += p == cv::Vec3b(200, 80, 0);
+      q_px += p == cv::Vec3b(0, 140, 0);
+      a_px += p == cv::Vec3b(0, 0, 220);
+    }
+  }
+  EXPECT_GT(loss_px, 50);
+  EXPECT_GT(q_px, 50);
+  EXPECT_GT(a_px, 60);
+}
+
+TEST(WritePlotPngTest, UnwritablePathIsAnError) {
+  auto s = ParseMetricsCsv(Csv(), "m.csv");
+  ASSERT_TRUE(s.ok());
+  EXPECT_FALSE(WritePlotPng(*s, "t", "/nonexistent/dir/out.png").ok());
+}
+
+}  // namespace
+}  // namespace camrl::tb
