@@ -19,24 +19,25 @@ struct TrainPoseArgs {
   std::string data;
   std::string persons = "01-10";
   std::string out;
-  std::string optimizer = "rmsprop";
-  float lr = 1e-4f;
+  std::string optimizer = "adam";
+  float lr = 1e-3f;
   learner::PoseTrainOptions options;
 };
 
 Status RunTrainPose(const TrainPoseArgs& args) {
   auto persons = data::ParsePersonList(args.persons);
   if (!persons.ok()) return persons.status().WithContext("--persons");
-  learner::PoseTrainOptions options = args.options;
+  const learner::PoseTrainOptions& options = args.options;
+  nn::PoseRegressorOptions reg_options = learner::DefaultPoseRegressorOptions(options.seed);
   if (args.optimizer == "rmsprop") {
-    options.optimizer.kind = nn::OptimizerKind::kRmsProp;
+    reg_options.optimizer.kind = nn::OptimizerKind::kRmsProp;
   } else if (args.optimizer == "adam") {
-    options.optimizer.kind = nn::OptimizerKind::kAdam;
+    reg_options.optimizer.kind = nn::OptimizerKind::kAdam;
   } else {
     return InvalidArgumentError("--optimizer must be rmsprop or adam, got '" + args.optimizer + "'");
   }
   if (!(args.lr > 0)) return InvalidArgumentError("--lr must be > 0");
-  options.optimizer.learning_rate = args.lr;
+  reg_options.optimizer.learning_rate = args.lr;
 
   data::LoadOptions load;
   load.faces = true;
@@ -53,9 +54,6 @@ Status RunTrainPose(const TrainPoseArgs& args) {
               samples.n, options.epochs, options.batch, args.optimizer.c_str(), args.lr);
   std::fflush(stdout);
 
-  nn::PoseRegressorOptions reg_options;
-  reg_options.optimizer = options.optimizer;
-  reg_options.seed = options.seed;
   nn::PoseRegressor regressor(reg_options);
   const auto start = std::chrono::steady_clock::now();
   auto progress = [&](const learner::PoseEpochStats& s) {
@@ -87,7 +85,7 @@ void AddTrainPoseCommand(CLI::App& app) {
   cmd->add_option("--batch", args->options.batch, "mini-batch size")->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "network init and shuffling seed")
       ->capture_default_str();
-  cmd->add_option("--optimizer", args->optimizer, "rmsprop | adam")->capture_default_str();
+  cmd->add_option("--optimizer", args->optimizer, "adam | rmsprop (the paper's DQN optimiser; use --lr 1e-4)")->capture_default_str();
   cmd->add_option("--lr", args->lr, "learning rate")->capture_default_str();
   cmd->callback([args] { ExitOnError("train-pose", RunTrainPose(*args)); });
 }

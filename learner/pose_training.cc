@@ -27,6 +27,14 @@ int Snap(const int* grid, int n, float v) {
 
 }  // namespace
 
+nn::PoseRegressorOptions DefaultPoseRegressorOptions(std::uint64_t seed) {
+  nn::PoseRegressorOptions o;
+  o.optimizer.kind = nn::OptimizerKind::kAdam;
+  o.optimizer.learning_rate = 1e-3f;
+  o.seed = seed;
+  return o;
+}
+
 StatusOr<PoseSamples> DcsPoseSamples(const env::EnvData& data) {
   if (!data.has_dcs || data.subjects.empty()) {
     return FailedPreconditionError("pose samples need DCS face crops (no subjects with faces)");

@@ -35,11 +35,17 @@ struct PoseSamples {
 // FailedPrecondition when `data` has no DCS faces.
 StatusOr<PoseSamples> DcsPoseSamples(const env::EnvData& data);
 
+// The regressor camrl train-pose builds: the paper's CNN (default trunk) with Adam lr 1e-3.
+// Measured on HPID persons 1-8 -> 9-10 (camrl eval, 500 episodes, 100 epochs): Adam 1e-3
+// gave train 0.03/0.18, held-out 8.79/18.33 deg (tilt/pan); RMSProp 1e-4 (the paper's DQN
+// optimiser) gave 1.77/6.15 and 15.93/34.89, still far from converged on the train crops.
+nn::PoseRegressorOptions DefaultPoseRegressorOptions(std::uint64_t seed);
+
+// The optimiser is the regressor's (nn::PoseRegressorOptions::optimizer).
 struct PoseTrainOptions {
-  int epochs = 30;
+  int epochs = 100;  // ~35 s on one core for persons 1-8 (1456 crops)
   int batch = 32;
-  std::uint64_t seed = 1;  // network init and shuffling
-  nn::OptimizerOptions optimizer;  // RMSProp lr 1e-4 (the paper's optimiser)
+  std::uint64_t seed = 1;  // shuffling
 };
 
 struct PoseEpochStats {

@@ -63,11 +63,7 @@ TEST_F(PoseTrainingTest, SamplesAreTheWholeDcsGridOfEverySubject) {
 TEST_F(PoseTrainingTest, AFewEpochsReduceTheLossAndTheError) {
   PoseTrainOptions options;
   options.epochs = 4;
-  options.optimizer.kind = nn::OptimizerKind::kAdam;
-  options.optimizer.learning_rate = 1e-3f;
-  nn::PoseRegressorOptions reg;
-  reg.optimizer = options.optimizer;
-  nn::PoseRegressor regressor(reg);
+  nn::PoseRegressor regressor(DefaultPoseRegressorOptions(1));
   float mae_t0 = 0, mae_p0 = 0;
   PoseMae(*samples_, &regressor, &mae_t0, &mae_p0);
   int calls = 0;
