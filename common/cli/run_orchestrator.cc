@@ -84,6 +84,8 @@ class Orchestrator {
   std::vector<Child> children_;  // [0] replay, [1] learner, then actors
   std::unique_ptr<transport::StatsSubscriber> stats_;
   std::unique_ptr<transport::ControlChannel> control_;  // sees the learner's stop
+  bool stop_seen_ = false;            // the learner's stop was seen while it still ran
+  Clock::time_point stop_seen_at_{};
   ProgressLine line_;
   Clock::time_point start_ = Clock::now();
   milliseconds grace_{10000};
@@ -240,6 +242,21 @@ Status Orchestrator::Run() {
       Status failure = ChildFailed(c);
       StopAll(grace_);
       return failure;
+    }
+    // The learner requests the stop only after writing its table, so it should exit right
+    // after; one that hangs there must not keep the run waiting forever.
+    if (control_->stop_requested() && children_[1].process->running()) {
+      if (!stop_seen_) {
+        stop_seen_ = true;
+        stop_seen_at_ = Clock::now();
+      } else if (Clock::now() - stop_seen_at_ > std::max(grace_, milliseconds(60000))) {
+        line_.Break();
+        std::fprintf(stderr, "camrl run: the learner requested the stop but is still running a "
+                     "minute later: stopping every child (see %s)\n", children_[1].log.c_str());
+        StopAll(grace_);
+        return DeadlineExceededError("the learner did not exit after requesting the stop (log: " +
+                                     children_[1].log + ")");
+      }
     }
     if (Since(last_progress) >= period) {
       last_progress = Clock::now();
