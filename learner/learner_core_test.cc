@@ -91,6 +91,36 @@ TEST(LearnerCore, SnapshotRestoreRoundTripsStepAndWeights) {
   EXPECT_FALSE((*c)->Restore((*a)->Snapshot()).ok());
 }
 
+// The faithful configuration must train bit-for-bit as it did before the improvements
+// beyond the paper (learner.dueling, learner.augment) existed: the checksums below were
+// computed with the code of commit a6b7d67, before those options were added. A change here
+// means the default path changed, which would silently alter the paper's rows.
+std::uint64_t OnlineWeightsAfterUpdates(const std::string& config_text, int action_dim,
+                                        int num_actions, int updates) {
+  auto core = LearnerCore::Create(TestConfig(config_text));
+  EXPECT_TRUE(core.ok()) << core.status().ToString();
+  if (!core.ok()) return 0;
+  for (int k = 0; k < updates; ++k) {
+    auto u = (*core)->Update(RandomBatch(32, action_dim, num_actions, 1000 + k));
+    EXPECT_TRUE(u.ok()) << u.status().ToString();
+  }
+  const std::string w = (*core)->SerializeOnlineWeights(1);
+  return nn::Fnv1a64(w.data(), w.size());
+}
+
+TEST(FaithfulDefaults, DdqnWeightsAfterUpdatesMatchThePreImprovementChecksum) {
+  EXPECT_EQ(OnlineWeightsAfterUpdates("env { kind: \"dcs\" }", 0, 5, 12),
+            566642226355934438ULL);
+  EXPECT_EQ(OnlineWeightsAfterUpdates("env { kind: \"ccs\" }", 0, 7, 6),
+            4336113914719353118ULL);
+}
+
+TEST(FaithfulDefaults, DdpgWeightsAfterUpdatesMatchThePreImprovementChecksum) {
+  EXPECT_EQ(OnlineWeightsAfterUpdates(
+                "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }", 3, 0, 6),
+            14293483353570914447ULL);
+}
+
 TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {
   env::EvalResult r;
   r.kind = env::EnvKind::kDcs;
