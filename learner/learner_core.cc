@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/config/config.h"
+#include "common/nn/augment.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
 
@@ -93,6 +94,7 @@ StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config) 
                                 config.env().kind() + "'");
   }
   CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  o.network.dueling = l.dueling();
   CAMRL_ASSIGN_OR_RETURN(o.optimizer, OptimizerFromConfig(l, l.lr()));
   o.tau = l.tau();
   o.huber_delta = l.huber_delta();
@@ -145,10 +147,27 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
   CAMRL_ASSIGN_OR_RETURN(core->kind_, EnvKindFromConfig(config));
   core->algorithm_ = config.learner().algorithm();
   core->gamma_ = config.learner().gamma();
+  const std::string& augment = config.learner().augment();
+  if (augment == "shift") {
+    core->augment_pad_ = static_cast<int>(config.learner().augment_pad());
+    if (core->augment_pad_ < 1 || core->augment_pad_ > 16) {
+      return InvalidArgumentError("learner.augment_pad: " + std::to_string(core->augment_pad_) +
+                                  " is outside 1..16 pixels");
+    }
+  } else if (!augment.empty()) {
+    return InvalidArgumentError("learner.augment: unknown value '" + augment +
+                                "' (expected \"\" or shift)");
+  }
+  core->augment_seed_ = config.learner().seed();
   if (core->algorithm_ == "ddqn") {
     CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
     core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
     core->agent_ = std::make_unique<QNetworkAgent>(&core->ddqn_->online(), "ddqn");
+    if (o.network.dueling) {
+      nn::QNetworkOptions plain = o.network;
+      plain.dueling = false;
+      core->acting_ = std::make_unique<nn::QNetwork>(plain, o.seed);
+    }
   } else if (core->algorithm_ == "ddpg") {
     CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
     core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
@@ -168,16 +187,28 @@ StatusOr<UpdateStats> LearnerCore::Update(const transport::SampleBatch& b) {
   const int num_actions = ddqn_ ? ddqn_->online().options().outputs : 0;
   CAMRL_RETURN_IF_ERROR(CheckBatchSizes(b, action_dim(), num_actions));
   TerminalsToDiscounts(b.terminals, gamma_, &discounts_);
+  const std::uint8_t* obs = b.obs.data();
+  const std::uint8_t* next_obs = b.next_obs.data();
+  if (augment_pad_ > 0) {  // s first, then s', each frame its own offset (nn/augment.h)
+    const int n = static_cast<int>(b.batch_size);
+    augmented_obs_.resize(b.obs.size());
+    augmented_next_obs_.resize(b.next_obs.size());
+    nn::Rng rng(nn::AugmentSeed(augment_seed_, step()));
+    nn::RandomShiftFrames(obs, n, augment_pad_, &rng, augmented_obs_.data());
+    nn::RandomShiftFrames(next_obs, n, augment_pad_, &rng, augmented_next_obs_.data());
+    obs = augmented_obs_.data();
+    next_obs = augmented_next_obs_.data();
+  }
   UpdateStats out;
   if (ddqn_) {
-    nn::DdqnBatch batch{b.obs.data(), b.actions.data(), b.rewards.data(), b.next_obs.data(),
+    nn::DdqnBatch batch{obs, b.actions.data(), b.rewards.data(), next_obs,
                         discounts_.data(), static_cast<int>(b.batch_size)};
     nn::DdqnStats s = ddqn_->Update(batch);
     out.loss = s.loss;
     out.mean_q = s.mean_q;
   } else {
-    nn::DdpgBatch batch{b.obs.data(), b.continuous_actions.data(), b.rewards.data(),
-                        b.next_obs.data(), discounts_.data(), static_cast<int>(b.batch_size)};
+    nn::DdpgBatch batch{obs, b.continuous_actions.data(), b.rewards.data(),
+                        next_obs, discounts_.data(), static_cast<int>(b.batch_size)};
     nn::DdpgStats s = ddpg_->Update(batch);
     out.loss = s.critic_loss;
     out.mean_q = s.mean_q;
@@ -191,11 +222,16 @@ StatusOr<env::EvalResult> LearnerCore::Evaluate(std::shared_ptr<const env::EnvDa
 }
 
 std::string LearnerCore::SerializeOnlineWeights(std::int64_t version) const {
+  if (acting_) {
+    ddqn_->online().FoldDuelingInto(acting_.get());
+    return checkpoint::SerializeWeights(*acting_, version, step());
+  }
   if (ddqn_) return checkpoint::SerializeWeights(ddqn_->online(), version, step());
   return checkpoint::SerializeWeights(ddpg_->online(), version, step());
 }
 
 std::uint64_t LearnerCore::architecture_hash() const {
+  if (acting_) return acting_->signature_hash();
   return ddqn_ ? ddqn_->online().signature_hash() : ddpg_->online().signature_hash();
 }
 

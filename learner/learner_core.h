@@ -62,7 +62,9 @@ class LearnerCore {
   StatusOr<env::EvalResult> Evaluate(std::shared_ptr<const env::EnvData> data,
                                      const env::EvalOptions& options);
 
-  // The weights payload of the online network (DDQN) / online actor-critic (DDPG).
+  // The weights payload of the online network (DDQN) / online actor-critic (DDPG). With
+  // learner.dueling the payload is the equal plain-head network (a plain q_net signature),
+  // so actors act on the same Q without knowing the head; checkpoints keep the dueling net.
   std::string SerializeOnlineWeights(std::int64_t version) const;
   std::uint64_t architecture_hash() const;
 
@@ -79,6 +81,13 @@ class LearnerCore {
   std::unique_ptr<nn::DdpgLearner> ddpg_;
   std::unique_ptr<env::Agent> agent_;
   std::vector<float> discounts_;  // reused per batch
+  // learner.dueling: the plain-head network equal to the dueling online net, refreshed by
+  // SerializeOnlineWeights (actors build plain heads; see QNetwork::FoldDuelingInto).
+  mutable std::unique_ptr<nn::QNetwork> acting_;
+  // learner.augment "shift": pixels of the random shift (0 = off) and the stream's seed.
+  int augment_pad_ = 0;
+  std::uint64_t augment_seed_ = 0;
+  std::vector<std::uint8_t> augmented_obs_, augmented_next_obs_;  // reused per batch
 };
 
 }  // namespace camrl::learner

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
+
+#include "common/env/test_env_data.h"
+#include "common/nn/checkpoint/checkpoint.h"
+#include "learner/network_agents.h"
 #include "learner/test_support.h"
 
 namespace camrl::learner {
@@ -119,6 +124,124 @@ TEST(FaithfulDefaults, DdpgWeightsAfterUpdatesMatchThePreImprovementChecksum) {
   EXPECT_EQ(OnlineWeightsAfterUpdates(
                 "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }", 3, 0, 6),
             14293483353570914447ULL);
+}
+
+// ---- learner.dueling ----
+
+std::unique_ptr<LearnerCore> Trained(const std::string& text, int updates, std::uint64_t seed0) {
+  auto core = LearnerCore::Create(TestConfig(text));
+  EXPECT_TRUE(core.ok()) << core.status().ToString();
+  for (int k = 0; k < updates; ++k) {
+    auto u = (*core)->Update(RandomBatch(8, 0, 5, seed0 + k));
+    EXPECT_TRUE(u.ok()) << u.status().ToString();
+  }
+  return std::move(core).value();
+}
+
+const char* kDueling = "env { kind: \"dcs\" } learner { dueling: true }";
+
+TEST(DuelingLearner, BroadcastIsAPlainHeadThatComputesTheOnlineQ) {
+  auto core = Trained(kDueling, 3, 10);
+  // What an actor does with the payload: build the plain network from the config and load.
+  nn::QNetworkOptions plain;
+  plain.outputs = 5;
+  nn::QNetwork actor_net(plain, 123);
+  const std::string payload = core->SerializeOnlineWeights(4);
+  ASSERT_TRUE(checkpoint::LoadWeights(payload, &actor_net).ok());
+  EXPECT_EQ(core->architecture_hash(), actor_net.signature_hash());
+  transport::SampleBatch b = RandomBatch(6, 0, 5, 77);
+  std::vector<float> mine(6 * 5), theirs(6 * 5);
+  auto snap = core->Snapshot();
+  auto online = QNetworkFromWeights(snap.networks[0]);
+  ASSERT_TRUE(online.ok()) << online.status().ToString();
+  EXPECT_TRUE((*online)->options().dueling);
+  (*online)->Predict(nn::Observations::Frames(b.obs.data(), 6), mine.data());
+  actor_net.Predict(nn::Observations::Frames(b.obs.data(), 6), theirs.data());
+  for (int i = 0; i < 30; ++i) EXPECT_NEAR(theirs[i], mine[i], 1e-5 * (1 + std::fabs(mine[i])));
+}
+
+TEST(DuelingLearner, CheckpointEvaluatesThroughTheDqnAgentLikeTheLearner) {
+  auto core = Trained(kDueling, 3, 20);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_dueling_" + std::to_string(::getpid()) + ".ckpt")).string();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, core->Snapshot()).ok());
+  auto agent = LoadDqnAgent(path, env::EnvKind::kDcs);
+  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+  auto data = env::testing::MakeTestEnvData(2);
+  env::EvalOptions o;
+  o.episodes = 20;
+  o.batch = 10;
+  auto mine = core->Evaluate(data, o);
+  auto theirs = env::Evaluate(env::EnvKind::kDcs, data, **agent, o);
+  ASSERT_TRUE(mine.ok() && theirs.ok());
+  ASSERT_EQ(mine->final_states.size(), theirs->final_states.size());
+  for (std::size_t i = 0; i < mine->final_states.size(); ++i) {
+    EXPECT_EQ(mine->final_states[i].tilt, theirs->final_states[i].tilt) << i;
+    EXPECT_EQ(mine->final_states[i].pan, theirs->final_states[i].pan) << i;
+  }
+  std::filesystem::remove(path);
+}
+
+TEST(DuelingLearner, CheckpointOfOneHeadKindDoesNotRestoreIntoTheOther) {
+  auto dueling = Trained(kDueling, 1, 30);
+  auto plain = Trained("env { kind: \"dcs\" }", 1, 30);
+  Status s = plain->Restore(dueling->Snapshot());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("dueling head"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("plain head"), std::string::npos) << s.message();
+  s = dueling->Restore(plain->Snapshot());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("file has a plain head"), std::string::npos) << s.message();
+  EXPECT_EQ(dueling->step(), 1);
+}
+
+// ---- learner.augment ----
+
+std::string WeightsAfter(const std::string& text, const std::vector<transport::SampleBatch>& batches) {
+  auto core = LearnerCore::Create(TestConfig(text));
+  EXPECT_TRUE(core.ok()) << core.status().ToString();
+  for (const auto& b : batches) EXPECT_TRUE((*core)->Update(b).ok());
+  return (*core)->SerializeOnlineWeights(1);
+}
+
+std::vector<transport::SampleBatch> Batches(int count, std::uint64_t seed) {
+  std::vector<transport::SampleBatch> out;
+  for (int k = 0; k < count; ++k) out.push_back(RandomBatch(8, 0, 5, seed + k));
+  return out;
+}
+
+const char* kShift = "env { kind: \"dcs\" } learner { augment: \"shift\" augment_pad: 4 }";
+
+TEST(AugmentLearner, ShiftChangesTrainingAndIsDeterministicForTheSeed) {
+  const auto batches = Batches(3, 40);
+  const std::string plain = WeightsAfter("env { kind: \"dcs\" }", batches);
+  const std::string a = WeightsAfter(kShift, batches);
+  EXPECT_EQ(a, WeightsAfter(kShift, batches));
+  EXPECT_NE(a, plain);
+  EXPECT_NE(a, WeightsAfter("env { kind: \"dcs\" } learner { augment: \"shift\" seed: 2 }", batches));
+}
+
+TEST(AugmentLearner, ShiftTouchesOnlyTheFrames) {
+  // A shift of a uniform frame is the frame itself: with such batches the augmented learner
+  // must end with exactly the plain learner's weights (no other RNG stream or input moved).
+  auto batches = Batches(3, 50);
+  for (auto& b : batches) {
+    for (std::size_t i = 0; i < b.obs.size(); ++i) b.obs[i] = static_cast<std::uint8_t>(i / kFrameBytes * 40 + i % 3);
+    for (std::size_t i = 0; i < b.next_obs.size(); ++i) b.next_obs[i] = static_cast<std::uint8_t>(i / kFrameBytes * 30 + i % 3);
+  }
+  EXPECT_EQ(WeightsAfter(kShift, batches), WeightsAfter("env { kind: \"dcs\" }", batches));
+}
+
+TEST(AugmentLearner, ResumedRunAugmentsLikeAnUninterruptedOne) {
+  const auto batches = Batches(4, 60);
+  auto first = LearnerCore::Create(TestConfig(kShift));
+  ASSERT_TRUE(first.ok());
+  for (int k = 0; k < 2; ++k) ASSERT_TRUE((*first)->Update(batches[k]).ok());
+  auto resumed = LearnerCore::Create(TestConfig(kShift));
+  ASSERT_TRUE(resumed.ok());
+  ASSERT_TRUE((*resumed)->Restore((*first)->Snapshot()).ok());
+  for (int k = 2; k < 4; ++k) ASSERT_TRUE((*resumed)->Update(batches[k]).ok());
+  EXPECT_EQ((*resumed)->SerializeOnlineWeights(1), WeightsAfter(kShift, batches));
 }
 
 TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {

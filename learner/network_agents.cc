@@ -149,6 +149,12 @@ StatusOr<std::unique_ptr<nn::QNetwork>> QNetworkFromWeights(const nn::NetworkWei
   nn::QNetworkOptions options;
   CAMRL_ASSIGN_OR_RETURN(options.outputs, PositiveField(weights.signature, "outputs"));
   CAMRL_ASSIGN_OR_RETURN(options.trunk, TrunkFromSignature(weights.signature));
+  const std::string head = SignatureField(weights.signature, "head");  // "" = plain
+  if (!head.empty() && head != "dueling") {
+    return InvalidArgumentError("network signature '" + weights.signature + "': unknown head '" +
+                                head + "'");
+  }
+  options.dueling = head == "dueling";
   auto net = std::make_unique<nn::QNetwork>(options, /*seed=*/1);
   CAMRL_RETURN_IF_ERROR(CheckAndApply(weights, net.get()));
   return net;

@@ -139,6 +139,12 @@ Status ValidateLearner(const ExperimentConfig& c) {
   CAMRL_RETURN_IF_ERROR(
       CheckChoice("learner.regularisation", l.regularisation(), {"batchnorm", "none", "dropout", "batchnorm+dropout"}));
   CAMRL_RETURN_IF_ERROR(CheckChoice("learner.optimizer", l.optimizer(), {"rmsprop", "adam"}));
+  // Improvements beyond the paper (fields 30-39).
+  if (l.dueling() && l.algorithm() != "ddqn")
+    return Field("learner.dueling", "is a Q-network head, only for algorithm ddqn (got '" + l.algorithm() + "')");
+  CAMRL_RETURN_IF_ERROR(CheckChoice("learner.augment", l.augment(), {"", "shift"}));
+  if (l.augment_pad() < 1 || l.augment_pad() > 16)
+    return Field("learner.augment_pad", std::to_string(l.augment_pad()) + " is outside 1..16 pixels");
   return Status::Ok();
 }
 
@@ -225,6 +231,18 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   CAMRL_RETURN_IF_ERROR(CheckRange("run.restart_backoff_s", r.restart_backoff_s(), 0, 3600));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.stop_timeout_s", r.stop_timeout_s(), 0, 3600, true));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.progress_every_s", r.progress_every_s(), 0, 3600, true));
+
+  const SecurityConfig& sec = c.security();
+  if (sec.enabled()) {
+    if (sec.dir().empty()) {
+      return Field("security.dir", "is empty while security.enabled is true: run deploy/security/gen.sh " +
+                                       c.name() + " DIR and set security.dir to DIR");
+    }
+    if (!std::ifstream(sec.dir() + "/governance.p7s").good() || !std::ifstream(sec.dir() + "/ca.pem").good()) {
+      return Field("security.dir", "'" + sec.dir() + "' has no ca.pem/governance.p7s: run deploy/security/gen.sh " +
+                                       c.name() + " " + sec.dir());
+    }
+  }
   return Status::Ok();
 }
 

@@ -54,6 +54,12 @@ void ExpectInvalid(const std::string& extra, const std::string& field) {
   EXPECT_NE(c.status().message().find(field), std::string::npos) << c.status().message();
 }
 
+TEST(ConfigTest, SecurityNeedsADirectoryWithGeneratedFiles) {
+  ExpectInvalid("security { enabled: true }", "security.dir");
+  ExpectInvalid("security { enabled: true dir: \"/nonexistent/camrl-sec\" }", "security.dir");
+  EXPECT_TRUE(ParseConfig(std::string(kMinimal) + "security { enabled: false dir: \"/nonexistent\" }", "s").ok());
+}
+
 TEST(ConfigTest, RejectsUnknownEnvKind) { ExpectInvalid("env { kind: \"dsc\" }", "env.kind"); }
 TEST(ConfigTest, RejectsUnknownReward) { ExpectInvalid("env { reward: \"shaped\" }", "env.reward"); }
 TEST(ConfigTest, RejectsCapacityBelowMinSize) {
@@ -110,6 +116,47 @@ TEST(ConfigTest, EveryShippedConfigLoads) {
   EXPECT_EQ(cont->learner().algorithm(), "ddpg");
   EXPECT_EQ(ActionDim(*cont), 3);
   EXPECT_FLOAT_EQ(cont->learner().critic_lr(), 1e-2f);
+}
+
+TEST(ConfigTest, ImprovementsBeyondThePaperAreOffByDefault) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FALSE(c->learner().dueling());
+  EXPECT_EQ(c->learner().augment(), "");
+  EXPECT_EQ(c->learner().augment_pad(), 4u);
+  for (const char* name : {"dcs_hint", "ccs_hint", "ccs_cont_hint"}) {
+    auto f = LoadConfig(SourceDir() + "/deploy/configs/" + name + ".pbtxt");
+    ASSERT_TRUE(f.ok()) << f.status().ToString();
+    EXPECT_FALSE(f->learner().dueling()) << name;
+    EXPECT_EQ(f->learner().augment(), "") << name;
+  }
+}
+TEST(ConfigTest, RejectsDuelingForDdpg) {
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" dueling: true }",
+                "learner.dueling");
+}
+TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
+  ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");
+  ExpectInvalid("learner { augment: \"shift\" augment_pad: 0 }", "learner.augment_pad");
+  ExpectInvalid("learner { augment: \"shift\" augment_pad: 17 }", "learner.augment_pad");
+}
+TEST(ConfigTest, ImprovementConfigsDifferFromTheFaithfulOnesOnlyInTheirOption) {
+  struct Pair { const char* base; const char* variant; };
+  for (Pair p : {Pair{"dcs_hint", "dcs_hint_dueling"}, Pair{"ccs_hint", "ccs_hint_dueling"},
+                 Pair{"dcs_hint", "dcs_hint_augment"}, Pair{"ccs_hint", "ccs_hint_augment"}}) {
+    auto base = LoadConfig(SourceDir() + "/deploy/configs/" + p.base + ".pbtxt");
+    auto variant = LoadConfig(SourceDir() + "/deploy/configs/" + p.variant + ".pbtxt");
+    ASSERT_TRUE(base.ok()) << base.status().ToString();
+    ASSERT_TRUE(variant.ok()) << variant.status().ToString();
+    EXPECT_EQ(variant->name(), p.variant);
+    ExperimentConfig v = *variant;
+    v.set_name(base->name());
+    v.mutable_learner()->clear_dueling();
+    v.mutable_learner()->clear_augment();
+    v.mutable_learner()->clear_augment_pad();
+    EXPECT_EQ(v.SerializeAsString(), base->SerializeAsString()) << p.variant;
+    EXPECT_NE(variant->SerializeAsString(), base->SerializeAsString()) << p.variant;
+  }
 }
 
 TEST(ConfigTest, TextRoundTrip) {

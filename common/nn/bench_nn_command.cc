@@ -12,6 +12,7 @@
 
 #include "common/cli/commands.h"
 #include "common/frame.h"
+#include "common/nn/augment.h"
 #include "common/nn/ddpg_learner.h"
 #include "common/nn/ddqn_learner.h"
 #include "common/nn/layers.h"
@@ -108,6 +109,28 @@ Status Run(const Options& o) {
                    batch};
   const Rates ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
 
+  // Improvements beyond the paper, each beside the plain DDQN figure above: the dueling
+  // head, and the learner's random-shift augmentation of s and s' (pad 4) + the update.
+  nn::DdqnOptions duel = dq;
+  duel.network.dueling = true;
+  nn::DdqnLearner ddqn_dueling(duel);
+  const Rates dueling_rate = Rate(o.seconds, [&] { ddqn_dueling.Update(db); });
+  std::vector<std::uint8_t> aug_obs(obs.size()), aug_next(next.size());
+  std::int64_t aug_step = 0;
+  auto shift_batch = [&] {
+    nn::Rng r(nn::AugmentSeed(1, aug_step++));
+    nn::RandomShiftFrames(obs.data(), batch, 4, &r, aug_obs.data());
+    nn::RandomShiftFrames(next.data(), batch, 4, &r, aug_next.data());
+  };
+  nn::DdqnLearner ddqn_aug(dq);
+  nn::DdqnBatch ab{aug_obs.data(), actions.data(), rewards.data(), aug_next.data(),
+                   discounts.data(), batch};
+  const Rates augment_rate = Rate(o.seconds, [&] {
+    shift_batch();
+    ddqn_aug.Update(ab);
+  });
+  const Rates shift_rate = Rate(o.seconds / 4, shift_batch);
+
   nn::DdpgOptions dp;
   dp.network.trunk.threads = o.threads;
   nn::DdpgLearner ddpg(dp);
@@ -138,6 +161,12 @@ Status Run(const Options& o) {
   std::printf("                          per wall s   per CPU s%s\n",
               o.threads > 1 ? " (of the calling thread only)" : "");
   std::printf("  DDQN updates            %10.1f  %10.1f\n", ddqn_rate.wall, ddqn_rate.cpu);
+  std::printf("  DDQN dueling updates    %10.1f  %10.1f   (%+.1f%% vs DDQN per CPU s)\n",
+              dueling_rate.wall, dueling_rate.cpu, 100.0 * (dueling_rate.cpu / ddqn_rate.cpu - 1));
+  std::printf("  DDQN + shift augment    %10.1f  %10.1f   (%+.1f%% vs DDQN per CPU s)\n",
+              augment_rate.wall, augment_rate.cpu, 100.0 * (augment_rate.cpu / ddqn_rate.cpu - 1));
+  std::printf("  shift of s + s' alone   %10.0f  %10.0f   batches/s\n", shift_rate.wall,
+              shift_rate.cpu);
   std::printf("  DDPG updates            %10.1f  %10.1f\n", ddpg_rate.wall, ddpg_rate.cpu);
   std::printf("  inferences, batch 1     %10.0f  %10.0f\n", infer1.wall, infer1.cpu);
   std::printf("  inferences, batch 32    %10.0f  %10.0f\n", infer32.wall, infer32.cpu);
@@ -152,9 +181,12 @@ Status Run(const Options& o) {
                 "\"ddqn_updates_per_cpu_s\": %.2f, \"ddpg_updates_per_cpu_s\": %.2f, "
                 "\"infer1_per_cpu_s\": %.1f, \"infer32_per_cpu_s\": %.1f, "
                 "\"gemm_roof_ddqn_updates_per_cpu_s\": %.2f, \"load_average\": %.2f, "
+                "\"ddqn_dueling_updates_per_cpu_s\": %.2f, "
+                "\"ddqn_augment_updates_per_cpu_s\": %.2f, \"shift_batches_per_cpu_s\": %.0f, "
                 "\"threads\": %d}\n",
                 ddqn_rate.wall, ddpg_rate.wall, infer1.wall, infer32.wall, rss_mb, ddqn_rate.cpu,
-                ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, o.threads);
+                ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, dueling_rate.cpu,
+                augment_rate.cpu, shift_rate.cpu, o.threads);
   return Status::Ok();
 }
 

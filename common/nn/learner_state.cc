@@ -40,6 +40,12 @@ Status Check(const ParamSet& set, const std::vector<TensorValue>& in, const char
   return Status::Ok();
 }
 
+// "dueling" or "plain" for a q_net signature, "" for other networks.
+std::string HeadKind(const std::string& signature) {
+  if (signature.rfind("q_net(", 0) != 0) return "";
+  return signature.find(",head=dueling") != std::string::npos ? "dueling" : "plain";
+}
+
 void Apply(const std::vector<TensorValue>& in, ParamSet* set) {
   for (const TensorValue& v : in) {
     const TensorInfo* t = set->Find(v.name);
@@ -71,6 +77,12 @@ Status CheckLearnerState(const LearnerState& s, const char* algorithm, std::size
 }
 
 Status ApplyWeights(const NetworkWeights& weights, Network* net) {
+  const std::string file_head = HeadKind(weights.signature), net_head = HeadKind(net->signature());
+  if (file_head != net_head)
+    return InvalidArgumentError("Q head mismatch: file has a " + file_head + " head (" +
+                                weights.signature + ") but this process builds a " + net_head +
+                                " head (" + net->signature() + "); set learner.dueling to " +
+                                (file_head == "dueling" ? "true" : "false") + " to load it");
   if (weights.signature != net->signature())
     return InvalidArgumentError("architecture mismatch: file has " + weights.signature +
                                 " but this process builds " + net->signature());

@@ -1,5 +1,6 @@
 #include "common/nn/network.h"
 
+#include <algorithm>
 #include <cstring>
 
 #include "common/nn/layers.h"
@@ -51,15 +52,20 @@ void Network::SoftUpdateFrom(const Network& source, float tau) {
 
 QNetwork::QNetwork(const QNetworkOptions& options, std::uint64_t seed) : options_(options) {
   CAMRL_CHECK(options.outputs > 0);
+  // The plain head keeps its signature, tensor names and init order (old checkpoints load,
+  // the paper's runs are unchanged); the dueling head appends to all three.
   signature_ = "q_net(outputs=" + std::to_string(options.outputs) + "," +
-               TrunkSignature(options.trunk) + ")";
+               TrunkSignature(options.trunk) + (options.dueling ? ",head=dueling" : "") + ")";
   trunk_ = std::make_unique<Trunk>(&params_, &buffers_, options.trunk);
   fc1_ = std::make_unique<Dense>(&params_, "fc2", Trunk::kFeatures, 64);
-  fc2_ = std::make_unique<Dense>(&params_, "q", 64, options.outputs);
+  fc2_ = std::make_unique<Dense>(&params_, options.dueling ? "advantage" : "q", 64,
+                                 options.outputs);
+  if (options.dueling) value_ = std::make_unique<Dense>(&params_, "value", 64, 1);
   Rng rng(seed);
   trunk_->Init(&params_, &buffers_, &rng);
   fc1_->InitGlorot(&params_, &rng);
   fc2_->InitGlorot(&params_, &rng);
+  if (value_) value_->InitGlorot(&params_, &rng);
 }
 
 QNetwork::~QNetwork() = default;
@@ -69,11 +75,27 @@ const Matrix& QNetwork::Forward(const Observations& obs, Mode mode, Rng* rng) {
   fc1_->Forward(params_, f, &h1_);
   ActivationForward(ToAct(options_.trunk.activation), &h1_);
   fc2_->Forward(params_, h1_, &out_);
+  if (value_) {  // out_ holds A: Q = A + (V - mean A), per sample (column)
+    value_->Forward(params_, h1_, &v_);
+    const Eigen::RowVectorXf shift = v_.row(0) - out_.colwise().mean();
+    out_.rowwise() += shift;
+  }
   return out_;
 }
 
 void QNetwork::Backward(const Matrix& d_out) {
-  fc2_->Backward(&params_, h1_, d_out, &d_h1_);
+  if (value_) {
+    // dQ_j/dV = 1, dQ_j/dA_k = [j == k] - 1/n: dV = sum_j dQ_j, dA = dQ - mean_j dQ_j.
+    d_v_ = d_out.colwise().sum();
+    d_a_ = d_out;
+    const Eigen::RowVectorXf mean = d_out.colwise().mean();
+    d_a_.rowwise() -= mean;
+    fc2_->Backward(&params_, h1_, d_a_, &d_h1_);
+    value_->Backward(&params_, h1_, d_v_, &d_h1_v_);
+    d_h1_ += d_h1_v_;
+  } else {
+    fc2_->Backward(&params_, h1_, d_out, &d_h1_);
+  }
   ActivationBackward(ToAct(options_.trunk.activation), h1_, &d_h1_);
   // Reads the trunk's cached features through fc1's input: the same matrix Forward used.
   fc1_->Backward(&params_, trunk_features(), d_h1_, &d_trunk_);
@@ -87,6 +109,36 @@ void QNetwork::Predict(const Observations& obs, float* out) {
 }
 
 const Matrix& QNetwork::trunk_features() const { return trunk_->features(); }
+
+void QNetwork::FoldDuelingInto(QNetwork* plain) const {
+  const std::string& p = plain->signature_;
+  CAMRL_CHECK(options_.dueling && !plain->options_.dueling &&
+              p.substr(0, p.size() - 1) + ",head=dueling)" == signature_);
+  // Everything but the Q layer has the same names, shapes and offsets in both networks.
+  for (const TensorInfo& t : plain->params_.tensors()) {
+    if (t.name == "q/kernel" || t.name == "q/bias") continue;
+    const TensorInfo* src = params_.Find(t.name);
+    CAMRL_CHECK(src != nullptr && src->size == t.size);
+    std::copy(params_.data(src->offset), params_.data(src->offset) + t.size,
+              plain->params_.data(t.offset));
+  }
+  plain->buffers_.values() = buffers_.values();
+  const int n = options_.outputs, in = fc2_->in();
+  const TensorInfo* a_w = params_.Find("advantage/kernel");
+  const TensorInfo* a_b = params_.Find("advantage/bias");
+  const TensorInfo* v_w = params_.Find("value/kernel");
+  const TensorInfo* v_b = params_.Find("value/bias");
+  const TensorInfo* q_w = plain->params_.Find("q/kernel");
+  const TensorInfo* q_b = plain->params_.Find("q/bias");
+  ConstMatrixMap aw(params_.data(a_w->offset), n, in);  // Dense layout: [out x in]
+  ConstMatrixMap vw(params_.data(v_w->offset), 1, in);
+  MatrixMap qw(plain->params_.data(q_w->offset), n, in);
+  qw = aw;
+  qw.rowwise() += vw.row(0) - aw.colwise().mean();
+  ConstVectorMap ab(params_.data(a_b->offset), n);
+  VectorMap qb(plain->params_.data(q_b->offset), n);
+  qb = ab.array() + (params_.data(v_b->offset)[0] - ab.mean());
+}
 
 // ---------------- ActorCritic ----------------
 

@@ -5,6 +5,7 @@
 //        conv 3x3,64   -> [BN] -> act -> maxpool 2 -> [dropout]      (2x2x64)
 //        flatten -> FC 128 act
 // QNetwork:    trunk -> FC 64 act -> FC n linear         (also the pose regressor, n = 2)
+//              or, dueling: FC 64 act -> {FC 1 (V), FC n (A)}, Q = V + A - mean(A)
 // ActorCritic: trunk -> actor  FC 64 act -> FC 3 tanh
 //                    -> critic concat(trunk, action) -> FC 64 act -> FC 1 linear
 //
@@ -86,6 +87,11 @@ class Network {
 struct QNetworkOptions {
   int outputs = 7;  // actions: 5 for DCS, 7 for CCS; 2 for the pose regressor
   TrunkOptions trunk;
+  // Dueling head (Wang et al. 2016; beyond the paper, off by default): the FC 64 output
+  // feeds a value stream V (FC 1) and an advantage stream A (FC outputs), both linear, and
+  // Q = V + A - mean_a(A). The signature gains ",head=dueling", so checkpoints of the two
+  // head kinds never load into each other.
+  bool dueling = false;
 };
 
 class QNetwork : public Network {
@@ -105,12 +111,21 @@ class QNetwork : public Network {
   const QNetworkOptions& options() const { return options_; }
   const Trunk& trunk() const { return *trunk_; }  // internals, for tests
 
+  // The plain-head network computing the same Q: V + A - mean(A) is linear in the FC 64
+  // output, so it folds into one Q layer, W_q = W_A - mean_rows(W_A) + w_V (and the same
+  // for the biases); trunk, FC 64 and batch-norm statistics are copied. Used for the weight
+  // broadcast, so actors need no head option. REQUIRES (CHECKed): this is dueling, `plain`
+  // is not, and both have the same outputs and trunk options.
+  void FoldDuelingInto(QNetwork* plain) const;
+
  private:
   const Matrix& trunk_features() const;
   QNetworkOptions options_;
   std::unique_ptr<Trunk> trunk_;
-  std::unique_ptr<Dense> fc1_, fc2_;
+  std::unique_ptr<Dense> fc1_, fc2_;   // fc2_: the Q layer, or the advantage stream
+  std::unique_ptr<Dense> value_;       // dueling only: the value stream
   Matrix h1_, out_, d_h1_, d_trunk_;  // head caches
+  Matrix v_, d_v_, d_a_, d_h1_v_;     // dueling caches
 };
 
 struct ActorCriticOptions {
