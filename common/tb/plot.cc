@@ -169,6 +169,7 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
   };
   const int c_update = col("update"), c_loss = col("loss"), c_q = col("mean_q");
   const int c_a = col("eval_a"), c_b = col("eval_b");
+  const int c_fe = col("eval_mean_final_error"), c_er = col("eval_mean_episode_reward");
   for (const char* need : {"update", "loss", "mean_q", "eval_a", "eval_b"}) {
     if (col(need) < 0) return InvalidArgumentError(source + ":1: header has no column '" + need + "'");
   }
@@ -201,6 +202,11 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
       s.eval_update.push_back(u);
       s.eval_a.push_back(a);
       s.eval_b.push_back(b);
+      double fe = NAN, er = NAN;
+      if (c_fe >= 0 && !f[c_fe].empty()) CAMRL_RETURN_IF_ERROR(num(c_fe, &fe));
+      if (c_er >= 0 && !f[c_er].empty()) CAMRL_RETURN_IF_ERROR(num(c_er, &er));
+      s.eval_final_error.push_back(fe);
+      s.eval_episode_reward.push_back(er);
       eval_rows.push_back({u, loss, q});
     } else {
       s.update.push_back(u);
@@ -227,32 +233,62 @@ StatusOr<MetricsSeries> ReadMetricsCsv(const std::string& path) {
   return ParseMetricsCsv(ss.str(), path);
 }
 
-Status WritePlotPng(const MetricsSeries& s, const std::string& title, const std::string& path) {
+Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& title,
+                      const std::string& path) {
+  if (panels.empty()) return InvalidArgumentError(path + ": nothing to plot (no panels)");
+  static const cv::Scalar kColors[] = {{0, 0, 220},   {220, 0, 160}, {200, 80, 0}, {0, 140, 0},
+                                       {0, 140, 200}, {120, 120, 0}, {90, 90, 90}, {0, 90, 160}};
   const int w = 1000, panel_h = 300, top = 36;
-  cv::Mat img(top + 3 * panel_h, w, CV_8UC3, cv::Scalar(255, 255, 255));
+  cv::Mat img(top + static_cast<int>(panels.size()) * panel_h, w, CV_8UC3, cv::Scalar(255, 255, 255));
   Text(&img, title, {12, 24}, 0.6);
-  double x_lo = INFINITY, x_hi = -INFINITY;
-  for (double u : s.update) {
-    x_lo = std::min(x_lo, u);
-    x_hi = std::max(x_hi, u);
+  double x_lo = 0, x_hi = -INFINITY;
+  for (const PlotPanel& p : panels) {
+    for (const PlotCurve& c : p.curves) {
+      for (double x : c.x) x_hi = std::max(x_hi, x), x_lo = std::min(x_lo, x);
+    }
   }
-  if (!std::isfinite(x_lo)) x_lo = 0, x_hi = 1;
-  x_lo = std::min(x_lo, 0.0);
-  DrawPanel(&img, {0, top, w, panel_h}, "loss (mean per interval) vs update", x_lo, x_hi,
-            {{&s.update, &s.loss, cv::Scalar(200, 80, 0), ""}}, true);
-  DrawPanel(&img, {0, top + panel_h, w, panel_h}, "mean Q vs update", x_lo, x_hi,
-            {{&s.update, &s.mean_q, cv::Scalar(0, 140, 0), ""}}, false);
-  DrawPanel(&img, {0, top + 2 * panel_h, w, panel_h},
-            "eval error vs update (DCS: tilt/pan deg, CCS: position/zoom px)", x_lo, x_hi,
-            {{&s.eval_update, &s.eval_a, cv::Scalar(0, 0, 220), "eval_a"},
-             {&s.eval_update, &s.eval_b, cv::Scalar(220, 0, 160), "eval_b"}},
-            false);
+  if (!std::isfinite(x_hi)) x_hi = 1;
+  // NaN points (a column missing in some rows) are dropped per curve, not drawn as zeros.
+  std::vector<std::vector<std::pair<std::vector<double>, std::vector<double>>>> kept(panels.size());
+  for (std::size_t i = 0; i < panels.size(); ++i) {
+    std::vector<Curve> curves;
+    kept[i].resize(panels[i].curves.size());
+    for (std::size_t k = 0; k < panels[i].curves.size(); ++k) {
+      const PlotCurve& c = panels[i].curves[k];
+      auto& [xs, ys] = kept[i][k];
+      for (std::size_t j = 0; j < c.x.size() && j < c.y.size(); ++j) {
+        if (std::isfinite(c.x[j]) && std::isfinite(c.y[j])) xs.push_back(c.x[j]), ys.push_back(c.y[j]);
+      }
+      const cv::Scalar color =
+          c.bgr < 0 ? kColors[k % 8]
+                    : cv::Scalar((c.bgr >> 16) & 0xff, (c.bgr >> 8) & 0xff, c.bgr & 0xff);
+      curves.push_back({&xs, &ys, color, c.name});
+    }
+    DrawPanel(&img, {0, top + static_cast<int>(i) * panel_h, w, panel_h}, panels[i].title, x_lo,
+              x_hi, curves, panels[i].allow_log);
+  }
   try {  // imwrite throws on some backend errors; library code reports a Status instead.
     if (!cv::imwrite(path, img)) return InvalidArgumentError(path + ": cannot write PNG");
   } catch (const cv::Exception& e) {
     return InvalidArgumentError(path + ": cannot write PNG: " + e.what());
   }
   return Status::Ok();
+}
+
+Status WritePlotPng(const MetricsSeries& s, const std::string& title, const std::string& path) {
+  std::vector<PlotPanel> panels;
+  panels.push_back({"loss (mean per interval) vs update", {{"", s.update, s.loss, 0xc85000}}, true});
+  panels.push_back({"mean Q vs update", {{"", s.update, s.mean_q, 0x008c00}}, false});
+  panels.push_back({"eval error vs update (DCS: tilt/pan deg, CCS: position/zoom px)",
+                    {{"eval_a", s.eval_update, s.eval_a}, {"eval_b", s.eval_update, s.eval_b}},
+                    false});
+  const bool has_reward = std::any_of(s.eval_episode_reward.begin(), s.eval_episode_reward.end(),
+                                      [](double v) { return std::isfinite(v); });
+  if (has_reward) {
+    panels.push_back({"greedy episode reward at each evaluation (train split) vs update",
+                      {{"", s.eval_update, s.eval_episode_reward, 0x008cc8}}, false});
+  }
+  return WritePanelsPng(panels, title, path);
 }
 
 }  // namespace camrl::tb

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
@@ -91,6 +92,41 @@ TEST(WritePlotPngTest, DrawsCurvesInTheirColoursIntoAReadablePng) {
   EXPECT_GT(loss_px, 50);
   EXPECT_GT(q_px, 50);
   EXPECT_GT(a_px, 60);
+}
+
+TEST(ParseMetricsCsvTest, ReadsTheOptionalFinalErrorAndEpisodeRewardColumns) {
+  const std::string header =
+      "update,loss,mean_q,eval_a,eval_b,eval_mean_final_error,eval_mean_episode_reward\n";
+  auto s = ParseMetricsCsv(header + "100,1,2,,,,\n200,1,2,3,4,0.05,31.5\n", "m.csv");
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  ASSERT_EQ(s->eval_update.size(), 1u);
+  EXPECT_DOUBLE_EQ(s->eval_final_error[0], 0.05);
+  EXPECT_DOUBLE_EQ(s->eval_episode_reward[0], 31.5);
+  // Without the columns the values are NaN, not zero.
+  auto old = ParseMetricsCsv(Csv(), "m.csv");
+  ASSERT_TRUE(old.ok());
+  EXPECT_TRUE(std::isnan(old->eval_episode_reward[0]));
+}
+
+TEST(WritePanelsPngTest, OnePanelPerEntryWithExplicitColoursAndNaNsDropped) {
+  PlotPanel p{"two curves", {{"a", {0, 1, 2, 3}, {1, NAN, 3, 4}, 0x0000dc}, {"b", {0, 3}, {4, 1}, 0x00dc00}}};
+  const std::string path =
+      (fs::temp_directory_path() / ("camrl_panels_" + std::to_string(::getpid()) + ".png")).string();
+  ASSERT_TRUE(WritePanelsPng({p, p}, "fig", path).ok());
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  fs::remove(path);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.rows, 36 + 2 * 300);
+  int red = 0, green = 0;
+  for (int y = 0; y < img.rows; ++y) {
+    for (int x = 0; x < img.cols; ++x) {
+      red += img.at<cv::Vec3b>(y, x) == cv::Vec3b(0, 0, 0xdc);
+      green += img.at<cv::Vec3b>(y, x) == cv::Vec3b(0, 0xdc, 0);
+    }
+  }
+  EXPECT_GT(red, 100);
+  EXPECT_GT(green, 100);
+  EXPECT_FALSE(WritePanelsPng({}, "fig", path).ok());
 }
 
 TEST(WritePlotPngTest, UnwritablePathIsAnError) {

@@ -1,0 +1,253 @@
+#include "common/report/catalog.h"
+
+#include <google/protobuf/io/tokenizer.h>
+#include <google/protobuf/text_format.h>
+
+#include <cstdio>
+
+#include "common/config/config.h"
+
+namespace camrl::report {
+namespace {
+
+// The paper's short runs of Tables 2 and 3: 100 episodes x 50 steps = 5,000 environment
+// steps, of which the first 500 are the replay warm-up, so 4,500 updates. The exploration
+// schedule is the paper's (per step), not rescaled: the paper does not say it was.
+constexpr const char* kShortRun = "learner { total_updates: 4500 eval_every: 500 }";
+
+std::string Fmt(const char* f, double v) {
+  char b[64];
+  std::snprintf(b, sizeof b, f, v);
+  return b;
+}
+
+std::string Trim(const std::string& s) {
+  const std::size_t a = s.find_first_not_of(' ');
+  if (a == std::string::npos) return "";
+  return s.substr(a, s.find_last_not_of(' ') - a + 1);
+}
+
+std::string SeedPatch(int seed) {
+  if (seed == 1) return "";  // seed 1 is the base config, unchanged
+  return "learner { seed: " + std::to_string(seed) + " } actor { seed: " + std::to_string(seed) +
+         " } replay { seed: " + std::to_string(6 + seed) + " }";
+}
+
+class Builder {
+ public:
+  explicit Builder(const CatalogOptions& o) : o_(o) {}
+
+  StatusOr<Experiment> Make(const std::string& id, const std::string& base, const std::string& patch) {
+    Experiment e;
+    e.id = id;
+    e.base = base;
+    e.patch = patch;
+    const std::string path = o_.configs_dir + "/" + base;
+    CAMRL_ASSIGN_OR_RETURN(e.config, config::LoadConfigUnvalidated(path));
+    Status s = ApplyPatch(patch, &e.config);
+    if (!s.ok()) return InvalidArgumentError("experiment " + id + " (" + path + "): " + s.message());
+    e.config.set_name(id);
+    return e;
+  }
+
+  // A row of `seeds` experiments "<id>-s<k>".
+  StatusOr<Row> Seeded(const std::string& label, const std::string& id, const std::string& base,
+                       const std::string& patch, int seeds, Pair train, Pair test, bool improvement = false) {
+    Row r;
+    r.label = label;
+    r.improvement = improvement;
+    r.paper_train = train;
+    r.paper_test = test;
+    for (int s = 1; s <= seeds; ++s) {
+      CAMRL_ASSIGN_OR_RETURN(Experiment e, Make(id + "-s" + std::to_string(s), base, Trim(patch + " " + SeedPatch(s))));
+      r.env_kind = e.config.env().kind();
+      r.runs.push_back(std::move(e));
+    }
+    return r;
+  }
+
+ private:
+  const CatalogOptions& o_;
+};
+
+Row Baseline(const std::string& label, RowKind kind, const std::string& env, Pair train, Pair test) {
+  Row r;
+  r.label = label;
+  r.kind = kind;
+  r.env_kind = env;
+  r.paper_train = train;
+  r.paper_test = test;
+  return r;
+}
+
+// The improvement rows: each the faithful hint config with one change.
+struct Improvement {
+  const char* label;
+  const char* id;
+  const char* patch;
+};
+constexpr Improvement kImprovements[] = {
+    {"DDQN hint + dueling head", "dueling", "learner { dueling: true }"},
+    {"DDQN hint + random-shift augmentation", "shift", "learner { augment: \"shift\" }"},
+    {"DDQN hint + Adam", "adam", "learner { optimizer: \"adam\" }"},
+};
+
+StatusOr<Table> Table2(Builder& b) {
+  Table t{"table2", "Table 2: DCS, clipping threshold e_thres (clipped reward, short runs)", "tilt (deg)",
+          "pan (deg)",
+          "DDQN with the clipped reward on DCS, the paper's short runs (100 episodes x 50 steps: 4,500 "
+          "updates after the 500-step warm-up), one seed, evaluated on the train split (the paper "
+          "tuned on it). e_thres = 1 is the plain reward.",
+          {}};
+  const double th[] = {0.01, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0};
+  const Pair paper[] = {{26.94, 39.36}, {15.99, 29.76}, {9.36, 17.01}, {10.71, 19.59},
+                        {12.87, 24.21}, {16.47, 29.46}, {19.11, 34.32}};
+  for (int i = 0; i < 7; ++i) {
+    const std::string v = Fmt("%g", th[i]);
+    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded("e_thres = " + v, "t2-ethres" + v, "dcs_clipped.pbtxt",
+                                           std::string(kShortRun) + " env { e_thres: " + v + " }", 1,
+                                           paper[i], {}));
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+StatusOr<Table> Table3(Builder& b) {
+  Table t{"table3", "Table 3: DCS, hint penalty a_p and bonus a_r (hint reward, short runs)", "tilt (deg)",
+          "pan (deg)",
+          "DDQN with the hint reward (e_thres = 0.2) on DCS, the paper's short runs (4,500 updates), "
+          "one seed, train split.",
+          {}};
+  const double ap[] = {0.15, 0.2, 0.3, 0.4, 0.25, 0.3, 0.4, 0.5, 0.6, 0.45, 0.5, 0.6};
+  const double ar[] = {0.1, 0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4, 0.4, 0.4};
+  const Pair paper[] = {{11.70, 15.27}, {10.56, 14.46}, {11.73, 20.58}, {11.25, 21.06},
+                        {9.54, 11.94},  {8.97, 14.37},  {5.94, 8.55},   {5.43, 7.59},
+                        {5.67, 9.36},   {6.72, 13.23},  {7.92, 11.37},  {7.05, 13.20}};
+  for (int i = 0; i < 12; ++i) {
+    const std::string p = Fmt("%g", ap[i]), r = Fmt("%g", ar[i]);
+    CAMRL_ASSIGN_OR_RETURN(Row row, b.Seeded("a_p = " + p + ", a_r = " + r, "t3-ap" + p + "-ar" + r,
+                                             "dcs_hint.pbtxt",
+                                             std::string(kShortRun) + " env { a_p: " + p + " a_r: " + r + " }",
+                                             1, paper[i], {}));
+    t.rows.push_back(std::move(row));
+  }
+  return t;
+}
+
+StatusOr<Table> Table4(Builder& b, int seeds) {
+  Table t{"table4", "Table 4: DCS (drone control)", "tilt (deg)", "pan (deg)",
+          "DDQN, 100,000 updates (one per environment step), the best train-split evaluation kept "
+          "(every 5,000 updates, 500 fixed episodes); hint rows are the mean of the seeds, the "
+          "others one seed. Pose regression: the same CNN trained supervised on the train persons "
+          "(camrl train-pose), then one grid step per action toward the predicted frontal pose.",
+          {}};
+  t.rows.push_back(Baseline("Stay", RowKind::kStay, "dcs", {29.94, 48.24}, {29.37, 48.93}));
+  t.rows.push_back(Baseline("Pose regression", RowKind::kPoseRegression, "dcs", {6.87, 7.44}, {14.07, 12.18}));
+  CAMRL_ASSIGN_OR_RETURN(Row plain, b.Seeded("DDQN plain", "dcs-ddqn-plain", "dcs_plain.pbtxt", "", 1,
+                                             {8.34, 12.00}, {13.92, 19.62}));
+  CAMRL_ASSIGN_OR_RETURN(Row clipped, b.Seeded("DDQN clipped", "dcs-ddqn-clipped", "dcs_clipped.pbtxt", "", 1,
+                                               {0.90, 3.42}, {10.47, 8.31}));
+  CAMRL_ASSIGN_OR_RETURN(Row hint, b.Seeded("DDQN hint", "dcs-ddqn-hint", "dcs_hint.pbtxt", "", seeds,
+                                            {0.69, 0.72}, {7.17, 3.69}));
+  t.rows.push_back(std::move(plain));
+  t.rows.push_back(std::move(clipped));
+  t.rows.push_back(std::move(hint));
+  for (const Improvement& imp : kImprovements) {
+    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(imp.label, std::string("dcs-ddqn-hint-") + imp.id, "dcs_hint.pbtxt",
+                                           imp.patch, 1, {}, {}, true));
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+StatusOr<Table> Table5(Builder& b, int seeds) {
+  Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
+          "DDQN on the discrete CCS, 100,000 updates; DDPG on the continuous CCS, 50,000 updates "
+          "(the authors' code); best train-split evaluation kept; hint rows are the mean of the "
+          "seeds, the others one seed.",
+          {}};
+  t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
+  CAMRL_ASSIGN_OR_RETURN(Row plain, b.Seeded("DDQN plain", "ccs-ddqn-plain", "ccs_plain.pbtxt", "", 1,
+                                             {151.21, 23.43}, {148.47, 22.92}));
+  CAMRL_ASSIGN_OR_RETURN(Row clipped, b.Seeded("DDQN clipped", "ccs-ddqn-clipped", "ccs_clipped.pbtxt", "", 1,
+                                               {93.09, 19.27}, {88.00, 17.31}));
+  CAMRL_ASSIGN_OR_RETURN(Row hint, b.Seeded("DDQN hint", "ccs-ddqn-hint", "ccs_hint.pbtxt", "", seeds,
+                                            {48.60, 14.09}, {40.41, 11.66}));
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg, b.Seeded("DDPG hint", "ccs-ddpg-hint", "ccs_cont_hint.pbtxt", "", seeds,
+                                            {27.37, 11.66}, {24.27, 11.42}));
+  t.rows.push_back(std::move(plain));
+  t.rows.push_back(std::move(clipped));
+  t.rows.push_back(std::move(hint));
+  t.rows.push_back(std::move(ddpg));
+  for (const Improvement& imp : kImprovements) {
+    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(imp.label, std::string("ccs-ddqn-hint-") + imp.id, "ccs_hint.pbtxt",
+                                           imp.patch, 1, {}, {}, true));
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+StatusOr<Table> Table6(Builder& b, int seeds) {
+  Table t{"table6", "Table 6: DCS, regularisation of the CNN (DDQN hint)", "tilt (deg)", "pan (deg)",
+          "DDQN hint on DCS, 100,000 updates, with the four regularisation variants of the CNN "
+          "(dropout p = 0.2); the paper reports the test split only. The batch-norm row is Table "
+          "4's DDQN hint (same runs, mean of the seeds); the others one seed.",
+          {}};
+  struct V {
+    const char* label;
+    const char* id;
+    const char* reg;
+    Pair test;
+  };
+  const V v[] = {{"none", "dcs-ddqn-hint-noreg", "none", {13.59, 6.24}},
+                 {"dropout (p = 0.2)", "dcs-ddqn-hint-dropout", "dropout", {10.56, 5.34}},
+                 {"batch norm (the paper's choice)", "dcs-ddqn-hint", "batchnorm", {7.17, 3.69}},
+                 {"batch norm + dropout", "dcs-ddqn-hint-bndropout", "batchnorm+dropout", {10.20, 7.26}}};
+  for (const V& x : v) {
+    const bool faithful = std::string(x.reg) == "batchnorm";
+    const std::string patch = faithful ? "" : std::string("learner { regularisation: \"") + x.reg + "\" }";
+    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(x.label, x.id, "dcs_hint.pbtxt", patch, faithful ? seeds : 1, {}, x.test));
+    t.rows.push_back(std::move(r));
+  }
+  return t;
+}
+
+}  // namespace
+
+Status ApplyPatch(const std::string& patch, ExperimentConfig* config) {
+  if (patch.find_first_not_of(" \t\n") == std::string::npos) return Status::Ok();
+  google::protobuf::TextFormat::Parser parser;
+  struct Collector : google::protobuf::io::ErrorCollector {
+    std::string first;
+    void AddError(int line, int column, const std::string& message) override {
+      if (first.empty()) first = "patch '" + std::to_string(line + 1) + ":" + std::to_string(column + 1) + "': " + message;
+    }
+  } errors;
+  parser.RecordErrorsTo(&errors);
+  if (!parser.MergeFromString(patch, config)) {
+    return InvalidArgumentError((errors.first.empty() ? std::string("patch does not parse") : errors.first) +
+                                " in '" + patch + "'");
+  }
+  return Status::Ok();
+}
+
+std::vector<std::string> Targets() { return {"table2", "table3", "table4", "table5", "table6", "all"}; }
+
+StatusOr<std::vector<Table>> Catalog(const std::string& target, const CatalogOptions& options) {
+  if (options.seeds < 1) return InvalidArgumentError("seeds must be >= 1");
+  Builder b(options);
+  std::vector<Table> out;
+  const bool all = target == "all";
+  if (all || target == "table2") { CAMRL_ASSIGN_OR_RETURN(Table t, Table2(b)); out.push_back(std::move(t)); }
+  if (all || target == "table3") { CAMRL_ASSIGN_OR_RETURN(Table t, Table3(b)); out.push_back(std::move(t)); }
+  if (all || target == "table4") { CAMRL_ASSIGN_OR_RETURN(Table t, Table4(b, options.seeds)); out.push_back(std::move(t)); }
+  if (all || target == "table5") { CAMRL_ASSIGN_OR_RETURN(Table t, Table5(b, options.seeds)); out.push_back(std::move(t)); }
+  if (all || target == "table6") { CAMRL_ASSIGN_OR_RETURN(Table t, Table6(b, options.seeds)); out.push_back(std::move(t)); }
+  if (out.empty()) {
+    return InvalidArgumentError("unknown target '" + target +
+                                "': use table2, table3, table4, table5, table6 or all");
+  }
+  return out;
+}
+
+}  // namespace camrl::report

@@ -1,0 +1,69 @@
+// What `camrl reproduce` runs: the paper's Tables 2-6 (../shared/SPEC.md section 6) as rows
+// of experiments, each experiment one `camrl run` of a config from deploy/configs patched
+// with the row's settings, plus the rows that are evaluations only (Stay, pose regression).
+// Improvement rows (beyond the paper) are extra rows; the faithful rows never change.
+#ifndef CAMRL_COMMON_REPORT_CATALOG_H_
+#define CAMRL_COMMON_REPORT_CATALOG_H_
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "idl/config.pb.h"
+
+namespace camrl::report {
+
+// A (a, b) pair: tilt / pan in degrees (DCS) or position / zoom in pixels (CCS).
+struct Pair {
+  double a = NAN, b = NAN;
+  bool present() const { return std::isfinite(a) && std::isfinite(b); }
+};
+
+enum class RowKind { kRun, kStay, kPoseRegression };
+
+// One `camrl run`. The id is the run directory's name and is unique across all tables:
+// tables that share an experiment (Table 6's batch-norm row is Table 4's DDQN hint) share
+// its id, so `reproduce all` runs it once.
+struct Experiment {
+  std::string id;
+  std::string base;  // the deploy/configs file it was made from, for the report
+  std::string patch;  // the text-format overrides merged onto the base ("" for none)
+  ExperimentConfig config;
+};
+
+struct Row {
+  std::string label;         // "DDQN hint", "e_thres = 0.2", ...
+  RowKind kind = RowKind::kRun;
+  bool improvement = false;  // an extra row beyond the paper
+  Pair paper_train, paper_test;
+  std::string env_kind;      // "dcs", "ccs", "ccs-cont" (Stay / pose rows evaluate it)
+  std::vector<Experiment> runs;  // kRun: one per seed
+};
+
+struct Table {
+  std::string target;  // "table2" ... "table6"
+  std::string title;
+  std::string unit_a, unit_b;  // "tilt (deg)", "pan (deg)"
+  std::string protocol;        // how the rows were run, one paragraph
+  std::vector<Row> rows;
+};
+
+struct CatalogOptions {
+  std::string configs_dir = "deploy/configs";
+  int seeds = 3;  // seeds of the hint rows (the issue asks for 3; others use one)
+};
+
+// "table2" ... "table6", or "all" (the five in order). Loads and validates every base
+// config; errors name the file, the patch or the unknown target.
+StatusOr<std::vector<Table>> Catalog(const std::string& target, const CatalogOptions& options);
+
+// The names Catalog accepts, for --help and errors.
+std::vector<std::string> Targets();
+
+// Merges `patch` (protobuf text format) onto `config`; fields not named keep their value.
+Status ApplyPatch(const std::string& patch, ExperimentConfig* config);
+
+}  // namespace camrl::report
+
+#endif  // CAMRL_COMMON_REPORT_CATALOG_H_

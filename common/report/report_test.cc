@@ -1,0 +1,187 @@
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <set>
+
+#include "common/config/config.h"
+#include "common/report/catalog.h"
+#include "common/report/report.h"
+#include "common/report/runner.h"
+
+namespace camrl::report {
+namespace {
+
+namespace fs = std::filesystem;
+
+CatalogOptions Options() {
+  CatalogOptions o;
+  const char* src = std::getenv("CAMRL_SOURCE_DIR");
+  o.configs_dir = std::string(src != nullptr ? src : ".") + "/deploy/configs";
+  return o;
+}
+
+const Row& FindRow(const Table& t, const std::string& label) {
+  for (const Row& r : t.rows) {
+    if (r.label == label) return r;
+  }
+  ADD_FAILURE() << "no row " << label;
+  return t.rows.front();
+}
+
+TEST(CatalogTest, EveryTargetBuildsWithUniqueIdsAndOneDefinitionPerSharedId) {
+  auto all = Catalog("all", Options());
+  ASSERT_TRUE(all.ok()) << all.status().message();
+  ASSERT_EQ(all->size(), 5u);
+  std::map<std::string, std::string> config_of;  // id -> config text
+  for (const Table& t : *all) {
+    for (const Row& r : t.rows) {
+      for (const Experiment& e : r.runs) {
+        const std::string text = config::ToText(e.config);
+        auto [it, inserted] = config_of.emplace(e.id, text);
+        // An id shared by two tables (Table 6's batch norm = Table 4's hint) is the same run.
+        EXPECT_EQ(it->second, text) << e.id;
+        EXPECT_EQ(e.config.name(), e.id);
+      }
+    }
+  }
+  EXPECT_EQ(Catalog("table7", Options()).status().code(), StatusCode::kInvalidArgument);
+}
+
+TEST(CatalogTest, FaithfulRowsAreTheDeployConfigsUnchanged) {
+  auto t4 = Catalog("table4", Options());
+  ASSERT_TRUE(t4.ok()) << t4.status().message();
+  const Row& hint = FindRow(t4->front(), "DDQN hint");
+  ASSERT_EQ(hint.runs.size(), 3u);
+  auto base = config::LoadConfigUnvalidated(Options().configs_dir + "/dcs_hint.pbtxt");
+  ASSERT_TRUE(base.ok());
+  ExperimentConfig expect = *base;
+  expect.set_name(hint.runs[0].id);
+  EXPECT_EQ(config::ToText(hint.runs[0].config), config::ToText(expect));
+  // Seeds 2 and 3 differ from seed 1 in the seeds only.
+  ExperimentConfig s2 = hint.runs[1].config;
+  EXPECT_EQ(s2.learner().seed(), 2u);
+  EXPECT_EQ(s2.actor().seed(), 2u);
+  s2.mutable_learner()->set_seed(1);
+  s2.mutable_actor()->set_seed(1);
+  s2.mutable_replay()->clear_seed();
+  s2.set_name(hint.runs[0].id);
+  EXPECT_EQ(config::ToText(s2), config::ToText(expect));
+  // Improvement rows are extra rows, marked as such.
+  int improvements = 0;
+  for (const Row& r : t4->front().rows) improvements += r.improvement;
+  EXPECT_GE(improvements, 1);
+}
+
+TEST(CatalogTest, ShortRunsAndSweepValues) {
+  auto t2 = Catalog("table2", Options());
+  ASSERT_TRUE(t2.ok()) << t2.status().message();
+  ASSERT_EQ(t2->front().rows.size(), 7u);
+  const Row& r = FindRow(t2->front(), "e_thres = 0.2");
+  EXPECT_FLOAT_EQ(r.runs[0].config.env().e_thres(), 0.2f);
+  EXPECT_EQ(r.runs[0].config.env().reward(), "clipped");
+  EXPECT_EQ(r.runs[0].config.learner().total_updates(), 4500u);
+  EXPECT_DOUBLE_EQ(r.paper_train.a, 9.36);
+  auto t3 = Catalog("table3", Options());
+  ASSERT_TRUE(t3.ok());
+  const Row& h = FindRow(t3->front(), "a_p = 0.5, a_r = 0.2");
+  EXPECT_FLOAT_EQ(h.runs[0].config.env().a_p(), 0.5f);
+  EXPECT_FLOAT_EQ(h.runs[0].config.env().a_r(), 0.2f);
+  EXPECT_EQ(h.runs[0].config.env().reward(), "hint");
+}
+
+TEST(ApplyPatchTest, MergesNamedFieldsAndNamesABadPatch) {
+  ExperimentConfig c;
+  c.mutable_learner()->set_lr(0.5f);
+  ASSERT_TRUE(ApplyPatch("learner { seed: 9 }", &c).ok());
+  EXPECT_EQ(c.learner().seed(), 9u);
+  EXPECT_FLOAT_EQ(c.learner().lr(), 0.5f);  // untouched
+  Status s = ApplyPatch("learner { no_such_field: 1 }", &c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no_such_field"), std::string::npos) << s.message();
+}
+
+class ResultsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("camrl_report_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  void Write(const std::string& name, const std::string& text) {
+    std::ofstream(dir_ / name) << text;
+  }
+  fs::path dir_;
+};
+
+TEST_F(ResultsTest, ReadsEvalJsonAndTheRecordAndDistrustsAFinishedRecordWithoutEvaluation) {
+  RunRecord rec;
+  rec.finished = true;
+  rec.wall_s = 61;
+  rec.attempts = 2;
+  ASSERT_TRUE(WriteRecord(dir_.string(), rec).ok());
+  auto r = ReadRunResult(dir_.string());
+  ASSERT_TRUE(r.ok());
+  EXPECT_FALSE(r->finished);  // no eval.json
+  Write("eval.json",
+        R"({"best_update": 85000, "test_note": "", "learned": {"method": "DDQN hint",
+            "train": {"tilt_error_deg": 0.18, "pan_error_deg": 0.3, "mean_final_error": 0.001},
+            "test": null}, "stay": {}})");
+  r = ReadRunResult(dir_.string());
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_TRUE(r->finished);
+  EXPECT_EQ(r->attempts, 2);
+  EXPECT_DOUBLE_EQ(r->wall_s, 61);
+  EXPECT_EQ(r->best_update, 85000);
+  EXPECT_DOUBLE_EQ(r->train.value.b, 0.3);
+  EXPECT_FALSE(r->test.present);
+  Write("eval.json", "{ not json");
+  EXPECT_FALSE(ReadRunResult(dir_.string()).ok());
+}
+
+Result Finished(double a, double b) {
+  Result r;
+  r.finished = true;
+  r.wall_s = 100;
+  r.attempts = 1;
+  r.train.present = true;
+  r.train.value = {a, b};
+  return r;
+}
+
+TEST(TableMarkdownTest, PaperBesideCamrlWithSpreadFindingsAndAbsentTestSplit) {
+  auto t4 = Catalog("table4", Options());
+  ASSERT_TRUE(t4.ok());
+  const Table& t = t4->front();
+  std::map<std::string, Result> results;
+  results["dcs-ddqn-plain-s1"] = Finished(8, 12);
+  results["dcs-ddqn-clipped-s1"] = Finished(1, 3);
+  results["dcs-ddqn-hint-s1"] = Finished(0.2, 0.4);
+  results["dcs-ddqn-hint-s2"] = Finished(0.4, 0.2);
+  results["dcs-ddqn-hint-s3"] = Finished(0.3, 0.3);
+  results["stay-dcs"] = Finished(29.43, 48.9);
+  ReportContext ctx{"../shared/hpid", "01-10", "11-15", false, "camrl reproduce table4"};
+  const std::string md = TableMarkdown(t, results, ctx);
+  EXPECT_NE(md.find("| DDQN hint | 0.69 / 0.72 | 0.30 ± 0.10 / 0.30 ± 0.10 | 7.17 / 3.69 | absent | 3/3 |"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("absent from the data directory"), std::string::npos);
+  EXPECT_NE(md.find("Plain worse than clipped worse than hint (train): holds"), std::string::npos) << md;
+  EXPECT_NE(md.find("at least as good"), std::string::npos);
+  EXPECT_NE(md.find("| Pose regression | 6.87 / 7.44 | not run yet |"), std::string::npos) << md;
+  // A reversed order is reported as such, never hidden.
+  results["dcs-ddqn-clipped-s1"] = Finished(9, 13);
+  EXPECT_NE(TableMarkdown(t, results, ctx).find("does NOT hold"), std::string::npos);
+}
+
+TEST(PersonsTest, LabelsAndPresence) {
+  EXPECT_EQ(PersonsLabel({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}), "01-10");
+  EXPECT_EQ(PersonsLabel({9, 1}), "01,09");
+  EXPECT_FALSE(PersonsPresent("/nonexistent", {1}));
+}
+
+}  // namespace
+}  // namespace camrl::report

@@ -1,0 +1,89 @@
+// `camrl reproduce` end to end on a small synthetic set: one experiment through the real
+// system (replay + learner + actor processes, budget capped), the baselines, the table, and
+// a second invocation that skips what finished. The paper's budgets are scripts, not tests.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+// Runs a shell command, returns its exit status and (stdout + stderr).
+int Shell(const std::string& cmd, std::string* out) {
+  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
+  if (p == nullptr) return -1;
+  char buf[4096];
+  std::size_t n;
+  out->clear();
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
+  const int status = ::pclose(p);
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+std::string Slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class ReproduceTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("camrl_reproduce_test_" + std::to_string(::getpid()));
+    fs::create_directories(dir_);
+    const char* src = std::getenv("CAMRL_SOURCE_DIR");
+    src_ = src != nullptr ? src : CAMRL_TEST_SOURCE_DIR;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Reproduce(const std::string& extra) {
+    return std::string(CAMRL_TEST_BIN) + " reproduce table4 --only dcs-ddqn-hint-s1 --max-updates 200 --pose-epochs 1" +
+           " --configs " + src_ + "/deploy/configs --data " + (dir_ / "data").string() + " --runs " +
+           (dir_ / "runs").string() + " --out " + (dir_ / "results").string() + " --domain-base 196 --jobs 1 " + extra;
+  }
+  fs::path dir_;
+  std::string src_;
+};
+
+TEST_F(ReproduceTest, RunsThroughTheRealSystemWritesTheTableWithTestRowsAndResumes) {
+  std::string out;
+  ASSERT_EQ(Shell(std::string(CAMRL_TEST_BIN) + " dataset synth --out " + (dir_ / "data").string(), &out), 0) << out;
+  ASSERT_EQ(Shell(Reproduce(""), &out), 0) << out;
+  EXPECT_NE(out.find("finished dcs-ddqn-hint-s1"), std::string::npos) << out;
+  const std::string md = Slurp(dir_ / "results" / "table4.md");
+  ASSERT_FALSE(md.empty()) << out;
+  // The paper's row beside a measured one, train and test (persons 11-15 are in the set).
+  EXPECT_NE(md.find("| DDQN hint | 0.69 / 0.72 | "), std::string::npos) << md;
+  EXPECT_EQ(md.find("| DDQN hint | 0.69 / 0.72 | not run yet"), std::string::npos) << md;
+  EXPECT_EQ(md.find("absent from the data directory"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Stay | 29.94 / 48.24 | "), std::string::npos) << md;
+  EXPECT_EQ(md.find("| Stay | 29.94 / 48.24 | not run yet"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Pose regression | 6.87 / 7.44 | "), std::string::npos) << md;
+  EXPECT_NE(md.find("| dcs-ddqn-hint-s1 | `dcs_hint.pbtxt` | yes | 1 |"), std::string::npos) << md;
+  EXPECT_TRUE(fs::exists(dir_ / "results" / "figures" / "fig3_dcs_q_reward.png"));
+  // A second invocation runs nothing again.
+  ASSERT_EQ(Shell(Reproduce(""), &out), 0) << out;
+  EXPECT_NE(out.find("dcs-ddqn-hint-s1 finished earlier"), std::string::npos) << out;
+  EXPECT_NE(out.find("0 experiments to run"), std::string::npos) << out;
+}
+
+TEST_F(ReproduceTest, ClearErrorsForMissingDataAndUnknownTargets) {
+  std::string out;
+  EXPECT_NE(Shell(std::string(CAMRL_TEST_BIN) + " reproduce table2 --configs " + src_ +
+                      "/deploy/configs --data /nonexistent/hpid",
+                  &out),
+            0);
+  EXPECT_NE(out.find("/nonexistent/hpid: no such directory"), std::string::npos) << out;
+  EXPECT_NE(Shell(std::string(CAMRL_TEST_BIN) + " reproduce table9 --data /tmp", &out), 0);
+  EXPECT_EQ(Shell(std::string(CAMRL_TEST_BIN) + " reproduce all --list --configs " + src_ + "/deploy/configs", &out), 0);
+  EXPECT_NE(out.find("experiments"), std::string::npos) << out;
+}
+
+}  // namespace
