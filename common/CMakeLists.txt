@@ -6,12 +6,18 @@ target_include_directories(camrl_status PUBLIC ${CMAKE_SOURCE_DIR})
 add_library(camrl_cli_base cli/exit.cc)
 target_link_libraries(camrl_cli_base PUBLIC camrl_status CLI11::CLI11)
 
+# Progress with ETA for every long command (cli/progress.h); no dependency but the C library.
+add_library(camrl_progress cli/progress.cc)
+target_include_directories(camrl_progress PUBLIC ${CMAKE_SOURCE_DIR})
+camrl_add_test(progress_test SOURCES cli/progress_test.cc LIBS camrl_progress LABELS cli)
+
 add_subdirectory(data)
 add_subdirectory(env)
 add_subdirectory(nn)
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(tb)
+add_subdirectory(monitor)
 
 # Flags and stop signals shared by the role commands (replay, learner, actor).
 add_library(camrl_cli_experiment cli/experiment_flags.cc)

@@ -32,6 +32,7 @@ void AddActorCommand(CLI::App& app);           // actor: actor
 void AddTrainPoseCommand(CLI::App& app);     // learner: train-pose
 void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
+void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
 
 }  // namespace camrl::cli
 
