@@ -11,7 +11,7 @@ add_library(camrl_pose pose_training.cc)
 target_link_libraries(camrl_pose PUBLIC camrl_network_agents camrl_env camrl_nn camrl_checkpoint)
 
 add_library(camrl_pose_cli pose_command.cc)
-target_link_libraries(camrl_pose_cli PUBLIC camrl_cli_base PRIVATE camrl_pose camrl_data)
+target_link_libraries(camrl_pose_cli PUBLIC camrl_cli_base PRIVATE camrl_pose camrl_data camrl_progress)
 
 # The AddLearnedAgents hook (common/env/agent.h): "dqn", "ddpg", "pose-regression".
 add_library(camrl_learned_agents learned_agents.cc)

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/data/dataset.h"
 #include "common/env/env_data.h"
 #include "common/nn/checkpoint/checkpoint.h"
@@ -59,8 +60,9 @@ Status RunTrainPose(const TrainPoseArgs& args) {
   auto progress = [&](const learner::PoseEpochStats& s) {
     const double sec =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    std::printf("epoch %3d  loss %.5f  train MAE tilt %.2f pan %.2f deg  (%.1f s)\n", s.epoch,
-                s.loss, s.mae_tilt, s.mae_pan, sec);
+    std::printf("epoch %3d/%d  loss %.5f  train MAE tilt %.2f pan %.2f deg  (%.1f s, ETA %s)\n", s.epoch,
+                options.epochs, s.loss, s.mae_tilt, s.mae_pan, sec,
+                FormatSeconds(EtaSeconds(s.epoch, options.epochs, sec)).c_str());
     std::fflush(stdout);
   };
   CAMRL_RETURN_IF_ERROR(
@@ -77,7 +79,8 @@ void AddTrainPoseCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "train-pose",
       "Train the pose-regression baseline (CNN -> tilt, pan) on the DCS face crops");
-  cmd->add_option("--data", args->data, "HPID-layout data directory")->required();
+  cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
+      ->required();
   cmd->add_option("--persons", args->persons, "persons to train on (e.g. 1-8)")
       ->capture_default_str();
   cmd->add_option("--out", args->out, "checkpoint file to write (atomically)")->required();

@@ -132,7 +132,10 @@ StatusOr<Dataset> LoadHpid(const std::string& root, const std::vector<int>& pers
   if (persons.empty()) return InvalidArgumentError("no persons asked for from " + root);
   if (options.threads < 1) return InvalidArgumentError("LoadOptions.threads must be >= 1");
   std::error_code ec;
-  if (!fs::is_directory(root, ec)) return NotFoundError(root + ": no such data directory");
+  if (!fs::is_directory(root, ec)) {
+    return NotFoundError(root + ": no such data directory: pass --data DIR (HPID layout, PersonNN folders) or "
+                         "write one with `camrl dataset synth --out DIR`");
+  }
   Dataset dataset;
   dataset.root = root;
   std::vector<Job> jobs;
@@ -163,7 +166,8 @@ StatusOr<Dataset> LoadHpid(const std::string& root, const std::vector<int>& pers
   }
   if (dataset.subjects.empty()) {
     return FailedPreconditionError("empty split: none of persons " + FormatPersonList(persons) +
-                                   " has a folder (PersonNN) in " + root);
+                                   " has a folder (PersonNN) in " + root +
+                                   ": pick persons that are there, or write them with `camrl dataset synth --out DIR`");
   }
   std::sort(dataset.persons.begin(), dataset.persons.end());
 

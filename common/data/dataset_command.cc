@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/data/contact_sheet.h"
 #include "common/data/dataset.h"
 #include "common/data/synth.h"
@@ -18,7 +19,15 @@ struct SynthArgs {
 
 Status RunSynth(const SynthArgs& args) {
   auto t0 = std::chrono::steady_clock::now();
-  CAMRL_RETURN_IF_ERROR(data::WriteSyntheticHpid(args.out, args.options));
+  ProgressOptions progress;
+  progress.unit = "images";
+  ProgressBar bar("dataset synth", args.options.persons * 186.0, progress);
+  data::SynthOptions options = args.options;
+  options.on_progress = [&bar](int done, int) { bar.Update(done); };
+  Status written = data::WriteSyntheticHpid(args.out, options);
+  if (written.ok()) bar.set_done(args.options.persons * 186.0);  // the other threads' last images
+  bar.Finish(written.ok() ? "done" : "failed");
+  CAMRL_RETURN_IF_ERROR(written);
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   std::printf("wrote %d persons x 2 series x 93 poses (%d images) to %s in %.1f s (seed %llu)\n",
               args.options.persons, args.options.persons * 186, args.out.c_str(), s,

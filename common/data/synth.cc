@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -329,6 +330,7 @@ Status WriteSyntheticHpid(const std::string& out_dir, const SynthOptions& option
   }
   const int jobs = options.persons * 2 * kPosesPerSeries;
   std::vector<Status> results(jobs);
+  std::atomic<int> written{0};
   auto work = [&](int t) {
     std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality};
     for (int j = t; j < jobs; j += options.threads) {
@@ -348,6 +350,8 @@ Status WriteSyntheticHpid(const std::string& out_dir, const SynthOptions& option
       std::ofstream tf(base.string() + ".txt");
       tf << FormatHpidAnnotation(img.box, stem + ".jpg");
       if (!jf || !tf) results[j] = InvalidArgumentError(base.string() + ": cannot write");
+      const int done = written.fetch_add(1) + 1;
+      if (t == 0 && options.on_progress) options.on_progress(done, jobs);
     }
   };
   std::vector<std::thread> threads;

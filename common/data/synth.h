@@ -12,6 +12,7 @@
 #define CAMRL_COMMON_DATA_SYNTH_H_
 
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct SynthOptions {
   std::uint64_t seed = 1;  // identities are a function of (seed, person)
   int threads = 2;         // rendering threads
   int jpeg_quality = 92;
+  // Called on the calling thread, after each image it wrote, with the images written so
+  // far by all threads and the total (for a progress line). May be empty.
+  std::function<void(int done, int total)> on_progress;
 };
 
 // Writes OUT/PersonNN/personNNSII<tilt><pan>.{jpg,txt} for both series and all 93 poses

@@ -10,6 +10,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/data/dataset.h"
 #include "common/env/crop_resize.h"
 #include "common/env/env.h"
@@ -29,9 +30,9 @@ struct BenchArgs {
 };
 
 // Steps `env` for `steps` steps with a fixed, state-independent action pattern; `observe`
-// produces the observation.
+// produces the observation. `bar` counts the steps from `done_before` on.
 template <typename Observe>
-double StepsPerSecond(env::Env& e, int steps, Observe observe) {
+double StepsPerSecond(env::Env& e, int steps, Observe observe, ProgressBar* bar, double done_before) {
   std::vector<std::uint8_t> frame(kFrameBytes);
   std::vector<float> tensor(kFrameBytes);
   const int n_actions = env::NumDiscreteActions(e.kind());
@@ -47,6 +48,7 @@ double StepsPerSecond(env::Env& e, int steps, Observe observe) {
     if (e.Step(a).done) e.Reset(episode++);
     observe(e, frame.data(), tensor.data());
     checksum += tensor[i % kFrameBytes];
+    if ((i & 8191) == 0) bar->Update(done_before + i);  // a clock read per 8k steps: not measurable
   }
   double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (checksum == 12345.678f) std::fprintf(stderr, " ");  // keeps the work observable
@@ -81,14 +83,19 @@ Status RunBench(const BenchArgs& args) {
     data = env::testing::MakeTestEnvData(4);
   }
   auto ours = [](env::Env& e, std::uint8_t* f, float* t) { e.Observe(f, t); };
+  ProgressOptions progress;
+  progress.unit = "steps";
+  ProgressBar bar("bench env", 4.0 * args.steps, progress);
   double rate[3];
   const EnvKind kinds[3] = {EnvKind::kDcs, EnvKind::kCcs, EnvKind::kCcsCont};
   for (int k = 0; k < 3; ++k) {
     CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Env> e, env::MakeEnv(kinds[k], data));
-    rate[k] = StepsPerSecond(*e, args.steps, ours);
+    rate[k] = StepsPerSecond(*e, args.steps, ours, &bar, double(k) * args.steps);
   }
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Env> base, env::MakeEnv(EnvKind::kCcs, data));
-  const double baseline = StepsPerSecond(*base, args.steps, OpenCvObserve);
+  const double baseline = StepsPerSecond(*base, args.steps, OpenCvObserve, &bar, 3.0 * args.steps);
+  bar.set_done(4.0 * args.steps);
+  bar.Finish();
 
   std::printf("camrl bench env: one thread, %d steps per kind, frame + tensor every step\n", args.steps);
   std::printf("data: %s\n", source.c_str());

@@ -3,6 +3,7 @@
 #include <memory>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/data/dataset.h"
 #include "common/env/agent.h"
 #include "common/env/evaluate.h"
@@ -54,7 +55,13 @@ Status RunEval(EvalArgs args) {
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> data, env::PrepareEnvData(*dataset, prep));
   dataset = Status(StatusCode::kCancelled, "released");  // the env data holds its own copy
 
-  CAMRL_ASSIGN_OR_RETURN(env::EvalResult result, env::Evaluate(kind, data, *agent, args.options));
+  ProgressOptions progress;
+  progress.unit = "episodes";
+  ProgressBar bar("eval " + agent->name(), args.options.episodes, progress);
+  args.options.on_progress = [&bar](double done, int) { bar.Update(done); };
+  auto evaluated = env::Evaluate(kind, data, *agent, args.options);
+  bar.Finish(evaluated.ok() ? "done" : "failed");
+  CAMRL_ASSIGN_OR_RETURN(env::EvalResult result, std::move(evaluated));
   const std::string split = args.split + " (persons " + data::FormatPersonList(data->persons) + ")";
   std::printf("%s", env::EvalResultTable(result, split, agent->name()).c_str());
   if (args.json) std::printf("%s\n", env::EvalResultJson(result, args.split, agent->name()).c_str());
@@ -76,7 +83,8 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--agent", args->agent, "agent name (see below)")->capture_default_str();
   cmd->add_option("--checkpoint", args->checkpoint, "checkpoint file for a learned agent");
   cmd->add_option("--split", args->split, "train | test")->capture_default_str();
-  cmd->add_option("--data", args->data, "HPID-layout data directory")->required();
+  cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
+      ->required();
   cmd->add_option("--persons-train", args->persons_train, "persons of the train split")->capture_default_str();
   cmd->add_option("--persons-test", args->persons_test, "persons of the test split")->capture_default_str();
   cmd->add_option("--episodes", args->options.episodes, "episodes (same initial states for every agent)")

@@ -54,6 +54,7 @@ StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data,
         sum_error += r.error;
         sum_reward += r.reward;
       }
+      if (options.on_progress) options.on_progress(start + n * double(t + 1) / length, options.episodes);
     }
     for (int i = 0; i < n; ++i) {
       const EnvState& s = envs[i]->state();

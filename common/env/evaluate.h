@@ -8,6 +8,7 @@
 #define CAMRL_COMMON_ENV_EVALUATE_H_
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -25,6 +26,9 @@ struct EvalOptions {
   std::uint64_t seed = kDefaultEvalSeed;   // fixes the initial states
   int batch = 100;                         // episodes stepped together (agent batch size)
   EnvOptions env;                          // reward options (affect only mean_reward)
+  // Called after every batch step with the episodes done so far (fractional: episodes of
+  // the current batch count by their steps taken) and `episodes`. May be empty.
+  std::function<void(double done, int total)> on_progress;
 };
 
 struct EvalResult {
