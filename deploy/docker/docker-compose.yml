@@ -1,0 +1,146 @@
+# camrl across containers: replay, learner and N actors, DDS on unicast peers (no broker).
+#
+#   cd deploy/docker
+#   CAMRL_CONFIG=../configs/dcs_hint.pbtxt CAMRL_DATA=/path/to/hpid docker compose up --build
+#
+# Variables (shell or .env beside this file): CAMRL_CONFIG (experiment config, default
+# ../configs/default.pbtxt), CAMRL_DATA (HPID-layout directory, mounted read-only; the
+# synthetic set: `camrl dataset synth --out DIR`), CAMRL_DOMAIN (DDS domain id, default 0),
+# CAMRL_EXPERIMENT (experiment name = DDS partition = run directory name, default camrl).
+#
+# Placement (docs/DEPLOY.md): replay and learner belong on ONE host, because the sample path
+# between them carries 32 x 2 frames per learner update; both carry the same placement
+# constraint (node.labels.camrl.learner), and nothing else does. Actors only exchange
+# chunks (11 frames each) and weights and may sit on any host: to add one, copy actor-2,
+# give it the next --id, the next address and raise every --actors. Every container lists
+# every address as a DDS peer (CAMRL_DDS_PEERS_*), because multicast is off.
+#
+# This file is written in the YAML subset tests/compose_yaml.h reads (no anchors), and
+# tests/compose_test.cc runs every command and health check below outside containers.
+name: camrl
+
+networks:
+  camrl:
+    driver: bridge
+    ipam:
+      config:
+        - subnet: 172.28.0.0/24
+
+volumes:
+  runs:
+
+services:
+  replay:
+    image: camrl:latest
+    build:
+      context: ../..
+      dockerfile: deploy/docker/Dockerfile
+    command: ["replay", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--accounting", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/replay.json"]
+    environment:
+      CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
+      CAMRL_DDS_IFACE: "eth0"
+      CAMRL_DDS_PEERS_1: "172.28.0.10"
+      CAMRL_DDS_PEERS_2: "172.28.0.11"
+      CAMRL_DDS_PEERS_3: "172.28.0.21"
+      CAMRL_DDS_PEERS_4: "172.28.0.22"
+    networks:
+      camrl:
+        ipv4_address: 172.28.0.10
+    volumes:
+      - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
+      - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
+      - "runs:/runs"
+    healthcheck:
+      test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "replay", "--id", "0", "--within", "15"]
+      interval: 30s
+      timeout: 25s
+      retries: 3
+      start_period: 20s
+    restart: on-failure
+    deploy:
+      placement:
+        constraints: ["node.labels.camrl.learner == true"]
+
+  learner:
+    image: camrl:latest
+    command: ["learner", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--data", "/data", "--run-dir", "/runs/${CAMRL_EXPERIMENT:-camrl}"]
+    environment:
+      CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
+      CAMRL_DDS_IFACE: "eth0"
+      CAMRL_DDS_PEERS_1: "172.28.0.10"
+      CAMRL_DDS_PEERS_2: "172.28.0.11"
+      CAMRL_DDS_PEERS_3: "172.28.0.21"
+      CAMRL_DDS_PEERS_4: "172.28.0.22"
+    networks:
+      camrl:
+        ipv4_address: 172.28.0.11
+    volumes:
+      - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
+      - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
+      - "${CAMRL_DATA:-../../data}:/data:ro"
+      - "runs:/runs"
+    depends_on: ["replay"]
+    healthcheck:
+      test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "learner", "--id", "0", "--within", "15"]
+      interval: 30s
+      timeout: 25s
+      retries: 3
+      start_period: 60s
+    restart: on-failure
+    deploy:
+      placement:
+        constraints: ["node.labels.camrl.learner == true"]
+
+  actor-1:
+    image: camrl:latest
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data", "--ledger", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/actor-0.ledger"]
+    environment:
+      CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
+      CAMRL_DDS_IFACE: "eth0"
+      CAMRL_DDS_PEERS_1: "172.28.0.10"
+      CAMRL_DDS_PEERS_2: "172.28.0.11"
+      CAMRL_DDS_PEERS_3: "172.28.0.21"
+      CAMRL_DDS_PEERS_4: "172.28.0.22"
+    networks:
+      camrl:
+        ipv4_address: 172.28.0.21
+    volumes:
+      - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
+      - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
+      - "${CAMRL_DATA:-../../data}:/data:ro"
+      - "runs:/runs"
+    depends_on: ["replay"]
+    healthcheck:
+      test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "actor", "--id", "0", "--within", "15"]
+      interval: 30s
+      timeout: 25s
+      retries: 3
+      start_period: 60s
+    restart: on-failure
+
+  actor-2:
+    image: camrl:latest
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "1", "--actors", "2", "--data", "/data", "--ledger", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/actor-1.ledger"]
+    environment:
+      CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
+      CAMRL_DDS_IFACE: "eth0"
+      CAMRL_DDS_PEERS_1: "172.28.0.10"
+      CAMRL_DDS_PEERS_2: "172.28.0.11"
+      CAMRL_DDS_PEERS_3: "172.28.0.21"
+      CAMRL_DDS_PEERS_4: "172.28.0.22"
+    networks:
+      camrl:
+        ipv4_address: 172.28.0.22
+    volumes:
+      - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
+      - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
+      - "${CAMRL_DATA:-../../data}:/data:ro"
+      - "runs:/runs"
+    depends_on: ["replay"]
+    healthcheck:
+      test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "actor", "--id", "1", "--within", "15"]
+      interval: 30s
+      timeout: 25s
+      retries: 3
+      start_period: 60s
+    restart: on-failure
