@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/frame.h"
 #include "common/nn/augment.h"
 #include "common/nn/ddpg_learner.h"
@@ -107,7 +108,13 @@ Status Run(const Options& o) {
   nn::DdqnLearner ddqn(dq);
   nn::DdqnBatch db{obs.data(), actions.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
+  // Eight measurements of about o.seconds of CPU each: progress counts them.
+  ProgressOptions progress;
+  progress.unit = "parts";
+  ProgressBar bar("bench nn", 8, progress);
+  bar.Update(0, "DDQN updates");
   const Rates ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
+  bar.Update(1, "DDQN dueling");
 
   // Improvements beyond the paper, each beside the plain DDQN figure above: the dueling
   // head, and the learner's random-shift augmentation of s and s' (pad 4) + the update.
@@ -125,10 +132,12 @@ Status Run(const Options& o) {
   nn::DdqnLearner ddqn_aug(dq);
   nn::DdqnBatch ab{aug_obs.data(), actions.data(), rewards.data(), aug_next.data(),
                    discounts.data(), batch};
+  bar.Update(2, "DDQN + shift augment");
   const Rates augment_rate = Rate(o.seconds, [&] {
     shift_batch();
     ddqn_aug.Update(ab);
   });
+  bar.Update(3, "shift alone");
   const Rates shift_rate = Rate(o.seconds / 4, shift_batch);
 
   nn::DdpgOptions dp;
@@ -136,16 +145,22 @@ Status Run(const Options& o) {
   nn::DdpgLearner ddpg(dp);
   nn::DdpgBatch pb{obs.data(), cont.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
+  bar.Update(4, "DDPG updates");
   const Rates ddpg_rate = Rate(o.seconds, [&] { ddpg.Update(pb); });
 
   std::vector<float> q(batch * 7);
   nn::QNetwork& net = ddqn.online();
+  bar.Update(5, "inferences, batch 1");
   const Rates infer1 =
       Rate(o.seconds, [&] { net.Predict(nn::Observations::Frames(obs.data(), 1), q.data()); });
+  bar.Update(6, "inferences, batch 32");
   const Rates infer32 = Rate(o.seconds, [&] {
     net.Predict(nn::Observations::Frames(obs.data(), batch), q.data());
   }) * batch;
+  bar.Update(7, "GEMM roof");
   const Rates roof = GemmRoofUpdatesPerSecond(o.seconds);
+  bar.set_done(8);
+  bar.Finish();
   double load = -1;
   if (FILE* f = std::fopen("/proc/loadavg", "r")) {
     if (std::fscanf(f, "%lf", &load) != 1) load = -1;
