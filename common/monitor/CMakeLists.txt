@@ -13,7 +13,7 @@ camrl_add_test(monitor_model_test SOURCES monitor_model_test.cc
 
 # Real processes: a tiny `camrl run` on DDS domain 208, nothing on domain 209.
 camrl_add_test(monitor_run_test SOURCES monitor_run_test.cc
-               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess monitor)
+               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess)
 if(CAMRL_BUILD_TESTS)
   add_dependencies(monitor_run_test camrl)
 endif()
