@@ -128,7 +128,7 @@ Status RunMonitor(const MonitorArgs& args) {
                                        : "every process silent for " + std::to_string(int(args.stale_after_s)) + " s";
           break;
         }
-        next_draw += milliseconds(static_cast<long>(args.refresh_s * 1000));
+        next_draw = Clock::now() + milliseconds(static_cast<long>(args.refresh_s * 1000));
       }
       if (term.WaitForQuitKey(milliseconds(100))) break;
     }
