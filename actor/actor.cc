@@ -1,6 +1,12 @@
 #include "actor/actor.h"
 
+#include <fcntl.h>
+#include <sys/mman.h>
+#include <unistd.h>
+
+#include <cerrno>
 #include <chrono>
+#include <cstring>
 #include <cstdio>
 #include <deque>
 #include <string>
@@ -73,6 +79,73 @@ class StopWatcher {
   std::thread thread_;
 };
 
+// The actor's half of the chunk accounting, in a file mapping that outlives a SIGKILL (the
+// pages belong to the kernel's page cache). Text, fixed width, one 64-byte slot per
+// incarnation after a 64-byte header; common/cli/run_accounting.cc reads it:
+//   "camrl-actor-ledger 1 actor <id>"
+//   "incarnation <n> published <20 digits> state <r|c|f>"
+// published = chunks handed to ChunkWriter::Write (counted before the call, uncounted when
+// it is cancelled); state r = running or died, c = stopped after a successful flush,
+// f = stopped with a failure.
+class LedgerFile {
+ public:
+  static constexpr int kSlot = 64;
+  static constexpr int kSlots = 255;
+  static constexpr std::size_t kSize = kSlot * (kSlots + 1);
+
+  static StatusOr<std::unique_ptr<LedgerFile>> Open(const std::string& path, std::uint32_t actor_id) {
+    const int fd = ::open(path.c_str(), O_RDWR | O_CREAT, 0644);
+    if (fd < 0) return InvalidArgumentError("actor ledger " + path + ": cannot open: " + std::strerror(errno));
+    if (::ftruncate(fd, kSize) != 0) {
+      ::close(fd);
+      return InternalError("actor ledger " + path + ": cannot size: " + std::strerror(errno));
+    }
+    void* p = ::mmap(nullptr, kSize, PROT_READ | PROT_WRITE, MAP_SHARED, fd, 0);
+    ::close(fd);
+    if (p == MAP_FAILED) return InternalError("actor ledger " + path + ": mmap failed: " + std::strerror(errno));
+    std::unique_ptr<LedgerFile> f(new LedgerFile(static_cast<char*>(p)));
+    char head[kSlot];
+    std::snprintf(head, sizeof head, "camrl-actor-ledger 1 actor %u", actor_id);
+    if (std::strncmp(f->base_, head, std::strlen(head)) != 0) {  // new (or foreign) file
+      std::memset(f->base_, ' ', kSize);
+      f->Line(0, head);
+    }
+    int slot = 1;
+    while (slot < kSlots && std::strncmp(f->base_ + slot * kSlot, "incarnation", 11) == 0) ++slot;
+    f->slot_ = slot;  // the last slot is reused when full (documented limit: 254 restarts)
+    f->Update('r');
+    return f;
+  }
+  ~LedgerFile() { ::munmap(base_, kSize); }
+
+  void Published(std::int64_t delta) {
+    published_ = static_cast<std::uint64_t>(static_cast<std::int64_t>(published_) + delta);
+    Update(state_);
+  }
+  void Finish(bool clean) { Update(clean ? 'c' : 'f'); }
+
+ private:
+  explicit LedgerFile(char* base) : base_(base) {}
+  void Line(int slot, const char* text) {
+    char* dst = base_ + slot * kSlot;
+    const std::size_t n = std::min<std::size_t>(std::strlen(text), kSlot - 1);
+    std::memcpy(dst, text, n);
+    std::memset(dst + n, ' ', kSlot - 1 - n);
+    dst[kSlot - 1] = '\n';
+  }
+  void Update(char state) {
+    state_ = state;
+    char line[kSlot];
+    std::snprintf(line, sizeof line, "incarnation %d published %020llu state %c", slot_ - 1,
+                  static_cast<unsigned long long>(published_), state);
+    Line(slot_, line);
+  }
+  char* base_;
+  int slot_ = 1;
+  std::uint64_t published_ = 0;
+  char state_ = 'r';
+};
+
 }  // namespace
 
 StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, std::uint32_t id,
@@ -127,6 +200,11 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   CAMRL_ASSIGN_OR_RETURN(auto stats_in, transport::StatsSubscriber::Create(participant));
   CAMRL_ASSIGN_OR_RETURN(auto control, transport::ControlChannel::Create(participant));
 
+  std::unique_ptr<LedgerFile> ledger;
+  if (!o.ledger_path.empty()) {
+    CAMRL_ASSIGN_OR_RETURN(ledger, LedgerFile::Open(o.ledger_path, o.id));
+  }
+
   std::atomic<bool> cancel{false};
   StopWatcher watcher(control.get(), stop, &cancel);
 
@@ -176,6 +254,33 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   }
 
   GlobalStepEstimator global(o.num_actors);
+  // The global step: the replay's inserted count, or the learner's env steps (which
+  // survive in its checkpoint), whichever is larger; the estimator never goes back.
+  auto read_global = [&](std::uint64_t own) {
+    bool any = false;
+    for (const auto& r : stats_in->Latest()) {
+      if (r.role == "replay") {
+        global.OnReplayInserted(std::uint64_t(r.Get(kReplayInsertedStat)), own);
+        any = true;
+      } else if (r.role == "learner") {
+        global.OnReplayInserted(std::uint64_t(r.Get("env_steps")), own);
+        any = true;
+      }
+    }
+    return any;
+  };
+  // A restarted actor must continue the exploration schedule, not restart it at
+  // epsilon_start: wait (briefly) for the first report of the global step.
+  {
+    const auto until = Clock::now() + std::chrono::milliseconds(static_cast<long>(o.wait_for_global_step_s * 1000));
+    while (!cancel.load() && !read_global(0) && Clock::now() < until) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+    if (!o.quiet && global.has_replay_report()) {
+      std::printf("actor %u: global step %llu at start\n", o.id, (unsigned long long)global.Estimate(0));
+      std::fflush(stdout);
+    }
+  }
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
   EpisodeWindow window;
   ActorSummary s;
@@ -227,9 +332,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     auto now = Clock::now();
     if (Seconds(now - last_replay_poll) >= 0.25) {
       last_replay_poll = now;
-      for (const auto& r : stats_in->Latest()) {
-        if (r.role == "replay") global.OnReplayInserted(std::uint64_t(r.Get(kReplayInsertedStat)), s.env_steps);
-      }
+      read_global(s.env_steps);
     }
     const std::uint64_t g = global.Estimate(s.env_steps);
     if (continuous) {
@@ -262,9 +365,16 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         // Credit from the replay (flow_channel.h); short waits so a stop is honoured.
         while (!cancel.load() && !flow->WaitUntilAccepting(std::chrono::milliseconds(50))) {
         }
+        // No replay (it died and is being restarted): wait rather than write into the void.
+        while (!cancel.load() && !writer->WaitForReader(std::chrono::milliseconds(50))) {
+        }
         if (cancel.load()) break;
+        if (ledger) ledger->Published(+1);
         Status ws = writer->Write(&chunk, &cancel);
-        if (ws.code() == StatusCode::kCancelled) break;
+        if (ws.code() == StatusCode::kCancelled) {
+          if (ledger) ledger->Published(-1);
+          break;
+        }
         if (!ws.ok()) failure = ws.WithContext("publishing a chunk");
       }
       if (r.done) {
@@ -293,6 +403,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   // Hand everything already written to the replay before going away.
   Status fs = writer->Flush(std::chrono::milliseconds(2000));
   if (!fs.ok()) std::fprintf(stderr, "actor %u: flushing chunks: %s\n", o.id, fs.ToString().c_str());
+  if (ledger) ledger->Finish(fs.ok() && failure.ok());
   publish(true);
   std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
               "weights_version=%llu weights_rejected=%llu\n",

@@ -9,6 +9,9 @@
 // (flow_channel.h) says it is accepting: that is what paces the actors to the learner.
 // ChunkWriter::Write still blocks if the replay pushes back through DDS.
 //
+// Before each chunk write the actor also waits for a matched replay reader, so chunks are
+// never written into the void while the replay is down (a restarted replay is waited for).
+//
 // Stats (StatsPublisher "actor", id, about once a second): env_steps, episodes,
 // mean_final_error and mean_episode_reward (last 100 episodes), steps_per_s,
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
@@ -21,6 +24,7 @@
 #include <atomic>
 #include <cstdint>
 #include <memory>
+#include <string>
 
 #include "common/env/env.h"
 #include "common/env/env_data.h"
@@ -46,6 +50,13 @@ struct ActorOptions {
   bool quiet = false;        // no progress lines on stdout
   double stats_every_s = 1.0;
   double print_every_s = 5.0;
+  // Ledger file (run_accounting.h): this process's count of chunks handed to DDS, kept in
+  // a shared file mapping so it survives a SIGKILL; one slot per incarnation (start) of
+  // this actor id. "" = none.
+  std::string ledger_path;
+  // At start, wait up to this long for the replay's (or learner's) step count, so that a
+  // restarted actor continues the exploration schedule instead of restarting it.
+  double wait_for_global_step_s = 3.0;
 };
 
 // Reads actor.*, env.*, replay.chunk_length and learner.{activation,regularisation}.

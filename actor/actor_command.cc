@@ -25,6 +25,7 @@ struct ActorFlags {
   int num_envs = 0;
   int actors = 0;
   bool quiet = false;
+  std::string ledger;
 };
 
 Status RunActorCommand(const ActorFlags& f) {
@@ -38,6 +39,7 @@ Status RunActorCommand(const ActorFlags& f) {
   CAMRL_ASSIGN_OR_RETURN(actor::ActorOptions options,
                          actor::ActorOptionsFromConfig(config, f.id, f.actors, f.num_envs));
   options.quiet = f.quiet;
+  options.ledger_path = f.ledger;
 
   data::LoadOptions lo;
   const bool dcs = options.kind == env::EnvKind::kDcs;
@@ -82,6 +84,9 @@ void AddActorCommand(CLI::App& app) {
                   "Number of actors of the experiment (overrides run.actors; Ape-X epsilons and "
                   "the global-step fallback)")->check(CLI::Range(1, 1024));
   cmd->add_flag("--quiet", flags->quiet, "No progress lines");
+  cmd->add_option("--ledger", flags->ledger,
+                  "File counting the chunks this actor id published, one slot per start (survives "
+                  "SIGKILL; `camrl run` reads it for the chunk accounting)");
   cmd->callback([flags] { ExitOnError("actor", RunActorCommand(*flags)); });
 }
 

@@ -24,6 +24,6 @@ add_library(camrl_cli_experiment cli/experiment_flags.cc)
 target_link_libraries(camrl_cli_experiment PUBLIC camrl_cli_base camrl_config)
 
 add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
-  cli/run_progress.cc cli/run_orchestrator.cc)
+  cli/run_progress.cc cli/run_orchestrator.cc cli/run_accounting.cc)
 target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config
-  PRIVATE camrl_config camrl_data camrl_transport)
+  PRIVATE camrl_config camrl_data camrl_transport nlohmann_json::nlohmann_json)

@@ -315,7 +315,9 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
       }
       continue;
     }
-    env_steps_ = batch_.inserted_total;
+    // Never backwards: after a replay restart without a snapshot its count starts again,
+    // but the actors' exploration schedule (which also reads this figure) must not.
+    env_steps_ = std::max<std::uint64_t>(env_steps_, batch_.inserted_total);
     replay_size_ = batch_.replay_size;
     last_loss_ = u->loss;
     last_mean_q_ = u->mean_q;

@@ -1,6 +1,6 @@
 # replay/: the replay-buffer service. camrl_replay_core knows nothing of DDS (only the plain
 # message structs); camrl_replay_service glues it to the transport.
-add_library(camrl_replay_core replay_table.cc replay_snapshot.cc rate_limiter.cc)
+add_library(camrl_replay_core replay_table.cc replay_snapshot.cc rate_limiter.cc chunk_ledger.cc)
 target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threads::Threads)
 
 add_library(camrl_replay_service replay_service.cc)
@@ -12,3 +12,5 @@ target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_cli_experimen
 camrl_add_test(replay_table_test SOURCES replay_table_test.cc LIBS camrl_replay_core)
 camrl_add_test(rate_limiter_test SOURCES rate_limiter_test.cc LIBS camrl_replay_core)
 camrl_add_test(replay_service_test SOURCES replay_service_test.cc LIBS camrl_replay_service LABELS dds)
+camrl_add_test(chunk_ledger_test SOURCES chunk_ledger_test.cc LIBS camrl_replay_core)
+camrl_add_test(replay_restore_test SOURCES replay_restore_test.cc LIBS camrl_replay_core)

@@ -19,6 +19,7 @@
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
 #include "common/transport/validate.h"
+#include "replay/chunk_ledger.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"
 
@@ -54,6 +55,13 @@ struct ReplayService::Impl {
   std::atomic<std::uint64_t> rejected_by_reason[static_cast<int>(ChunkRejectReason::kCount)] = {};
   std::atomic<std::uint64_t> chunks_missing{0};  // sequence gaps per actor (should stay 0)
   std::unordered_map<std::uint32_t, std::uint64_t> next_sequence;  // reader thread only
+  // Where every chunk went (chunk_ledger.h). The inserter holds ledger_mu across a table
+  // insert and its ledger entry, so a snapshot (taken under ledger_mu) sees both or neither.
+  mutable std::mutex ledger_mu;
+  ChunkLedger ledger;  // guarded by ledger_mu
+  std::atomic<bool> draining{false};  // stopping: chunks still arriving are discarded, counted
+  std::atomic<std::uint64_t> snapshots_written{0}, snapshot_failures{0};
+  bool restored = false;
   mutable std::mutex log_mu;
   std::string last_rejection;  // guarded by log_mu
 
@@ -62,7 +70,13 @@ struct ReplayService::Impl {
   std::mutex staging_mu;
   std::condition_variable chunk_cv;  // inserter: a chunk was staged, or stopping
   std::condition_variable space_cv;  // reader: a slot was freed, or stopping
-  std::deque<transport::TrajectoryChunk> staging;  // guarded by staging_mu
+  // A rejected chunk stays in the queue as a tombstone (frames dropped) so that the ledger
+  // sees each actor's chunks in arrival order.
+  struct Staged {
+    transport::TrajectoryChunk chunk;
+    bool rejected = false;
+  };
+  std::deque<Staged> staging;  // guarded by staging_mu
   std::atomic<std::uint64_t> staged{0}, max_staged{0};
   std::atomic<std::uint64_t> staging_full_waits{0}, staging_full_blocked_ns{0}, chunks_discarded{0};
 
@@ -92,7 +106,11 @@ struct ReplayService::Impl {
     if (inserter_thread.joinable()) inserter_thread.join();
     if (flow_thread.joinable()) flow_thread.join();
     std::lock_guard<std::mutex> lock(staging_mu);
-    chunks_discarded.fetch_add(staging.size());
+    std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+    for (const Staged& st : staging) {
+      ledger.Account(st.chunk.actor_id, st.chunk.sequence, st.rejected ? ChunkFate::kRejected : ChunkFate::kDiscarded);
+      if (!st.rejected) chunks_discarded.fetch_add(1);
+    }
     staging.clear();
     staged = 0;
   }
@@ -114,8 +132,27 @@ struct ReplayService::Impl {
 
     ChunkRejectReason reason;
     Status s = transport::ValidateChunk(chunk, limits, &reason);
-    if (!s.ok()) {
+    const bool rejected = !s.ok();
+    if (rejected) {
       Reject(reason, "actor " + std::to_string(chunk.actor_id) + " " + s.message());
+      transport::TrajectoryChunk tombstone;
+      tombstone.actor_id = chunk.actor_id;
+      tombstone.sequence = chunk.sequence;
+      chunk = std::move(tombstone);
+    }
+    if (draining.load()) {  // stopping: never inserted, but accounted for
+      std::lock_guard<std::mutex> lock(staging_mu);
+      std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+      if (staging.empty()) {  // the inserter has stopped; the queue is drained by Shutdown otherwise
+        ledger.Account(chunk.actor_id, chunk.sequence, rejected ? ChunkFate::kRejected : ChunkFate::kDiscarded);
+        if (!rejected) chunks_discarded.fetch_add(1);
+        return;
+      }
+      transport::TrajectoryChunk tombstone;  // keep the arrival order, not the frames
+      tombstone.actor_id = chunk.actor_id;
+      tombstone.sequence = chunk.sequence;
+      staging.push_back({std::move(tombstone), rejected});
+      staged = staging.size();
       return;
     }
     {
@@ -126,7 +163,7 @@ struct ReplayService::Impl {
         while (staging.size() >= staging_capacity && !stopping.load()) space_cv.wait_for(lock, kWaitSlice);
         staging_full_blocked_ns.fetch_add(NanosSince(t0));
       }
-      staging.push_back(std::move(chunk));
+      staging.push_back({std::move(chunk), rejected});
       staged = staging.size();
       if (staging.size() > max_staged.load()) max_staged = staging.size();
     }
@@ -137,24 +174,33 @@ struct ReplayService::Impl {
   // Inserter thread: the front chunk waits for the limiter, is inserted, then popped.
   void InserterLoop() {
     for (;;) {
-      const transport::TrajectoryChunk* chunk = nullptr;
+      const Staged* item = nullptr;
       {
         std::unique_lock<std::mutex> lock(staging_mu);
-        chunk_cv.wait(lock, [&] { return stopping.load() || !staging.empty(); });
-        if (stopping.load()) return;
-        chunk = &staging.front();
+        chunk_cv.wait(lock, [&] { return stopping.load() || draining.load() || !staging.empty(); });
+        if (stopping.load() || draining.load()) return;
+        item = &staging.front();
       }
-      const int n = chunk->num_steps();
-      for (;;) {
-        Status w = limiter->AwaitCanInsert(n, kWaitSlice);
-        if (w.ok()) break;
-        if (w.code() == StatusCode::kCancelled || stopping.load()) return;  // left staged: discarded
-      }
-      if (table->Insert(*chunk).ok()) {
-        limiter->RecordInsert(n);
-        chunks_stored.fetch_add(1);
-      } else {  // cannot happen after ValidateChunk; counted anyway
-        Reject(ChunkRejectReason::kFieldSize, "table refused a validated chunk");
+      const transport::TrajectoryChunk* chunk = &item->chunk;
+      if (item->rejected) {
+        std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+        ledger.Account(chunk->actor_id, chunk->sequence, ChunkFate::kRejected);
+      } else {
+        const int n = chunk->num_steps();
+        for (;;) {
+          Status w = limiter->AwaitCanInsert(n, kWaitSlice);
+          if (w.ok()) break;
+          if (w.code() == StatusCode::kCancelled || stopping.load() || draining.load()) return;  // left staged: discarded
+        }
+        std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+        if (table->Insert(*chunk).ok()) {
+          limiter->RecordInsert(n);
+          chunks_stored.fetch_add(1);
+          ledger.Account(chunk->actor_id, chunk->sequence, ChunkFate::kStored);
+        } else {  // cannot happen after ValidateChunk; counted anyway
+          Reject(ChunkRejectReason::kFieldSize, "table refused a validated chunk");
+          ledger.Account(chunk->actor_id, chunk->sequence, ChunkFate::kRejected);
+        }
       }
       {
         std::lock_guard<std::mutex> lock(staging_mu);
@@ -171,7 +217,7 @@ struct ReplayService::Impl {
     f.staged_chunks = static_cast<std::uint32_t>(staged.load());
     f.staging_capacity = static_cast<std::uint32_t>(staging_capacity);
     f.inserted_total = limiter->counters().inserted;
-    f.accepting = !stopping.load() && f.staged_chunks < low_watermark && limiter->CanInsert(limits.max_steps);
+    f.accepting = !stopping.load() && !draining.load() && f.staged_chunks < low_watermark && limiter->CanInsert(limits.max_steps);
     return f;
   }
 
@@ -219,6 +265,59 @@ struct ReplayService::Impl {
     PokeFlow();  // the sample may have made room for an insert
     return table->Sample(request.batch_size, reply);
   }
+
+  // Table + ledger at one instant, written atomically to `path`.
+  Status Snapshot(const std::string& path) {
+    std::string data;
+    {
+      std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+      data = table->EncodeSnapshot(ledger.Serialize());
+    }
+    Status s = ReplayTable::WriteSnapshotFile(path, data);
+    (s.ok() ? snapshots_written : snapshot_failures).fetch_add(1);
+    return s;
+  }
+
+  std::string AccountingJson() {
+    std::string ledger_json;
+    IncarnationLedger t;
+    {
+      std::lock_guard<std::mutex> ledger_lock(ledger_mu);
+      ledger_json = ledger.ToJson();
+      t = ledger.Totals();
+    }
+    const auto lc = limiter->counters();
+    char head[1024];
+    std::snprintf(head, sizeof head,
+                  "{\"insert_waits\": %llu, \"insert_blocked_s\": %.3f, \"sample_waits\": %llu, "
+                  "\"sample_blocked_s\": %.3f, \"max_staged\": %llu, \"staging_capacity\": %llu, "
+                  "\"table_size\": %llu, \"table_capacity\": %u, \"frame_capacity\": %llu, "
+                  "\"transitions_inserted\": %llu, \"transitions_sampled\": %llu, "
+                  "\"chunks_received\": %llu, \"chunks_staged\": %llu, \"numbered\": %llu, \"stored\": %llu, "
+                  "\"rejected\": %llu, \"discarded\": %llu, \"lost\": %llu, \"snapshots_written\": %llu, "
+                  "\"restored_from_snapshot\": %s, \"ledger\": ",
+                  (unsigned long long)lc.insert_waits, lc.insert_blocked_ns * 1e-9,
+                  (unsigned long long)lc.sample_waits, lc.sample_blocked_ns * 1e-9,
+                  (unsigned long long)max_staged.load(), (unsigned long long)staging_capacity,
+                  (unsigned long long)table->size(), table->capacity(),
+                  (unsigned long long)table->frame_capacity(), (unsigned long long)lc.inserted,
+                  (unsigned long long)lc.sampled,
+                  (unsigned long long)chunks_received.load(), (unsigned long long)staged.load(),
+                  (unsigned long long)t.numbered, (unsigned long long)t.stored, (unsigned long long)t.rejected,
+                  (unsigned long long)t.discarded, (unsigned long long)t.lost,
+                  (unsigned long long)snapshots_written.load(), restored ? "true" : "false");
+    return std::string(head) + ledger_json + "}\n";
+  }
+
+  void WriteAccounting() {
+    if (options.accounting_path.empty()) return;
+    const std::string tmp = options.accounting_path + ".tmp";
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    if (f == nullptr) return;
+    const std::string json = AccountingJson();
+    const bool ok = std::fwrite(json.data(), 1, json.size(), f) == json.size();
+    if (std::fclose(f) == 0 && ok) std::rename(tmp.c_str(), options.accounting_path.c_str());
+  }
 };
 
 ReplayService::ReplayService(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -259,11 +358,25 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentC
   lo.max_sample = static_cast<int>(config.learner().batch());
   CAMRL_ASSIGN_OR_RETURN(impl->limiter, RateLimiter::Create(lo));
   if (!rc.snapshot_path().empty() && access(rc.snapshot_path().c_str(), F_OK) == 0) {
-    CAMRL_RETURN_IF_ERROR(impl->table->RestoreSnapshot(rc.snapshot_path()));
+    std::string extra;
+    CAMRL_RETURN_IF_ERROR(impl->table->RestoreSnapshot(rc.snapshot_path(), &extra));
+    if (!extra.empty()) {
+      StatusOr<ChunkLedger> ledger = ChunkLedger::Parse(extra);
+      if (!ledger.ok()) return ledger.status().WithContext("replay snapshot " + rc.snapshot_path());
+      impl->ledger = std::move(*ledger);
+    }
+    impl->ledger.CountRestore();
+    impl->restored = true;
     const auto tc = impl->table->counters();
     impl->limiter->RestoreCounts(tc.inserted, tc.sampled);
-    std::printf("camrl replay: restored %llu transitions from %s\n",
-                static_cast<unsigned long long>(impl->table->size()), rc.snapshot_path().c_str());
+    const IncarnationLedger t = impl->ledger.Totals();
+    std::printf("camrl replay: restored %llu transitions from %s (inserted %llu, sampled %llu; chunks numbered=%llu "
+                "stored %llu, rejected %llu, lost before %llu); sampling resumes at once\n",
+                static_cast<unsigned long long>(impl->table->size()), rc.snapshot_path().c_str(),
+                static_cast<unsigned long long>(tc.inserted), static_cast<unsigned long long>(tc.sampled),
+                static_cast<unsigned long long>(t.numbered), static_cast<unsigned long long>(t.stored), static_cast<unsigned long long>(t.rejected),
+                static_cast<unsigned long long>(t.lost));
+    std::fflush(stdout);
   }
 
   CAMRL_ASSIGN_OR_RETURN(transport::Participant p, transport::Participant::Create(config.domain_id(), config.name()));
@@ -315,7 +428,19 @@ std::vector<std::pair<std::string, double>> ReplayService::Stats() const {
       {"chunks_discarded_at_stop", double(s.chunks_discarded.load())},
       {"flow_accepting", s.flow_accepting.load() ? 1.0 : 0.0},
       {"flow_published", double(s.flow ? s.flow->published() : 0)},
+      {"snapshots_written", double(s.snapshots_written.load())},
+      {"snapshot_failures", double(s.snapshot_failures.load())},
   };
+  {
+    std::lock_guard<std::mutex> ledger_lock(s.ledger_mu);
+    const IncarnationLedger t = s.ledger.Totals();
+    v.push_back({"ledger_numbered", double(t.numbered)});
+    v.push_back({"ledger_stored", double(t.stored)});
+    v.push_back({"ledger_rejected", double(t.rejected)});
+    v.push_back({"ledger_discarded", double(t.discarded)});
+    v.push_back({"chunks_lost_since_snapshot", double(t.lost)});
+    v.push_back({"snapshot_restores", double(s.ledger.restores())});
+  }
   if (s.server) {
     const auto sc = s.server->counters();
     v.push_back({"sample_requests", double(sc.requests)});
@@ -342,6 +467,7 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
   const std::string& snapshot = s.config.replay().snapshot_path();
   const auto snapshot_period = std::chrono::seconds(s.config.replay().snapshot_every_s());
   auto next_snapshot = next + snapshot_period;
+  auto next_accounting = next;
   std::string why = "signal";
   for (;;) {
     if (stop && stop->load()) break;
@@ -356,15 +482,30 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
       next = now + period;
     }
     if (!snapshot.empty() && snapshot_period.count() > 0 && now >= next_snapshot) {
-      Status ss = s.table->SaveSnapshot(snapshot);
+      Status ss = s.Snapshot(snapshot);
       if (!ss.ok()) std::fprintf(stderr, "camrl replay: %s\n", ss.ToString().c_str());
-      next_snapshot = now + snapshot_period;
+      next_snapshot = std::chrono::steady_clock::now() + snapshot_period;
     }
+    if (now >= next_accounting) {
+      s.WriteAccounting();
+      next_accounting = now + std::max(period, milliseconds(250));
+    }
+    std::this_thread::sleep_for(milliseconds(20));
+  }
+  // Stop inserting, but keep taking (and counting as discarded) what actors still send
+  // until they are gone or options.drain_timeout passes, so no chunk goes unaccounted.
+  s.draining = true;
+  s.chunk_cv.notify_all();
+  s.limiter->Cancel();
+  s.PokeFlow();
+  const auto drain_until = std::chrono::steady_clock::now() + s.options.drain_timeout;
+  while (s.reader && s.reader->matched_writers() > 0 && std::chrono::steady_clock::now() < drain_until) {
     std::this_thread::sleep_for(milliseconds(20));
   }
   s.Shutdown();
   (void)s.stats->Publish(Stats());
-  if (!snapshot.empty()) CAMRL_RETURN_IF_ERROR(s.table->SaveSnapshot(snapshot));
+  if (!snapshot.empty()) CAMRL_RETURN_IF_ERROR(s.Snapshot(snapshot));
+  s.WriteAccounting();
   std::printf("camrl replay: stopped (%s): %llu chunks received, %llu stored, %llu rejected, %llu missing, "
               "%llu discarded at stop, %llu staging-full waits\n",
               why.c_str(), static_cast<unsigned long long>(s.chunks_received.load()),

@@ -17,8 +17,13 @@
 //    the sampled frames straight into the reply's buffers;
 //  - Run() publishes the "replay" stats every replay.stats_every_s seconds and returns on
 //    the caller's stop flag (SIGINT/SIGTERM) or a stop on the control topic;
-//  - with replay.snapshot_path set, the table is restored from it at start-up when the file
-//    exists, saved every replay.snapshot_every_s seconds (0 = never) and at a clean stop.
+//  - with replay.snapshot_path set, the table, its sampler RNG, the rate limiter's
+//    inserted/sampled counts and the chunk ledger are restored from it at start-up when
+//    the file exists (sampling resumes at once when the restored table allows it), saved
+//    every replay.snapshot_every_s seconds (0 = never) and at a clean stop (SIGTERM too);
+//  - every chunk is accounted for per actor (chunk_ledger.h): stored, rejected, discarded
+//    at stop, or lost (sequence numbers that never arrived, e.g. taken by a replay process
+//    that died after its last snapshot); see ReplayServiceOptions::accounting_path.
 #ifndef CAMRL_REPLAY_REPLAY_SERVICE_H_
 #define CAMRL_REPLAY_REPLAY_SERVICE_H_
 
@@ -45,6 +50,12 @@ struct ReplayServiceOptions {
   int low_watermark = 0;
   // The flow state is republished at least this often even when unchanged.
   std::chrono::milliseconds flow_heartbeat{100};
+  // JSON file of the chunk accounting (chunk_ledger.h), rewritten atomically about every
+  // stats period, at every snapshot and at stop; "" = none.
+  std::string accounting_path;
+  // At a stop, chunks still arriving are taken and counted as discarded until no actor's
+  // writer is matched any more or this much time has passed.
+  std::chrono::milliseconds drain_timeout{3000};
 };
 
 class ReplayService {

@@ -1,6 +1,7 @@
 // ReplayTable snapshots: a small binary file
-//   "CAMRLRP1" | u32 capacity, max_chunk_steps, action_dim | u64 next_frame, begin, end,
-//   inserted, evicted, sampled | u32 rng text length, rng text | live transitions (obs_frame,
+//   "CAMRLRP2" | u32 capacity, max_chunk_steps, action_dim | u64 next_frame, begin, end,
+//   inserted, evicted, sampled | u32 rng text length, rng text | u32 extra length, extra
+//   (the caller's state, e.g. the chunk ledger) | live transitions (obs_frame,
 //   action, reward, terminal, continuous actions) | frames [first live obs frame, next_frame)
 //   | u64 PayloadChecksum of everything before it.
 #include <fcntl.h>
@@ -16,7 +17,8 @@
 namespace camrl::replay {
 namespace {
 
-constexpr char kMagic[8] = {'C', 'A', 'M', 'R', 'L', 'R', 'P', '1'};
+constexpr char kMagic[8] = {'C', 'A', 'M', 'R', 'L', 'R', 'P', '2'};
+constexpr char kMagicV1[8] = {'C', 'A', 'M', 'R', 'L', 'R', 'P', '1'};  // no extra section
 
 template <typename T>
 void Put(std::string* out, const T& v) {
@@ -50,7 +52,9 @@ class Reader {
 
 }  // namespace
 
-Status ReplayTable::SaveSnapshot(const std::string& path) const {
+Status ReplayTable::SaveSnapshot(const std::string& path) const { return WriteSnapshotFile(path, EncodeSnapshot("")); }
+
+std::string ReplayTable::EncodeSnapshot(const std::string& extra) const {
   std::string out;
   {
     std::lock_guard<std::mutex> lock(mu_);
@@ -65,6 +69,8 @@ Status ReplayTable::SaveSnapshot(const std::string& path) const {
     rng << rng_;
     Put(&out, static_cast<std::uint32_t>(rng.str().size()));
     out += rng.str();
+    Put(&out, static_cast<std::uint32_t>(extra.size()));
+    out += extra;
     const std::uint32_t dim = options_.action_dim;
     for (std::uint64_t id = begin_; id < end_; ++id) {
       const std::uint64_t slot = id % options_.capacity;
@@ -81,7 +87,10 @@ Status ReplayTable::SaveSnapshot(const std::string& path) const {
     }
   }
   Put(&out, transport::PayloadChecksum(reinterpret_cast<const std::uint8_t*>(out.data()), out.size()));
+  return out;
+}
 
+Status ReplayTable::WriteSnapshotFile(const std::string& path, const std::string& out) {
   const std::string tmp = path + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
   if (fd < 0) return NotFoundError("replay snapshot " + tmp + ": cannot create: " + std::strerror(errno));
@@ -101,14 +110,15 @@ Status ReplayTable::SaveSnapshot(const std::string& path) const {
   return Status::Ok();
 }
 
-Status ReplayTable::RestoreSnapshot(const std::string& path) {
+Status ReplayTable::RestoreSnapshot(const std::string& path, std::string* extra) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError("replay snapshot " + path + ": cannot open");
   std::stringstream buf;
   buf << in.rdbuf();
   const std::string data = buf.str();
   const std::string where = "replay snapshot " + path;
-  if (data.size() < 8 + 8 || std::memcmp(data.data(), kMagic, 8) != 0) {
+  const bool v1 = data.size() >= 8 && std::memcmp(data.data(), kMagicV1, 8) == 0;
+  if (data.size() < 8 + 8 || (!v1 && std::memcmp(data.data(), kMagic, 8) != 0)) {
     return DataLossError(where + ": not a camrl replay snapshot");
   }
   std::uint64_t stored_sum;
@@ -118,7 +128,7 @@ Status ReplayTable::RestoreSnapshot(const std::string& path) {
   }
   const std::string body = data.substr(8, data.size() - 16);
   Reader r(body, path);
-  std::uint32_t capacity, k, dim;
+  std::uint32_t capacity = 0, k = 0, dim = 0;
   CAMRL_RETURN_IF_ERROR(r.Get(&capacity));
   CAMRL_RETURN_IF_ERROR(r.Get(&k));
   CAMRL_RETURN_IF_ERROR(r.Get(&dim));
@@ -141,6 +151,13 @@ Status ReplayTable::RestoreSnapshot(const std::string& path) {
   CAMRL_RETURN_IF_ERROR(r.Get(&rng_len));
   std::string rng_text(rng_len, '\0');
   CAMRL_RETURN_IF_ERROR(r.Bytes(rng_text.data(), rng_len));
+  std::string extra_text;
+  if (!v1) {
+    std::uint32_t extra_len;
+    CAMRL_RETURN_IF_ERROR(r.Get(&extra_len));
+    extra_text.resize(extra_len);
+    CAMRL_RETURN_IF_ERROR(r.Bytes(extra_text.data(), extra_len));
+  }
   if (end < begin || end - begin > capacity) return DataLossError(where + ": bad transition range");
   std::vector<Transition> ts(end - begin);
   std::vector<float> cont((end - begin) * dim);
@@ -176,6 +193,7 @@ Status ReplayTable::RestoreSnapshot(const std::string& path) {
   end_ = end;
   counters_ = c;
   rng_ = rng;
+  if (extra != nullptr) *extra = std::move(extra_text);
   return Status::Ok();
 }
 

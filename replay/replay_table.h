@@ -60,10 +60,16 @@ class ReplayTable {
   // Writes the whole state (live transitions, the frames they use, counters, RNG) to
   // `path` atomically (temp file + fsync + rename). Inserts and samples wait meanwhile.
   Status SaveSnapshot(const std::string& path) const;
+  // The same in two steps, so a caller can capture its own state (`extra`, e.g. the chunk
+  // ledger) at the same instant as the table: EncodeSnapshot holds the table's mutex
+  // while it copies; WriteSnapshotFile does the file work without it.
+  std::string EncodeSnapshot(const std::string& extra) const;
+  static Status WriteSnapshotFile(const std::string& path, const std::string& data);
   // Replaces the state with a snapshot written by SaveSnapshot for a table with the same
-  // capacity, chunk length and action_dim. DataLoss on a truncated/corrupt file,
-  // InvalidArgument on mismatching options; the table is unchanged on error.
-  Status RestoreSnapshot(const std::string& path);
+  // capacity, chunk length and action_dim; *extra (if given) receives the caller's state
+  // saved with it. DataLoss on a truncated/corrupt file, InvalidArgument on mismatching
+  // options; the table is unchanged on error.
+  Status RestoreSnapshot(const std::string& path, std::string* extra = nullptr);
 
   std::uint64_t size() const;
   std::uint32_t capacity() const { return options_.capacity; }

@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/cli/run_accounting.h"
 #include "common/cli/run_process.h"
 #include "common/cli/run_progress.h"
 #include "common/transport/control_channel.h"
@@ -35,7 +36,7 @@ struct Child {
   std::string log;
   std::unique_ptr<ChildProcess> process;
   int restarts = 0;
-  Clock::time_point restart_at{};    // when a crashed actor is due to be started again
+  Clock::time_point restart_at{};    // when a crashed child is due to be started again
   bool waiting_restart = false;
   bool done = false;                 // exited 0 after the stop on the control topic
 };
@@ -77,6 +78,7 @@ class Orchestrator {
   Status ChildFailed(const Child& c);
   void StopAll(milliseconds grace);
   void ShowProgress();
+  void ReportAccounting();
   Status Finish();
 
   const RunPlan& plan_;
@@ -128,7 +130,20 @@ Status Orchestrator::ChildFailed(const Child& c) {
 void Orchestrator::ShowProgress() {
   if (!stats_) return;
   const double total = static_cast<double>(plan_.config.learner().total_updates());
-  line_.Draw(FormatProgress(SummarizeStats(stats_->Latest(), Since(start_), total)));
+  std::string line = FormatProgress(SummarizeStats(stats_->Latest(), Since(start_), total));
+  int restarts = 0;
+  for (const Child& c : children_) restarts += c.restarts;
+  if (restarts > 0) line += " | restarts " + std::to_string(restarts);
+  line_.Draw(line);
+}
+
+void Orchestrator::ReportAccounting() {
+  const RunAccount a = ComputeRunAccount(AccountingDir(plan_), plan_.actors);
+  const std::string path = (fs::path(plan_.run_dir) / "accounting.json").string();
+  std::ofstream(path, std::ios::trunc) << RunAccountJson(a);
+  std::printf("camrl run: %s; per actor in %s\n", FormatRunAccount(a).c_str(), path.c_str());
+  for (const std::string& p : a.problems) std::printf("camrl run: accounting note: %s\n", p.c_str());
+  std::fflush(stdout);
 }
 
 Status Orchestrator::Finish() {
@@ -150,6 +165,7 @@ Status Orchestrator::Finish() {
   }
   ShowProgress();
   line_.Break();
+  ReportAccounting();
   const fs::path eval = fs::path(plan_.run_dir) / "eval.md";
   std::ifstream in(eval);
   if (!in) return NotFoundError(eval.string() + ": the learner finished but wrote no evaluation table");
@@ -167,6 +183,8 @@ Status Orchestrator::Run() {
   std::error_code ec;
   fs::create_directories(fs::path(plan_.run_dir) / "logs", ec);
   if (ec) return InternalError(plan_.run_dir + "/logs: cannot create: " + ec.message());
+  fs::create_directories(AccountingDir(plan_), ec);
+  if (ec) return InternalError(AccountingDir(plan_) + ": cannot create: " + ec.message());
   CAMRL_RETURN_IF_ERROR(WriteChildConfig(plan_));
 
   CAMRL_ASSIGN_OR_RETURN(transport::Participant participant,
@@ -204,6 +222,7 @@ Status Orchestrator::Run() {
       std::printf("camrl run: %s received: stopping every child\n", strsignal(sig));
       std::fflush(stdout);
       StopAll(grace_);
+      ReportAccounting();
       return CancelledError(std::string("stopped by ") + strsignal(sig));
     }
     for (std::size_t i = 0; i < children_.size(); ++i) {
@@ -211,8 +230,12 @@ Status Orchestrator::Run() {
       if (c.waiting_restart) {
         if (Clock::now() >= c.restart_at) {
           line_.Break();
-          std::printf("camrl run: restarting %s (restart %d of %u)\n", c.role.c_str(), c.restarts,
-                      rc.max_restarts());
+          std::printf("camrl run: restarting %s (restart %d of %u)%s\n", c.role.c_str(), c.restarts,
+                      rc.max_restarts(),
+                      i == 0   ? ": it restores its snapshot"
+                      : i == 1 ? ": it resumes from its newest checkpoint"
+                               : ": it takes the newest weights");
+          std::fflush(stdout);
           Status s = StartChild(&c, true);
           if (!s.ok()) {
             StopAll(grace_);
@@ -228,15 +251,15 @@ Status Orchestrator::Run() {
         c.done = true;
         continue;
       }
-      const bool actor = i >= 2;
-      if (actor && restart && c.restarts < static_cast<int>(rc.max_restarts())) {
+      if (restart && c.restarts < static_cast<int>(rc.max_restarts()) && !control_->stop_requested()) {
         const double backoff = rc.restart_backoff_s() * std::pow(2.0, c.restarts);
         ++c.restarts;
         c.waiting_restart = true;
         c.restart_at = Clock::now() + milliseconds(static_cast<long>(backoff * 1000));
         line_.Break();
-        std::fprintf(stderr, "camrl run: %s %s; restarting in %.1f s (see %s)\n", c.role.c_str(),
-                     c.process->DescribeExit().c_str(), backoff, c.log.c_str());
+        std::printf("camrl run: %s %s; restarting in %.1f s (see %s)\n", c.role.c_str(),
+                    c.process->DescribeExit().c_str(), backoff, c.log.c_str());
+        std::fflush(stdout);
         continue;
       }
       Status failure = ChildFailed(c);

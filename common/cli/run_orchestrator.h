@@ -7,11 +7,17 @@
 //   - when the learner exits 0 (it has sent the stop on the control topic itself): the
 //     others get up to run.stop_timeout_s to exit, then SIGTERM / SIGKILL; eval.md is
 //     printed; OK;
-//   - when a child fails (learner or replay: always; an actor: unless
-//     run.restart_policy "on-failure" restarts it, after restart_backoff_s doubling per
-//     restart, at most run.max_restarts times): every child is stopped (SIGTERM, then
-//     SIGKILL after stop_timeout_s) and the error names the child, how it ended and its
-//     log, whose last lines go to stderr;
+//   - when a child fails (crash, SIGKILL, non-zero exit), run.restart_policy "on-failure"
+//     (the default) starts it again with the same command after restart_backoff_s,
+//     doubling per restart of that child, at most run.max_restarts times, and says so on
+//     stdout (and "restarts N" in the progress line): the replay restores its snapshot, the
+//     learner resumes from its newest checkpoint, an actor takes the newest weights (they
+//     are TRANSIENT_LOCAL) and continues the exploration schedule. Past max_restarts, or
+//     with "never", every child is stopped (SIGTERM, then SIGKILL after stop_timeout_s)
+//     and the error names the child, how it ended and its log, whose last lines go to
+//     stderr;
+//   - at the end the chunk accounting (run_accounting.h) is printed as one line and
+//     written to <run_dir>/accounting.json;
 //   - on SIGINT/SIGTERM to `camrl run`: forwarded as SIGTERM to every child, the same
 //     stop; Cancelled.
 #ifndef CAMRL_COMMON_CLI_RUN_ORCHESTRATOR_H_

@@ -52,6 +52,11 @@ StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides
                                 "pass --data DIR");
   }
   c.mutable_data()->set_dir(plan.data_dir);
+  // A restarted replay restores its snapshot (issue 6 item 2): give it one by default.
+  if (c.replay().snapshot_path().empty()) {
+    c.mutable_replay()->set_snapshot_path((fs::path(plan.run_dir) / "replay.snapshot").string());
+  }
+  if (!c.replay().has_snapshot_every_s()) c.mutable_replay()->set_snapshot_every_s(c.run().default_snapshot_every_s());
   CAMRL_RETURN_IF_ERROR(config::Validate(c).WithContext(config_path));
   plan.actors = static_cast<int>(c.run().actors());
   if (plan.actors < 1) return InvalidArgumentError(config_path + ": run.actors: must be at least 1");
@@ -118,6 +123,7 @@ void AddShared(const RunPlan& p, std::vector<std::string>* a) {
 std::vector<std::string> ReplayCommand(const RunPlan& p) {
   std::vector<std::string> a = {p.exe, "replay"};
   AddShared(p, &a);
+  a.insert(a.end(), {"--accounting", (fs::path(AccountingDir(p)) / "replay.json").string()});
   return a;
 }
 
@@ -133,9 +139,12 @@ std::vector<std::string> ActorCommand(const RunPlan& p, int id) {
   std::vector<std::string> a = {p.exe, "actor"};
   AddShared(p, &a);
   a.insert(a.end(), {"--id", std::to_string(id), "--actors", std::to_string(p.actors), "--data",
-                     p.data_dir});
+                     p.data_dir, "--ledger",
+                     (fs::path(AccountingDir(p)) / ("actor-" + std::to_string(id) + ".ledger")).string()});
   return a;
 }
+
+std::string AccountingDir(const RunPlan& p) { return (fs::path(p.run_dir) / "accounting").string(); }
 
 std::string LogPath(const RunPlan& p, const std::string& role) {
   return (fs::path(p.run_dir) / "logs" / (role + ".log")).string();

@@ -40,7 +40,9 @@ struct RunPlan {
 
 // Loads the config (unvalidated), applies the overrides, validates, and picks the directories: data
 // from --data, else data.dir, else (data.synthetic) <run_dir>/data; an error naming the
-// config when there is none.
+// config when there is none. The replay snapshots to <run_dir>/replay.snapshot unless
+// replay.snapshot_path is set, every run.default_snapshot_every_s unless
+// replay.snapshot_every_s is set.
 StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides& overrides,
                               const std::string& exe);
 
@@ -55,6 +57,10 @@ Status WriteChildConfig(const RunPlan& plan);
 std::vector<std::string> ReplayCommand(const RunPlan& plan);
 std::vector<std::string> LearnerCommand(const RunPlan& plan);
 std::vector<std::string> ActorCommand(const RunPlan& plan, int id);
+
+// <run_dir>/accounting: the replay's accounting JSON and the actors' ledger files
+// (run_accounting.h).
+std::string AccountingDir(const RunPlan& plan);
 
 // <run_dir>/logs/<role>.log; role "replay", "learner", "actor-0", ...
 std::string LogPath(const RunPlan& plan, const std::string& role);
