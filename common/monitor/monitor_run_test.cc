@@ -99,5 +99,19 @@ TEST(Monitor, NoExperimentFailsWithinItsTimeoutSayingWhatToDo) {
   }
 }
 
+TEST(Monitor, SigtermEndsTheLiveViewCleanly) {
+  const std::string dir = MakeTempDir("monitor_term");
+  const std::string log = dir + "/live.log";
+  // No --timeout: without the signal it would wait for the experiment forever.
+  auto m = StartCamrl({"monitor", "--experiment", UniqueExperiment("term"), "--domain", "209", "--refresh", "0.2"}, log);
+  ASSERT_TRUE(StatsWatch::WaitUntil([&] { return ReadFile(log).find("nothing heard yet") != std::string::npos; },
+                                    seconds(20)))
+      << ReadFile(log);
+  EXPECT_TRUE(m->running());
+  ::kill(m->pid(), SIGTERM);
+  ASSERT_TRUE(m->WaitFor(seconds(10))) << "monitor ignored SIGTERM";
+  EXPECT_EQ(m->exit_code(), 0) << m->DescribeExit() << ReadFile(log);
+}
+
 }  // namespace
 }  // namespace camrl::tests
