@@ -17,6 +17,7 @@ add_subdirectory(nn)
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(tb)
+add_subdirectory(render)
 add_subdirectory(monitor)
 
 # Flags and stop signals shared by the role commands (replay, learner, actor).

@@ -32,6 +32,8 @@ void AddActorCommand(CLI::App& app);           // actor: actor
 void AddTrainPoseCommand(CLI::App& app);     // learner: train-pose
 void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
+void AddRenderCommand(CLI::App& app);          // common/render: render
+void AddControlCommand(CLI::App& app);         // common/render: control
 void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
 
 }  // namespace camrl::cli

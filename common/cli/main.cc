@@ -25,6 +25,8 @@ int main(int argc, char** argv) {
   camrl::cli::AddTrainPoseCommand(app);
   camrl::cli::AddDatasetCommand(app);
   camrl::cli::AddPlotCommand(app);
+  camrl::cli::AddRenderCommand(app);
+  camrl::cli::AddControlCommand(app);
   camrl::cli::AddMonitorCommand(app);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print measured figures");
   bench->require_subcommand(1);
