@@ -25,3 +25,41 @@ endif()
 # registered here because tests/ is where the run tooling's tests are built).
 camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
                LIBS camrl_run_cli LABELS run)
+
+# Issue 7: across hosts (network namespaces; need root, skip otherwise), DDS Security and
+# the container files. DDS domain ids 220-229.
+add_library(camrl_test_netns netns.cc)
+target_link_libraries(camrl_test_netns PUBLIC camrl_status)
+camrl_add_test(multihost_test SOURCES multihost_test.cc
+               LIBS camrl_test_compose camrl_test_netns nlohmann_json::nlohmann_json LABELS multihost)
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(multihost_test camrl)
+endif()
+add_library(camrl_test_compose compose_yaml.cc compose_services.cc)
+target_link_libraries(camrl_test_compose PUBLIC camrl_test_harness)
+camrl_add_test(compose_test SOURCES compose_test.cc LIBS camrl_test_compose LABELS compose)
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(compose_test camrl)
+endif()
+camrl_add_test(security_test SOURCES security_test.cc
+               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS security)
+target_compile_definitions(security_test PRIVATE CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(security_test camrl camrl_test_rogue)
+endif()
+
+# issue 6 item 4: SIGKILL of an actor, the learner, the replay in the middle of `camrl run`
+# (DDS domains 210-212).
+camrl_add_test(fault_test SOURCES fault_test.cc
+               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS fault multiprocess)
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(fault_test camrl)
+endif()
+
+# Bad input at the command line (malformed config, missing data, wrong checkpoint): one
+# clear stderr line and a non-zero exit from bin/camrl.
+camrl_add_test(bad_input_test SOURCES bad_input_test.cc
+               LIBS camrl_test_harness camrl_checkpoint camrl_nn LABELS bad_input)
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(bad_input_test camrl)
+endif()

@@ -118,7 +118,8 @@ TEST(ComposeFile, HasReplayLearnerAndActorsWithStaticAddressesPeersHealthChecksA
 }
 
 // The containers run exactly what `camrl run` would start (common/cli/run_plan.h), with the
-// config file at its mount point instead of <run_dir>/camrl-run.pbtxt.
+// config file at its mount point instead of <run_dir>/camrl-run.pbtxt, minus the
+// orchestrator's own bookkeeping files.
 TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {
   auto f = LoadCompose(ComposePath(), {{"CAMRL_DOMAIN", "7"}, {"CAMRL_EXPERIMENT", "exp7"}});
   ASSERT_TRUE(f.ok()) << f.status().ToString();
@@ -132,12 +133,18 @@ TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {
   o.run_dir = "/runs/exp7";
   auto plan = cli::MakeRunPlan(TestConfig("tiny_dcs.pbtxt"), o, "camrl");
   ASSERT_TRUE(plan.ok()) << plan.status().ToString();
-  auto container = [&](std::vector<std::string> argv) {
-    argv.erase(argv.begin());
-    for (auto& a : argv) {
-      if (a == plan->child_config_path) a = "/etc/camrl/experiment.pbtxt";
+  // Files only the orchestrator reads (its chunk accounting: --accounting, --ledger) have no
+  // reader in a container deployment and are left out there.
+  auto container = [&](const std::vector<std::string>& argv) {
+    std::vector<std::string> out;
+    for (std::size_t i = 1; i < argv.size(); ++i) {
+      if (argv[i] == "--accounting" || argv[i] == "--ledger") {
+        ++i;
+        continue;
+      }
+      out.push_back(argv[i] == plan->child_config_path ? "/etc/camrl/experiment.pbtxt" : argv[i]);
     }
-    return argv;
+    return out;
   };
   EXPECT_EQ(f->Find("replay")->command, container(cli::ReplayCommand(*plan)));
   EXPECT_EQ(f->Find("learner")->command, container(cli::LearnerCommand(*plan)));

@@ -113,8 +113,9 @@ struct Child {
   int fd = -1;
 };
 
-Child StartChild(const std::string& role, const std::vector<std::string>& child_args) {
-  std::vector<std::string> args = {SelfExe(), "bench", "transport", "--child", role};
+Child StartChild(const BenchTransportOptions& o, const std::string& role, const std::vector<std::string>& child_args) {
+  std::vector<std::string> args = o.child_prefix;
+  args.insert(args.end(), {SelfExe(), "bench", "transport", "--child", role});
   for (const auto& a : child_args) {
     args.push_back("--child-arg");
     args.push_back(a);
@@ -160,7 +161,7 @@ Status BenchIngest(std::uint32_t domain, const std::string& experiment, const Be
   }));
   std::vector<Child> children;
   for (int w = 0; w < o.writers; ++w) {
-    children.push_back(StartChild("writer", {std::to_string(domain), experiment, std::to_string(w),
+    children.push_back(StartChild(o, "writer", {std::to_string(domain), experiment, std::to_string(w),
                                              std::to_string(o.ingest_seconds), std::to_string(o.chunk_length)}));
   }
   std::uint64_t written = 0;
@@ -217,9 +218,10 @@ void BenchDdsperf(std::uint32_t domain, const BenchTransportOptions& o, BenchTra
   const pid_t sub = Spawn({"ddsperf", "-i", d, "-k", "all", "-1", "-D", std::to_string(secs + 3), "sub", "waitset"},
                           sub_out);
   std::this_thread::sleep_for(milliseconds(800));
-  const pid_t pub = Spawn({"ddsperf", "-i", d, "-k", "all", "-D", std::to_string(secs + 1), "pub", "size",
-                           std::to_string(r->message_bytes)},
-                          pub_out);
+  std::vector<std::string> pub_args = o.child_prefix;  // the publisher sits where our writers do
+  pub_args.insert(pub_args.end(), {"ddsperf", "-i", d, "-k", "all", "-D", std::to_string(secs + 1), "pub", "size",
+                                   std::to_string(r->message_bytes)});
+  const pid_t pub = Spawn(pub_args, pub_out);
   int st = 0;
   waitpid(pub, &st, 0);
   const bool pub_ok = WIFEXITED(st) && WEXITSTATUS(st) == 0;
@@ -259,7 +261,7 @@ Status BenchWeights(std::uint32_t domain, const std::string& experiment, const B
   CAMRL_ASSIGN_OR_RETURN(auto pub, WeightsPublisher::Create(learner));
   std::vector<Child> children;
   for (int i = 0; i < subs; ++i) {
-    children.push_back(StartChild("weights-sub", {std::to_string(domain), exp, std::to_string(o.weights_rounds)}));
+    children.push_back(StartChild(o, "weights-sub", {std::to_string(domain), exp, std::to_string(o.weights_rounds)}));
   }
   const auto match_deadline = Clock::now() + std::chrono::seconds(20);
   while (pub->matched_subscribers() < subs && Clock::now() < match_deadline) std::this_thread::sleep_for(milliseconds(10));
@@ -320,7 +322,7 @@ Status WeightsSubscriberChild(const std::vector<std::string>& a) {
 Status BenchSampling(std::uint32_t domain, const std::string& experiment, const BenchTransportOptions& o,
                      BenchTransportResult* r) {
   const std::string exp = experiment + "-s";
-  Child server = StartChild("sample-server", {std::to_string(domain), exp});
+  Child server = StartChild(o, "sample-server", {std::to_string(domain), exp});
   CAMRL_ASSIGN_OR_RETURN(Participant learner, Participant::Create(domain, exp));
   Status status;
   for (int in_flight : {1, 2}) {

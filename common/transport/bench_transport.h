@@ -32,6 +32,11 @@ struct BenchTransportOptions {
   int weights_rounds = 40;     // publications per subscriber count
   int sample_rounds = 300;     // request/reply round trips
   int sample_batch = 32;
+  // Prepended to the argv of every helper process and of ddsperf's publisher, e.g.
+  // {"ip", "netns", "exec", "B"}: writers, weight subscribers and the sample server then run
+  // in another network namespace (another "host"), while the reader/publisher/requester stays
+  // here (deploy/bench_netns.sh). Empty: all on this host.
+  std::vector<std::string> child_prefix;
 };
 
 struct BenchTransportResult {

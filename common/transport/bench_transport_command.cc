@@ -1,5 +1,7 @@
 // `camrl bench transport [--json]`: see bench_transport.h for what is measured.
+#include <chrono>
 #include <cstdio>
+#include <thread>
 
 #include <nlohmann/json.hpp>
 
@@ -7,6 +9,8 @@
 #include "common/nn/checkpoint/checkpoint.h"
 #include "common/nn/network.h"
 #include "common/transport/bench_transport.h"
+#include "common/transport/participant.h"
+#include "common/transport/stats_channel.h"
 
 namespace camrl::cli {
 namespace {
@@ -26,6 +30,7 @@ struct Flags {
   bool json = false;
   bool no_ddsperf = false;
   std::vector<std::string> parts;
+  std::string child_netns;             // helpers in this network namespace
   std::string child_role;              // internal: run as a helper process
   std::vector<std::string> child_args;
 };
@@ -35,6 +40,7 @@ Status Run(const Flags& f) {
   transport::BenchTransportOptions o = f.options;
   o.weights_bytes = f.weights_bytes > 0 ? f.weights_bytes : RealWeightsPayloadBytes();
   o.run_ddsperf = !f.no_ddsperf;
+  if (!f.child_netns.empty()) o.child_prefix = {"/usr/sbin/ip", "netns", "exec", f.child_netns};
   if (!f.parts.empty()) {
     o.run_ingest = o.run_weights = o.run_sampling = false;
     for (const auto& p : f.parts) {
@@ -46,8 +52,9 @@ Status Run(const Flags& f) {
   }
   CAMRL_ASSIGN_OR_RETURN(transport::BenchTransportResult r, transport::RunBenchTransport(o));
   const double fraction = r.ddsperf_msgs_per_s > 0 ? r.chunks_per_s / r.ddsperf_msgs_per_s : 0;
-  std::printf("transport benchmark (Cyclone DDS, loopback, %d writer process(es), chunks of %d steps = %zu bytes)\n",
-              o.writers, o.chunk_length, r.message_bytes);
+  const std::string where = f.child_netns.empty() ? "loopback" : "helpers in network namespace " + f.child_netns;
+  std::printf("transport benchmark (Cyclone DDS, %s, %d writer process(es), chunks of %d steps = %zu bytes)\n",
+              where.c_str(), o.writers, o.chunk_length, r.message_bytes);
   if (o.run_ingest) {
     std::printf("  ingest          %10.0f frames/s  %8.0f chunks/s  written %llu  lost %llu  back-pressure %llu\n",
                 r.frames_per_s, r.chunks_per_s, static_cast<unsigned long long>(r.chunks_written),
@@ -72,6 +79,7 @@ Status Run(const Flags& f) {
     j["chunks_per_s"] = r.chunks_per_s;
     j["message_bytes"] = r.message_bytes;
     j["writers"] = o.writers;
+    j["child_netns"] = f.child_netns;
     j["chunks_written"] = r.chunks_written;
     j["ingest_rounds"] = o.ingest_rounds;
     j["lost"] = r.lost;
@@ -96,9 +104,63 @@ Status Run(const Flags& f) {
   return Status::Ok();
 }
 
+std::string FormatSeconds(double s) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", s);
+  return buf;
+}
+
+struct ProbeFlags {
+  int domain = 0;
+  std::string experiment = "camrl";
+  std::string role;
+  std::uint32_t id = 0;
+  double within_s = 10;
+};
+
+// The health probe of deploy/docker/docker-compose.yml: healthy when role:id publishes live
+// stats on the experiment (a process that hangs, lost its network or finished does not).
+Status Probe(const ProbeFlags& f) {
+  CAMRL_ASSIGN_OR_RETURN(transport::Participant p,
+                         transport::Participant::Create(static_cast<std::uint32_t>(f.domain), f.experiment));
+  CAMRL_ASSIGN_OR_RETURN(auto stats, transport::StatsSubscriber::Create(p));
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(f.within_s);
+  while (std::chrono::steady_clock::now() < deadline) {
+    if (auto s = stats->Latest(f.role, f.id)) {
+      if (s->Get("final", 0) != 0) {
+        return UnavailableError(f.role + " " + std::to_string(f.id) + " has finished (its last stats say final)");
+      }
+      std::printf("probe: %s %u is alive on domain %d, experiment %s\n", f.role.c_str(), f.id, f.domain,
+                  f.experiment.c_str());
+      std::fflush(stdout);
+      return Status::Ok();
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return UnavailableError("no stats from " + f.role + " " + std::to_string(f.id) + " on domain " +
+                          std::to_string(f.domain) + ", experiment " + f.experiment + " within " +
+                          FormatSeconds(f.within_s) + " s: is it running, and are the DDS peers right?");
+}
+
 }  // namespace
 
+static void AddBenchProbeCommand(CLI::App& bench) {
+  auto f = std::make_shared<ProbeFlags>();
+  CLI::App* cmd = bench.add_subcommand(
+      "probe", "Health probe: exit 0 when ROLE ID publishes live stats on the experiment within --within "
+               "seconds, else 1 (the containers' health check)");
+  cmd->add_option("--domain", f->domain, "DDS domain id (default 0)")->check(CLI::Range(0, 230));
+  cmd->add_option("--experiment", f->experiment, "Experiment name / DDS partition (default camrl)");
+  cmd->add_option("--role", f->role, "replay, learner or actor")
+      ->required()
+      ->check(CLI::IsMember({"replay", "learner", "actor"}));
+  cmd->add_option("--id", f->id, "The role's id (actors: --id; replay and learner: 0)");
+  cmd->add_option("--within", f->within_s, "Seconds to wait for its stats (default 10)")->check(CLI::Range(0.1, 600.0));
+  cmd->callback([f] { ExitOnError("bench probe", Probe(*f)); });
+}
+
 void AddBenchTransportCommand(CLI::App& app) {
+  AddBenchProbeCommand(app);
   auto f = std::make_shared<Flags>();
   CLI::App* cmd = app.add_subcommand(
       "transport",
@@ -117,6 +179,9 @@ void AddBenchTransportCommand(CLI::App& app) {
                   "Weights payload size in bytes (default: the serialised 7-action DDQN network, ~265 KB)");
   cmd->add_option("--parts", f->parts, "Parts to run: ingest weights sampling (default all)")->delimiter(',');
   cmd->add_flag("--no-ddsperf", f->no_ddsperf, "Skip the ddsperf ceiling");
+  cmd->add_option("--child-netns", f->child_netns,
+                  "Run the helper processes (writers, weight subscribers, sample server, ddsperf pub) in this "
+                  "network namespace, i.e. across a link (root; see deploy/bench_netns.sh)");
   cmd->add_option("--child", f->child_role, "Internal: run as the benchmark's helper process")->group("");
   cmd->add_option("--child-arg", f->child_args, "Internal: helper process argument")->group("");
   cmd->callback([f] { ExitOnError("bench transport", Run(*f)); });

@@ -66,7 +66,48 @@ std::string Configure() {
   return "";
 }
 
+// argv[1] of this process: the camrl subcommand.
+std::string Subcommand() {
+  std::ifstream f("/proc/self/cmdline");
+  std::string arg0, arg1;
+  std::getline(f, arg0, '\0');
+  std::getline(f, arg1, '\0');
+  return arg1;
+}
+
 }  // namespace
+
+std::optional<DdsSecurity> DdsSecurityInEffect() {
+  const char* dir = std::getenv("CAMRL_DDS_SECURITY_DIR");
+  if (dir == nullptr || *dir == '\0') return std::nullopt;
+  DdsSecurity s;
+  s.dir = dir;
+  if (const char* r = std::getenv("CAMRL_DDS_SECURITY_ROLE"); r != nullptr && *r != '\0') {
+    s.role = r;
+  } else {
+    const std::string sub = Subcommand();
+    s.role = (sub == "replay" || sub == "learner" || sub == "actor") ? sub : "operator";
+  }
+  return s;
+}
+
+void EnableDdsSecurity(const std::string& dir) {
+  char resolved[4096];
+  const std::string abs = realpath(dir.c_str(), resolved) ? resolved : dir;
+  setenv("CAMRL_DDS_SECURITY_DIR", abs.c_str(), 1);
+}
+
+Status CheckDdsSecurityFiles(const DdsSecurity& s, const std::string& experiment) {
+  for (const std::string& f : {std::string("ca.pem"), s.role + "_cert.pem", s.role + "_key.pem",
+                               std::string("governance.p7s"), "permissions_" + s.role + ".p7s"}) {
+    const std::string path = s.dir + "/" + f;
+    if (!FileExists(path)) {
+      return NotFoundError("DDS Security (role " + s.role + "): " + path +
+                           " is missing or unreadable: run deploy/security/gen.sh " + experiment + " " + s.dir);
+    }
+  }
+  return Status::Ok();
+}
 
 std::string ConfigureDdsEnvironment() {
   static std::once_flag once;

@@ -14,12 +14,35 @@
 #ifndef CAMRL_COMMON_TRANSPORT_DDS_CONFIG_H_
 #define CAMRL_COMMON_TRANSPORT_DDS_CONFIG_H_
 
+#include <optional>
 #include <string>
+
+#include "common/status.h"
 
 namespace camrl::transport {
 
 // Idempotent. Returns the CYCLONEDDS_URI in effect ("" = Cyclone defaults).
 std::string ConfigureDdsEnvironment();
+
+// DDS Security (authentication, access control, encryption) of every participant this
+// process creates. Off unless CAMRL_DDS_SECURITY_DIR names a directory written by
+// deploy/security/gen.sh (set directly, or by EnableDdsSecurity from the experiment
+// config's `security` block; children started afterwards inherit it).
+//   role: CAMRL_DDS_SECURITY_ROLE if set, else picked from the subcommand this process runs
+//   (`camrl replay|learner|actor` -> that role), else "operator" (`camrl run`, benchmarks,
+//   test monitors). The participant then loads <dir>/ca.pem, <role>_cert.pem,
+//   <role>_key.pem, governance.p7s and permissions_<role>.p7s.
+struct DdsSecurity {
+  std::string dir;
+  std::string role;
+};
+// nullopt when security is off.
+std::optional<DdsSecurity> DdsSecurityInEffect();
+// Turns security on for this process and its future children (sets CAMRL_DDS_SECURITY_DIR).
+void EnableDdsSecurity(const std::string& dir);
+// OK when every file `security` needs exists; else one line naming the missing file and
+// the gen.sh command that writes it.
+Status CheckDdsSecurityFiles(const DdsSecurity& security, const std::string& experiment);
 
 }  // namespace camrl::transport
 

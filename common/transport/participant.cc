@@ -6,6 +6,33 @@
 #include "common/transport/participant_impl.h"
 
 namespace camrl::transport {
+namespace {
+
+// The participant QoS properties of the OMG DDS Security builtin plugins, which Debian's
+// libddsc 0.10 loads by their short library names.
+void AddSecurityProperties(const DdsSecurity& s, dds_qos_t* qos) {
+  const std::string file = "file:" + s.dir + "/";
+  const std::pair<const char*, std::string> props[] = {
+      {"dds.sec.auth.library.path", "dds_security_auth"},
+      {"dds.sec.auth.library.init", "init_authentication"},
+      {"dds.sec.auth.library.finalize", "finalize_authentication"},
+      {"dds.sec.crypto.library.path", "dds_security_crypto"},
+      {"dds.sec.crypto.library.init", "init_crypto"},
+      {"dds.sec.crypto.library.finalize", "finalize_crypto"},
+      {"dds.sec.access.library.path", "dds_security_ac"},
+      {"dds.sec.access.library.init", "init_access_control"},
+      {"dds.sec.access.library.finalize", "finalize_access_control"},
+      {"dds.sec.auth.identity_ca", file + "ca.pem"},
+      {"dds.sec.auth.identity_certificate", file + s.role + "_cert.pem"},
+      {"dds.sec.auth.private_key", file + s.role + "_key.pem"},
+      {"dds.sec.access.permissions_ca", file + "ca.pem"},
+      {"dds.sec.access.governance", file + "governance.p7s"},
+      {"dds.sec.access.permissions", file + "permissions_" + s.role + ".p7s"},
+  };
+  for (const auto& [name, value] : props) dds_qset_prop(qos, name, value.c_str());
+}
+
+}  // namespace
 
 Participant::Impl::~Impl() {
   topics.clear();
@@ -54,10 +81,17 @@ StatusOr<Participant> Participant::Create(std::uint32_t domain_id, const std::st
   auto impl = std::make_shared<Impl>();
   impl->domain_id = domain_id;
   impl->experiment = experiment;
-  const dds_entity_t p = dds_create_participant(domain_id, nullptr, nullptr);
+  const auto security = DdsSecurityInEffect();
+  Qos participant_qos(dds_create_qos());
+  if (security) {
+    CAMRL_RETURN_IF_ERROR(CheckDdsSecurityFiles(*security, experiment));
+    AddSecurityProperties(*security, participant_qos.get());
+  }
+  const dds_entity_t p = dds_create_participant(domain_id, participant_qos.get(), nullptr);
   if (p < 0) {
     return DdsStatus(p, "cannot create a DDS participant on domain " + std::to_string(domain_id) +
                             " (CYCLONEDDS_URI=" + (uri.empty() ? "<defaults>" : uri) +
+                            (security ? "; DDS Security role " + security->role + " from " + security->dir : "") +
                             "; Cyclone's log above says why)");
   }
   impl->participant = Entity(p);

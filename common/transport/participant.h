@@ -7,6 +7,10 @@
 // Cyclone configuration: on the first Create, if CYCLONEDDS_URI is unset, the transport
 // points it at camrl's tuned deploy/cyclonedds.xml (see dds_config.h for the search order
 // and for CAMRL_DDS_RCVBUF, the socket receive buffer sized to the host's rmem_max).
+// DDS Security: when CAMRL_DDS_SECURITY_DIR is set (dds_config.h: DdsSecurityInEffect),
+// the participant authenticates with its role's certificate, enforces the signed
+// governance/permissions documents and encrypts; Create fails with a one-line status when
+// a file is missing.
 //
 // Thread safety: a Participant is a cheap, copyable handle; channels may be created and
 // used from any thread. The DDS participant is deleted when the last handle and the last

@@ -35,7 +35,7 @@ services:
     build:
       context: ../..
       dockerfile: deploy/docker/Dockerfile
-    command: ["replay", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--accounting", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/replay.json"]
+    command: ["replay", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
@@ -49,7 +49,6 @@ services:
     volumes:
       - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
       - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
-      - "runs:/runs"
     healthcheck:
       test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "replay", "--id", "0", "--within", "15"]
       interval: 30s
@@ -93,7 +92,7 @@ services:
 
   actor-1:
     image: camrl:latest
-    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data", "--ledger", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/actor-0.ledger"]
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
@@ -108,7 +107,6 @@ services:
       - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
       - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
       - "${CAMRL_DATA:-../../data}:/data:ro"
-      - "runs:/runs"
     depends_on: ["replay"]
     healthcheck:
       test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "actor", "--id", "0", "--within", "15"]
@@ -120,7 +118,7 @@ services:
 
   actor-2:
     image: camrl:latest
-    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "1", "--actors", "2", "--data", "/data", "--ledger", "/runs/${CAMRL_EXPERIMENT:-camrl}/accounting/actor-1.ledger"]
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "1", "--actors", "2", "--data", "/data"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
@@ -135,7 +133,6 @@ services:
       - "${CAMRL_CONFIG:-../configs/default.pbtxt}:/etc/camrl/experiment.pbtxt:ro"
       - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
       - "${CAMRL_DATA:-../../data}:/data:ro"
-      - "runs:/runs"
     depends_on: ["replay"]
     healthcheck:
       test: ["CMD", "/opt/camrl/build/bin/camrl", "bench", "probe", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--role", "actor", "--id", "1", "--within", "15"]
