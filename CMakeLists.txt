@@ -48,6 +48,7 @@ function(camrl_add_test name)
     DISCOVERY_TIMEOUT 60)
 endfunction()
 
+add_subdirectory(fuzz)  # first: with CAMRL_FUZZ=ON it sets the sanitizer flags of every later directory
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(replay)
