@@ -1,5 +1,7 @@
 #include "common/nn/learner_state.h"
 
+#include <set>
+
 namespace camrl::nn {
 
 namespace {
@@ -24,7 +26,12 @@ Status Check(const ParamSet& set, const std::vector<TensorValue>& in, const char
     return InvalidArgumentError(std::string(what) + ": has " + std::to_string(in.size()) +
                                 " tensors, the network has " +
                                 std::to_string(set.tensors().size()));
+  // The count matches, so with distinct names every tensor of the network is written once;
+  // a name listed twice would leave another tensor at its initial values.
+  std::set<std::string> seen;
   for (const TensorValue& v : in) {
+    if (!seen.insert(v.name).second)
+      return InvalidArgumentError(std::string(what) + ": tensor '" + v.name + "' is listed twice");
     const TensorInfo* t = set.Find(v.name);
     if (t == nullptr)
       return InvalidArgumentError(std::string(what) + ": unknown tensor '" + v.name + "'");
