@@ -82,10 +82,9 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
-// The held-out persons 11-15 (the agent never saw them), one drifting video each; the check is
-// on the median so one person the weak committed agent loses does not decide it. Measured with
-// tests/data/ccs_cont_hint_synth.ckpt: ddpg 397, 17, 212, 24, 39 px (median 39), Stay 181,
-// 171, 212, 182, 193 px (median 182).
+// The held-out persons 11-15 (the agent never saw them), one drifting video each; every one
+// must be followed. Measured with tests/data/ccs_cont_hint_g01_synth.ckpt: ddpg 32, 12, 24,
+// 20, 14 px, Stay 181, 171, 212, 182, 193 px.
 TEST(ControlCommand, TrainedCameraAgentFollowsADriftingPersonAndStayDoesNot) {
   const std::string dir = testing::MakeTempDir("control_follow");
   std::vector<double> trained_errors, stay_errors;
@@ -96,12 +95,14 @@ TEST(ControlCommand, TrainedCameraAgentFollowsADriftingPersonAndStayDoesNot) {
     const double stay_distance = std::abs(256 - video.face.back().x) + std::abs(256 - video.face.back().y);
     ASSERT_GT(stay_distance, 1.5 * kFollowThresholdPx) << "the drift must end far from the start window";
     Followed trained = RunControl(
-        video, "--checkpoint " + testing::SourcePath("tests/data/ccs_cont_hint_synth.ckpt"), dir, "ddpg");
+        video, "--checkpoint " + testing::SourcePath("tests/data/ccs_cont_hint_g01_synth.ckpt"), dir, "ddpg");
     Followed stay = RunControl(video, "--agent stay --env ccs-cont", dir, "stay");
     ASSERT_EQ(trained.frames, kFrames);
     ASSERT_EQ(stay.frames, kFrames);
     std::printf("person %d: final position error ddpg %.0f px (z %d), stay %.0f px\n", person,
                 trained.final_error, trained.final_z, stay.final_error);
+    EXPECT_LT(trained.final_error, kFollowThresholdPx) << "person " << person;
+    EXPECT_GE(stay.final_error, kFollowThresholdPx) << "person " << person;
     trained_errors.push_back(trained.final_error);
     stay_errors.push_back(stay.final_error);
   }
@@ -112,7 +113,7 @@ TEST(ControlCommand, TrainedCameraAgentFollowsADriftingPersonAndStayDoesNot) {
 
 TEST(ControlCommandErrors, UnreadableVideoAndDroneCheckpointAreOneClearLine) {
   const std::string dir = testing::MakeTempDir("control_errors");
-  const std::string ckpt = testing::SourcePath("tests/data/ccs_cont_hint_synth.ckpt");
+  const std::string ckpt = testing::SourcePath("tests/data/ccs_cont_hint_g01_synth.ckpt");
   {
     std::ofstream(dir + "/not_a_video.avi") << "plain text, not a video";
     auto r = testing::RunCamrl("control --checkpoint " + ckpt + " --video " + dir + "/not_a_video.avi --out " +

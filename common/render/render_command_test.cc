@@ -73,7 +73,7 @@ TEST_F(RenderCommand, OracleEpisodesGiveStripsOverviewsAndVideos) {
 TEST_F(RenderCommand, TrainedCheckpointEpisodesGiveStripsOverviewsAndVideos) {
   const std::string out = testing::MakeTempDir("render_ckpt");
   auto trained = testing::RunCamrl("render --env ccs-cont --checkpoint " +
-                                       testing::SourcePath("tests/data/ccs_cont_hint_synth.ckpt") +
+                                       testing::SourcePath("tests/data/ccs_cont_hint_g01_synth.ckpt") +
                                        " --episodes 3 --data " + *data_dir_ + " --persons 1 --out " + out,
                                    out + "/log.txt");
   ASSERT_EQ(trained.exit_code, 0) << trained.output;
@@ -87,7 +87,7 @@ TEST_F(RenderCommand, TrainedCheckpointEpisodesGiveStripsOverviewsAndVideos) {
 // same letterbox (identity at 512x512), the same crop kernel, the same window dynamics.
 TEST_F(RenderCommand, ControlOnAStillSimulatorFrameRetracesTheRenderedEpisode) {
   const std::string out = testing::MakeTempDir("render_retrace");
-  const std::string ckpt = testing::SourcePath("tests/data/ccs_cont_hint_synth.ckpt");
+  const std::string ckpt = testing::SourcePath("tests/data/ccs_cont_hint_g01_synth.ckpt");
   auto rendered = testing::RunCamrl("render --env ccs-cont --checkpoint " + ckpt + " --episodes 1 --data " +
                                         *data_dir_ + " --persons 1 --out " + out,
                                     out + "/log1.txt");
@@ -146,7 +146,7 @@ TEST_F(RenderCommand, ErrorsAreOneLineNamingTheProblem) {
 
   // A continuous (DDPG) checkpoint cannot drive the discrete drone.
   auto wrong = testing::RunCamrl("render --env dcs --agent ddpg --checkpoint " +
-                                     testing::SourcePath("tests/data/ccs_cont_hint_synth.ckpt") +
+                                     testing::SourcePath("tests/data/ccs_cont_hint_g01_synth.ckpt") +
                                      " --data " + *data_dir_ + " --persons 1 --out " + out + "/b",
                                  out + "/log2.txt");
   EXPECT_EQ(wrong.exit_code, 1);
