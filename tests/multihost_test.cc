@@ -149,6 +149,7 @@ TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiv
   }, seconds(90))) << "the actors on hosts 1 and 2 never got weights\n" << Logs();
 
   const double a1_before = Stat(w, "actor", 1, "chunks_written");
+  const double a1_version_at_cut = Stat(w, "actor", 1, "weights_version");
   const double a0_before = Stat(w, "actor", 0, "chunks_written");
   const double updates_before = Stat(w, "learner", 0, "updates");
   ASSERT_TRUE(lab_->SetLinkUp(cut_host, false).ok());
@@ -156,6 +157,7 @@ TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiv
   const double updates_during = Stat(w, "learner", 0, "updates");
   const double a0_during = Stat(w, "actor", 0, "chunks_written");
   ASSERT_TRUE(lab_->SetLinkUp(cut_host, true).ok());
+  const auto restored_at = std::chrono::steady_clock::now();
   EXPECT_GT(updates_during, updates_before) << "the learner stalled while host 2 was cut off";
   EXPECT_GT(a0_during, a0_before) << "actor 0 stalled while host 2 was cut off";
 
@@ -165,7 +167,12 @@ TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiv
     return a1_after >= a1_before + 20;
   }, seconds(60))) << "actor 1 did not resume after its link came back: chunks_written " << a1_before
                    << " -> " << a1_after << "\n" << Logs();
-  EXPECT_GT(Stat(w, "actor", 1, "weights_version"), v1) << "actor 1 gets no newer weights after the cut";
+  // Newer weights reach the cut actor again (the learner published several during the cut).
+  const double v1_cut = std::max(v1, a1_version_at_cut);
+  EXPECT_TRUE(StatsWatch::WaitUntil([&] { return Stat(w, "actor", 1, "weights_version") > v1_cut; }, seconds(30)))
+      << "actor 1 gets no newer weights after the cut: still v" << Stat(w, "actor", 1, "weights_version") << "\n"
+      << Logs();
+  const double weights_back_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - restored_at).count();
   EXPECT_GT(Stat(w, "actor", 0, "weights_version"), v0);
 
   for (const char* name : {"actor-1", "actor-2"}) {
@@ -186,9 +193,9 @@ TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiv
     return stored + rejected + missing >= written;
   }, seconds(15));
   std::printf("multihost: written %.0f (actor 0 %.0f, actor 1 %.0f) stored %.0f rejected %.0f missing %.0f; "
-              "learner updates %.0f -> %.0f during the 5 s cut\n",
+              "learner updates %.0f -> %.0f during the 5 s cut; actor 1 had newer weights %.1f s after the restore\n",
               written, f0.at("chunks_written"), f1.at("chunks_written"), stored, rejected, missing,
-              updates_before, updates_during);
+              updates_before, updates_during, weights_back_s);
   EXPECT_EQ(stored + rejected + missing, written) << "chunks neither delivered nor counted";
   EXPECT_EQ(rejected, 0);
 
@@ -218,12 +225,21 @@ TEST(NetnsLab, HostsReachEachOtherAndEverythingIsRemovedAfterwards) {
     ns0 = (*lab)->ns(0);
     bridge = (*lab)->bridge();
     link1 = (*lab)->link(1);
-    const std::string ping = "/usr/bin/ping";
+    // Inside host 1: eth0 has its carrier, and a route to host 0.
+    EXPECT_TRUE(NetnsLab::Run((*lab)->Wrap(1, {"/bin/grep", "-qx", "1", "/sys/class/net/eth0/carrier"})).ok());
+    EXPECT_TRUE(NetnsLab::Run((*lab)->Wrap(1, {NetnsLab::IpTool(), "route", "get", (*lab)->address(0)})).ok());
+    const std::string ping = "/usr/bin/ping";  // iputils-ping, when installed
     if (::access(ping.c_str(), X_OK) == 0) {
       EXPECT_TRUE(NetnsLab::Run((*lab)->Wrap(0, {ping, "-c1", "-W2", (*lab)->address(1)})).ok());
-      ASSERT_TRUE((*lab)->SetLinkUp(1, false).ok());
+    }
+    ASSERT_TRUE((*lab)->SetLinkUp(1, false).ok());
+    // /sys inside `ip netns exec` is the namespace's: host 1's eth0 has lost its carrier.
+    EXPECT_TRUE(NetnsLab::Run((*lab)->Wrap(1, {"/bin/grep", "-qx", "0", "/sys/class/net/eth0/carrier"})).ok())
+        << "host 1 still has a carrier after its link was cut";
+    if (::access(ping.c_str(), X_OK) == 0) {
       EXPECT_FALSE(NetnsLab::Run((*lab)->Wrap(0, {ping, "-c1", "-W1", (*lab)->address(1)})).ok());
     }
+    ASSERT_TRUE((*lab)->SetLinkUp(1, true).ok());
     EXPECT_TRUE(NetnsLab::Run({NetnsLab::IpTool(), "link", "show", link1}).ok());
   }
   EXPECT_FALSE(NetnsLab::Run({NetnsLab::IpTool(), "link", "show", bridge}).ok()) << bridge << " left behind";
