@@ -80,17 +80,24 @@ Row Baseline(const std::string& label, RowKind kind, const std::string& env, Pai
   return r;
 }
 
-// The improvement rows: each the faithful hint config with one change.
+// The improvement rows: each the faithful hint config with one change, from its own config
+// file in deploy/configs (dcs_hint_<id>.pbtxt / ccs_hint_<id>.pbtxt) or as a patch.
 struct Improvement {
   const char* label;
   const char* id;
-  const char* patch;
+  bool own_config;    // deploy/configs/<sim>_hint_<id>.pbtxt
+  const char* patch;  // else merged onto <sim>_hint.pbtxt
 };
 constexpr Improvement kImprovements[] = {
-    {"DDQN hint + dueling head", "dueling", "learner { dueling: true }"},
-    {"DDQN hint + random-shift augmentation", "shift", "learner { augment: \"shift\" }"},
-    {"DDQN hint + Adam", "adam", "learner { optimizer: \"adam\" }"},
+    {"DDQN hint + dueling head", "dueling", true, ""},
+    {"DDQN hint + random-shift augmentation (DrQ)", "augment", true, ""},
+    {"DDQN hint + Adam", "adam", false, "learner { optimizer: \"adam\" }"},
 };
+
+StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::string& sim) {
+  const std::string base = imp.own_config ? sim + "_hint_" + imp.id + ".pbtxt" : sim + "_hint.pbtxt";
+  return b.Seeded(imp.label, sim + "-ddqn-hint-" + imp.id, base, imp.patch, 1, {}, {}, true);
+}
 
 StatusOr<Table> Table2(Builder& b) {
   Table t{"table2", "Table 2: DCS, clipping threshold e_thres (clipped reward, short runs)", "tilt (deg)",
@@ -153,8 +160,7 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
   for (const Improvement& imp : kImprovements) {
-    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(imp.label, std::string("dcs-ddqn-hint-") + imp.id, "dcs_hint.pbtxt",
-                                           imp.patch, 1, {}, {}, true));
+    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "dcs"));
     t.rows.push_back(std::move(r));
   }
   return t;
@@ -175,13 +181,18 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                             {48.60, 14.09}, {40.41, 11.66}));
   CAMRL_ASSIGN_OR_RETURN(Row ddpg, b.Seeded("DDPG hint", "ccs-ddpg-hint", "ccs_cont_hint.pbtxt", "", seeds,
                                             {27.37, 11.66}, {24.27, 11.42}));
+  // The authors' code trains DDPG with gamma 0.1 where the paper says 0.95 (SPEC section 5):
+  // both are run; the paper's is the faithful row.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, gamma 0.1 (the authors' code)", "ccs-ddpg-hint-g01",
+                                                 "ccs_cont_hint.pbtxt", "learner { gamma: 0.1 }", 1,
+                                                 {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
   t.rows.push_back(std::move(ddpg));
+  t.rows.push_back(std::move(ddpg_code));
   for (const Improvement& imp : kImprovements) {
-    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(imp.label, std::string("ccs-ddqn-hint-") + imp.id, "ccs_hint.pbtxt",
-                                           imp.patch, 1, {}, {}, true));
+    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
     t.rows.push_back(std::move(r));
   }
   return t;
