@@ -35,6 +35,7 @@ void AddPlotCommand(CLI::App& app);            // common/tb: plot
 void AddRenderCommand(CLI::App& app);          // common/render: render
 void AddControlCommand(CLI::App& app);         // common/render: control
 void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
+void AddReproduceCommand(CLI::App& app);       // common/report: reproduce
 
 }  // namespace camrl::cli
 

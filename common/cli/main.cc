@@ -28,6 +28,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddRenderCommand(app);
   camrl::cli::AddControlCommand(app);
   camrl::cli::AddMonitorCommand(app);
+  camrl::cli::AddReproduceCommand(app);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print measured figures");
   bench->require_subcommand(1);
   camrl::cli::AddBenchEnvCommand(*bench);
