@@ -199,6 +199,7 @@ Status LearnerService::EvaluateAndSelect(MetricsCsv* metrics) {
   row.eval_a = a;
   row.eval_b = b;
   row.eval_mean_final_error = r->mean_final_error;
+  row.eval_mean_episode_reward = r->mean_episode_reward;
   row.wall_s = Seconds();
   return metrics->Append(row);
 }

@@ -129,7 +129,7 @@ MetricsCsv::~MetricsCsv() {
 
 const char* MetricsCsv::Header() {
   return "update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,"
-         "eval_mean_final_error,wall_s";
+         "eval_mean_final_error,wall_s,eval_mean_episode_reward";
 }
 
 std::string MetricsCsv::Format(const Row& r) {
@@ -144,7 +144,8 @@ std::string MetricsCsv::Format(const Row& r) {
   } else {
     n += std::snprintf(buf + n, sizeof buf - n, ",,,,");
   }
-  std::snprintf(buf + n, sizeof buf - n, "%.3f", r.wall_s);
+  n += std::snprintf(buf + n, sizeof buf - n, "%.3f,", r.wall_s);
+  if (r.has_eval) std::snprintf(buf + n, sizeof buf - n, "%.4f", r.eval_mean_episode_reward);
   return buf;
 }
 
@@ -168,6 +169,7 @@ void MetricsCsv::WriteTensorBoard(const Row& r) {
     s.push_back({"eval/a", r.eval_a});
     s.push_back({"eval/b", r.eval_b});
     s.push_back({"eval/mean_final_error", r.eval_mean_final_error});
+    s.push_back({"eval/mean_episode_reward", r.eval_mean_episode_reward});
   }
   Status st = tb_->Write(r.update, s);
   if (!st.ok()) {

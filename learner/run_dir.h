@@ -58,7 +58,8 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
     const std::string& dir, const std::function<Status(const nn::LearnerState&)>& apply);
 
 // metrics.csv: appends rows; writes the header when the file is new or empty. Columns:
-//   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s
+//   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s,
+//   eval_mean_episode_reward (the greedy agent's episode reward on the train split: Figs. 3-4)
 // where eval_a/eval_b are tilt/pan error (degrees) on DCS and position/zoom error (pixels)
 // on CCS; the eval columns are empty on rows without an evaluation.
 // Every row also goes to a TensorBoard event file in the same directory (tags train/loss,
@@ -78,6 +79,7 @@ class MetricsCsv {
     double loss = 0, mean_q = 0, updates_per_s = 0;
     bool has_eval = false;
     double eval_score = 0, eval_a = 0, eval_b = 0, eval_mean_final_error = 0;
+    double eval_mean_episode_reward = 0;
     double wall_s = 0;
   };
   static const char* Header();

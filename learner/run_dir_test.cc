@@ -122,6 +122,7 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
     row.eval_score = 12.5;
     row.eval_a = 5;
     row.eval_b = 7.5;
+    row.eval_mean_episode_reward = 31.25;
     ASSERT_TRUE(m->Append(row).ok());
   }
   std::ifstream in(path);
@@ -134,6 +135,9 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
   EXPECT_EQ(l2.rfind("100,132,0.5,", 0), 0u) << l2;
   EXPECT_NE(l2.find(",,,,"), std::string::npos) << l2;  // no eval on this row
   EXPECT_NE(l3.find("12.5000,5.0000,7.5000"), std::string::npos) << l3;
+  // The episode reward is the last column, empty on rows without an evaluation.
+  EXPECT_EQ(l2.back(), ',') << l2;
+  EXPECT_EQ(l3.substr(l3.size() - 8), ",31.2500") << l3;
 }
 
 TEST_F(RunDirTest, MetricsCsvAlsoWritesEveryRowAsTensorBoardEvents) {
