@@ -22,7 +22,7 @@ add_subdirectory(monitor)
 
 # Flags and stop signals shared by the role commands (replay, learner, actor).
 add_library(camrl_cli_experiment cli/experiment_flags.cc)
-target_link_libraries(camrl_cli_experiment PUBLIC camrl_cli_base camrl_config)
+target_link_libraries(camrl_cli_experiment PUBLIC camrl_cli_base camrl_config PRIVATE camrl_transport)
 
 add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
   cli/run_progress.cc cli/run_orchestrator.cc cli/run_accounting.cc)

@@ -1,7 +1,8 @@
 // Issue 7 item 4: DDS Security. deploy/security/gen.sh writes a CA, per-role certificates
 // and signed governance/permissions for one experiment; with CAMRL_DDS_SECURITY_DIR pointing
 // at them every participant authenticates, is access-controlled and encrypts
-// (common/transport/dds_config.h). Loopback, DDS domains 222-223.
+// (common/transport/dds_config.h), or the config's `security` block does it. Loopback, DDS
+// domains 222-224.
 //
 // Intruders are real processes: the rogue publisher (tests/rogue_publisher.cc) trying to
 // write chunks into the experiment, and `camrl bench probe` trying to read the replay's
@@ -14,6 +15,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <unistd.h>
@@ -98,6 +100,32 @@ TEST_F(Security, ATinyTrainingRunWorksEndToEndWithAuthenticationAccessControlAnd
   EXPECT_EQ(c.actor(0)->exit_code(), 0) << logs();
   const auto eval = nlohmann::json::parse(ReadFile(c.run_dir() + "/eval.json"), nullptr, false);
   EXPECT_FALSE(eval.is_discarded()) << "no eval.json in " << c.run_dir();
+}
+
+// The user's path: only the experiment config's `security { enabled dir }` block, no
+// environment variable. `camrl run` and its children must come up secured: the run trains to
+// its end, and this process, which has no credentials, hears nothing of it (without
+// security it would see every role's stats). DDS domain 224.
+TEST_F(Security, TheConfigSwitchAloneSecuresACampaignRun) {
+  unsetenv("CAMRL_DDS_SECURITY_DIR");
+  unsetenv("CAMRL_DDS_SECURITY_ROLE");
+  const std::string dir = MakeTempDir("sec_config");
+  const std::string experiment = UniqueExperiment("sec_cfg");
+  Generate(experiment, dir + "/sec");
+  const std::string cfg = dir + "/secure.pbtxt";
+  {
+    std::ofstream out(cfg);
+    out << ReadFile(TestConfig("tiny_synth.pbtxt")) << "\nsecurity { enabled: true dir: \"" << dir << "/sec\" }\n";
+  }
+  StatsWatch open(224, experiment);
+  ASSERT_TRUE(open.ok());
+  auto run = StartCamrl({"run", "--config", cfg, "--domain", "224", "--experiment", experiment, "--run-dir",
+                         dir + "/run", "--data", TinyData(), "--total-updates", "300"},
+                        dir + "/run.log");
+  ASSERT_TRUE(run->WaitFor(seconds(240))) << cli::TailOfFile(dir + "/run.log", 20);
+  EXPECT_EQ(run->exit_code(), 0) << cli::TailOfFile(dir + "/run.log", 20);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/run/eval.json")) << cli::TailOfFile(dir + "/run.log", 20);
+  EXPECT_TRUE(open.All().empty()) << "a reader without credentials heard the secured run";
 }
 
 TEST_F(Security, ParticipantsWithoutValidCredentialsNeitherWriteNorReadAnything) {

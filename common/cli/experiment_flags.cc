@@ -2,6 +2,8 @@
 
 #include <csignal>
 
+#include "common/transport/dds_config.h"
+
 namespace camrl::cli {
 namespace {
 
@@ -30,6 +32,8 @@ StatusOr<ExperimentConfig> LoadConfigWithOverrides(const ExperimentFlags& flags)
   if (flags.domain >= 0) config.set_domain_id(static_cast<std::uint32_t>(flags.domain));
   if (!flags.experiment.empty()) config.set_name(flags.experiment);
   if (!flags.data.empty()) config.mutable_data()->set_dir(flags.data);
+  // The experiment's DDS Security switch, before any participant exists.
+  if (config.security().enabled()) transport::EnableDdsSecurity(config.security().dir());
   return config;
 }
 

@@ -10,6 +10,7 @@
 
 #include "common/config/config.h"
 #include "common/data/synth.h"
+#include "common/transport/dds_config.h"
 
 namespace camrl::cli {
 namespace fs = std::filesystem;
@@ -58,6 +59,9 @@ StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides
   }
   if (!c.replay().has_snapshot_every_s()) c.mutable_replay()->set_snapshot_every_s(c.run().default_snapshot_every_s());
   CAMRL_RETURN_IF_ERROR(config::Validate(c).WithContext(config_path));
+  // security { enabled: true dir: D }: this process and every child it starts authenticate,
+  // are access-controlled and encrypt (the children inherit the switch).
+  if (c.security().enabled()) transport::EnableDdsSecurity(c.security().dir());
   plan.actors = static_cast<int>(c.run().actors());
   if (plan.actors < 1) return InvalidArgumentError(config_path + ": run.actors: must be at least 1");
   plan.total_updates = o.total_updates;
