@@ -204,6 +204,9 @@ Status Orchestrator::Run() {
   for (int i = 0; i < plan_.actors; ++i) add("actor-" + std::to_string(i), ActorCommand(plan_, i));
   std::printf("camrl run: experiment '%s' on DDS domain %u: replay, learner, %d actor(s); logs in %s/logs\n",
               plan_.config.name().c_str(), plan_.config.domain_id(), plan_.actors, plan_.run_dir.c_str());
+  std::printf("camrl run: watch it live with `camrl monitor --experiment %s --domain %u`; TensorBoard files "
+              "and metrics.csv in %s (`camrl plot %s --out curves.png`)\n",
+              plan_.config.name().c_str(), plan_.config.domain_id(), plan_.run_dir.c_str(), plan_.run_dir.c_str());
   std::fflush(stdout);
   for (Child& c : children_) {
     Status s = StartChild(&c, false);

@@ -14,7 +14,12 @@ struct PlotArgs {
 };
 
 Status RunPlot(const PlotArgs& a) {
-  CAMRL_ASSIGN_OR_RETURN(tb::MetricsSeries s, tb::ReadMetricsCsv(a.run_dir + "/metrics.csv"));
+  StatusOr<tb::MetricsSeries> read = tb::ReadMetricsCsv(a.run_dir + "/metrics.csv");
+  if (read.status().code() == StatusCode::kNotFound) {
+    return NotFoundError(a.run_dir + "/metrics.csv: not found; RUN_DIR must be a run directory written by "
+                         "`camrl run` or `camrl learner` (e.g. runs/NAME)");
+  }
+  CAMRL_ASSIGN_OR_RETURN(tb::MetricsSeries s, std::move(read));
   CAMRL_RETURN_IF_ERROR(tb::WritePlotPng(s, a.run_dir, a.out));
   std::printf("plot: %zu rows (%zu evaluations) -> %s\n", s.update.size(), s.eval_update.size(),
               a.out.c_str());
