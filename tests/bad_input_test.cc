@@ -1,0 +1,192 @@
+// Bad input at the command line: a malformed config, a missing data directory, a checkpoint
+// of another architecture (or algorithm, or corrupt). Each must end the command with a
+// non-zero exit and ONE line on stderr that names what is wrong and where.
+// The libFuzzer side of bad input (parsers and validators) is fuzz/; this is the user's view.
+#include <gtest/gtest.h>
+
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "common/nn/checkpoint/checkpoint.h"
+#include "common/nn/ddqn_learner.h"
+#include "common/nn/pose_regressor.h"
+#include "tests/harness.h"
+
+namespace camrl::tests {
+namespace {
+
+// Only the DDS domain the commands below would use if they got that far (they must not).
+constexpr const char* kDomain = "216";
+
+struct Outcome {
+  int exit_code = -1;
+  std::vector<std::string> stderr_lines;
+};
+
+// Runs `camrl <args>`; stdout is dropped, stderr collected line by line.
+Outcome RunCamrl(const std::vector<std::string>& args) {
+  std::string cmd = "'" + CamrlBin() + "'";
+  for (const std::string& a : args) cmd += " '" + a + "'";
+  cmd += " 2>&1 >/dev/null </dev/null";
+  Outcome out;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return out;
+  std::string text;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) text.append(buf, n);
+  const int status = ::pclose(p);
+  out.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  std::istringstream lines(text);
+  for (std::string line; std::getline(lines, line);) {
+    if (!line.empty()) out.stderr_lines.push_back(line);
+  }
+  return out;
+}
+
+std::string Joined(const Outcome& o) {
+  std::string s;
+  for (const auto& l : o.stderr_lines) s += "\n  " + l;
+  return "exit " + std::to_string(o.exit_code) + ", stderr:" + s;
+}
+
+// Non-zero exit, exactly one stderr line, containing every one of `needles`.
+void ExpectOneClearLine(const Outcome& o, const std::vector<std::string>& needles) {
+  EXPECT_NE(o.exit_code, 0) << Joined(o);
+  EXPECT_LT(o.exit_code, 128) << "killed by a signal: " << Joined(o);
+  ASSERT_EQ(o.stderr_lines.size(), 1u) << Joined(o);
+  for (const std::string& n : needles) {
+    EXPECT_NE(o.stderr_lines[0].find(n), std::string::npos) << "'" << n << "' missing: " << Joined(o);
+  }
+}
+
+std::string WriteFile(const std::string& dir, const std::string& name, const std::string& text) {
+  const std::string path = dir + "/" + name;
+  std::ofstream(path, std::ios::binary) << text;
+  return path;
+}
+
+const char* kValidHead = "name: \"bad_input\"\ndata { synthetic: true }\n";
+
+class BadInputTest : public ::testing::Test {
+ protected:
+  void SetUp() override { dir_ = MakeTempDir("bad_input"); }
+  std::string dir_;
+};
+
+TEST_F(BadInputTest, ConfigSyntaxErrorNamesFileLineAndColumnInEveryRole) {
+  const std::string cfg = WriteFile(dir_, "syntax.pbtxt", std::string(kValidHead) + "replay {\n  capacity: -3\n}\n");
+  for (const char* role : {"run", "learner"}) {
+    SCOPED_TRACE(role);
+    ExpectOneClearLine(RunCamrl({role, "--config", cfg, "--domain", kDomain, "--run-dir", dir_ + "/run"}),
+                       {cfg + ":4:13:", "integer"});
+  }
+  ExpectOneClearLine(RunCamrl({"replay", "--config", cfg, "--domain", kDomain}), {cfg + ":4:13:"});
+  ExpectOneClearLine(RunCamrl({"actor", "--config", cfg, "--id", "0", "--domain", kDomain}), {cfg + ":4:13:"});
+}
+
+TEST_F(BadInputTest, ConfigUnknownFieldIsNamedWithItsLine) {
+  const std::string cfg = WriteFile(dir_, "unknown.pbtxt", std::string(kValidHead) + "learner { batchsize: 3 }\n");
+  ExpectOneClearLine(RunCamrl({"learner", "--config", cfg, "--domain", kDomain, "--run-dir", dir_ + "/run"}),
+                     {cfg + ":3:", "batchsize"});
+}
+
+TEST_F(BadInputTest, ConfigValueOutOfRangeNamesTheField) {
+  const std::string cfg = WriteFile(dir_, "range.pbtxt",
+                                    std::string(kValidHead) + "replay { capacity: 100 min_size_to_sample: 500 }\n");
+  ExpectOneClearLine(RunCamrl({"run", "--config", cfg, "--domain", kDomain, "--run-dir", dir_ + "/run"}),
+                     {cfg, "replay.capacity", "100", "500"});
+  const std::string ddpg = WriteFile(dir_, "ddpg.pbtxt", std::string(kValidHead) + "learner { algorithm: \"ddpg\" }\n");
+  ExpectOneClearLine(RunCamrl({"learner", "--config", ddpg, "--domain", kDomain, "--run-dir", dir_ + "/run"}),
+                     {ddpg, "learner.algorithm", "ccs-cont"});
+}
+
+TEST_F(BadInputTest, MissingConfigFileIsNamed) {
+  const std::string cfg = dir_ + "/absent.pbtxt";
+  const Outcome o = RunCamrl({"learner", "--config", cfg, "--domain", kDomain});
+  EXPECT_NE(o.exit_code, 0) << Joined(o);
+  // CLI11's own check: the message line, then its standard "Run with --help" hint.
+  ASSERT_GE(o.stderr_lines.size(), 1u) << Joined(o);
+  EXPECT_LE(o.stderr_lines.size(), 2u) << Joined(o);
+  EXPECT_NE(o.stderr_lines[0].find(cfg), std::string::npos) << Joined(o);
+}
+
+TEST_F(BadInputTest, MissingDataDirectoryIsNamedByEveryCommandThatReadsImages) {
+  const std::string none = dir_ + "/no-such-data";
+  const std::string cfg = TestConfig("tiny_dcs.pbtxt");
+  ExpectOneClearLine(RunCamrl({"eval", "--data", none, "--agent", "stay", "--episodes", "5"}),
+                     {none, "no such data directory", "--data"});
+  ExpectOneClearLine(RunCamrl({"train-pose", "--data", none, "--out", dir_ + "/pose.ckpt"}),
+                     {none, "no such data directory"});
+  ExpectOneClearLine(RunCamrl({"actor", "--config", cfg, "--id", "0", "--data", none, "--domain", kDomain}),
+                     {none, "no such data directory"});
+  ExpectOneClearLine(
+      RunCamrl({"learner", "--config", cfg, "--data", none, "--domain", kDomain, "--run-dir", dir_ + "/run"}),
+      {none, "no such data directory"});
+}
+
+// `camrl run` starts its children first and only fails after each of them has used up its
+// restarts (about a minute), with a message that points at a child's log instead of the
+// directory. Needs a data-directory check in common/cli/run_command.cc before anything
+// starts; enable this test with that fix.
+TEST_F(BadInputTest, DISABLED_RunWithMissingDataDirectoryFailsBeforeStartingChildren) {
+  const std::string none = dir_ + "/no-such-data";
+  ExpectOneClearLine(RunCamrl({"run", "--config", TestConfig("tiny_dcs.pbtxt"), "--data", none, "--domain",
+                               kDomain, "--run-dir", dir_ + "/run"}),
+                     {none, "no such data directory"});
+}
+
+// Checkpoints for `camrl eval --env dcs --agent dqn` (a 5-action Q network).
+class BadCheckpointTest : public BadInputTest {
+ protected:
+  Outcome EvalDqn(const std::string& checkpoint) {
+    return RunCamrl({"eval", "--env", "dcs", "--agent", "dqn", "--checkpoint", checkpoint, "--data", TinyData(),
+                     "--persons-train", "1-3", "--persons-test", "4", "--episodes", "5"});
+  }
+  std::string SaveDdqn(int outputs, const std::string& name) {
+    nn::DdqnOptions o;
+    o.network.outputs = outputs;
+    nn::DdqnLearner learner(o);
+    const std::string path = dir_ + "/" + name;
+    EXPECT_TRUE(checkpoint::SaveCheckpointFile(path, learner.Snapshot()).ok());
+    return path;
+  }
+};
+
+TEST_F(BadCheckpointTest, MatchingCheckpointIsAccepted) {
+  // The control: the same command with a 5-action checkpoint succeeds.
+  const Outcome o = EvalDqn(SaveDdqn(5, "dcs.ckpt"));
+  EXPECT_EQ(o.exit_code, 0) << Joined(o);
+}
+
+TEST_F(BadCheckpointTest, CheckpointOfAnotherArchitectureNamesFileNetworkAndEnv) {
+  const std::string path = SaveDdqn(7, "ccs.ckpt");  // a CCS (7-action) network
+  ExpectOneClearLine(EvalDqn(path), {path, "q_net(outputs=7", "dcs"});
+}
+
+TEST_F(BadCheckpointTest, CheckpointOfAnotherAlgorithmIsNamed) {
+  nn::PoseRegressor pose{nn::PoseRegressorOptions{}};
+  const std::string path = dir_ + "/pose.ckpt";
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, pose.Snapshot()).ok());
+  ExpectOneClearLine(EvalDqn(path), {path, "'pose'", "'ddqn'"});
+}
+
+TEST_F(BadCheckpointTest, CorruptOrTruncatedCheckpointIsNamed) {
+  const std::string good = SaveDdqn(5, "good.ckpt");
+  const std::string bytes = ReadFile(good);
+  std::string flipped = bytes;
+  flipped[flipped.size() / 2] ^= 0x10;
+  const std::string corrupt = WriteFile(dir_, "corrupt.ckpt", flipped);
+  ExpectOneClearLine(EvalDqn(corrupt), {corrupt, "checksum"});
+  const std::string truncated = WriteFile(dir_, "truncated.ckpt", bytes.substr(0, bytes.size() / 3));
+  ExpectOneClearLine(EvalDqn(truncated), {truncated, "corrupt"});
+  const std::string missing = dir_ + "/absent.ckpt";
+  ExpectOneClearLine(EvalDqn(missing), {missing, "cannot open"});
+}
+
+}  // namespace
+}  // namespace camrl::tests
