@@ -20,7 +20,7 @@ const Row* FindRow(const Table& t, const std::string& label) {
   return nullptr;
 }
 
-std::string RunDir(const RunnerOptions& o, const Experiment& e) { return (fs::path(o.runs_dir) / e.id).string(); }
+std::string RunDir(const RunnerOptions& o, const Experiment& e) { return ResultDir(o, e.id); }
 
 bool Finished(const RunnerOptions& o, const Experiment& e) {
   return ReadRecord(RunDir(o, e)).finished;
@@ -90,6 +90,11 @@ Status ControlFigure(const Table& t, const RunnerOptions& o, const std::string& 
     return Status::Ok();
   }
   const std::string ckpt = RunDir(o, row->runs[0]) + "/best.ckpt";
+  if (!fs::exists(ckpt)) {
+    *md += "- " + title + ": " + ckpt + " is not on this machine (only the archived results are); re-run the "
+           "experiment to draw it\n";
+    return Status::Ok();
+  }
   std::error_code ec;
   fs::create_directories(dir, ec);
   const std::string log = dir + "/render.log";

@@ -93,6 +93,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   CAMRL_ASSIGN_OR_RETURN(ro.exe, SelfExecutable());
   ro.data_dir = fs::absolute(a.data).lexically_normal().string();
   ro.runs_dir = a.runs;
+  ro.archive_dir = (fs::path(a.out) / "runs").string();
   ro.jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency() / 2);
   ro.domain_base = a.domain_base;
   ro.max_updates = a.max_updates;
@@ -124,7 +125,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   std::map<std::string, report::Result> results;
   CAMRL_RETURN_IF_ERROR(report::RunBaselines(tables, ro, ctx, !a.report_only, &results));
   for (const report::Experiment* e : experiments) {
-    CAMRL_ASSIGN_OR_RETURN(results[e->id], report::ReadRunResult((fs::path(a.runs) / e->id).string()));
+    CAMRL_ASSIGN_OR_RETURN(results[e->id], report::ReadRunResult(report::ResultDir(ro, e->id)));
   }
   std::error_code ec;
   fs::create_directories(a.out, ec);

@@ -72,6 +72,12 @@ TEST_F(ReproduceTest, RunsThroughTheRealSystemWritesTheTableWithTestRowsAndResum
   ASSERT_EQ(Shell(Reproduce(""), &out), 0) << out;
   EXPECT_NE(out.find("dcs-ddqn-hint-s1 finished earlier"), std::string::npos) << out;
   EXPECT_NE(out.find("0 experiments to run"), std::string::npos) << out;
+  // On a new machine (no run directories) the archived results in results/runs still count.
+  EXPECT_TRUE(fs::exists(dir_ / "results" / "runs" / "dcs-ddqn-hint-s1" / "eval.json"));
+  fs::remove_all(dir_ / "runs");
+  ASSERT_EQ(Shell(Reproduce("--report-only"), &out), 0) << out;
+  const std::string again = Slurp(dir_ / "results" / "table4.md");
+  EXPECT_NE(again.find("| dcs-ddqn-hint-s1 | `dcs_hint.pbtxt` | yes | 1 |"), std::string::npos) << again;
 }
 
 TEST_F(ReproduceTest, ClearErrorsForMissingDataAndUnknownTargets) {

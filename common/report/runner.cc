@@ -90,6 +90,30 @@ Status WriteRecord(const std::string& run_dir, const RunRecord& r) {
   return Status::Ok();
 }
 
+std::string ResultDir(const RunnerOptions& o, const std::string& id) {
+  const std::string run = (fs::path(o.runs_dir) / id).string();
+  if (ReadRecord(run).finished || o.archive_dir.empty()) return run;
+  const std::string archived = (fs::path(o.archive_dir) / id).string();
+  return ReadRecord(archived).finished ? archived : run;
+}
+
+namespace {
+
+void Archive(const RunnerOptions& o, const std::string& id, const std::string& run_dir) {
+  if (o.archive_dir.empty()) return;
+  const fs::path to = fs::path(o.archive_dir) / id;
+  std::error_code ec;
+  fs::create_directories(to, ec);
+  for (const char* f : {"eval.json", "eval.md", "metrics.csv", "experiment.pbtxt", "reproduce.json"}) {
+    if (fs::exists(fs::path(run_dir) / f)) {
+      fs::copy_file(fs::path(run_dir) / f, to / f, fs::copy_options::overwrite_existing, ec);
+    }
+  }
+  if (ec) std::fprintf(o.out, "reproduce: warning: archiving %s to %s: %s\n", id.c_str(), to.c_str(), ec.message().c_str());
+}
+
+}  // namespace
+
 ExperimentConfig EffectiveConfig(const Experiment& e, const RunnerOptions& o, int domain) {
   ExperimentConfig c = e.config;
   c.set_domain_id(static_cast<std::uint32_t>(domain));
@@ -125,8 +149,7 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
   int done = 0;
   for (std::size_t k = 0; k < experiments.size(); ++k) {
     const Experiment* e = experiments[k];
-    const std::string dir = (fs::path(o.runs_dir) / e->id).string();
-    const RunRecord r = ReadRecord(dir);
+    const RunRecord r = ReadRecord(ResultDir(o, e->id));
     if (r.finished) {
       std::fprintf(o.out, "reproduce: %s finished earlier (%s over %d attempt%s), skipped\n", e->id.c_str(),
                    Hms(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");
@@ -199,6 +222,7 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
       it->record.last_error = ok ? "" : it->child->DescribeExit();
       CAMRL_RETURN_IF_ERROR(WriteRecord(it->dir, it->record));
       if (ok) {
+        Archive(o, it->e->id, it->dir);
         ++done;
         durations.push_back(elapsed);
         std::fprintf(o.out, "reproduce: finished %s in %s (%d/%d)\n", it->e->id.c_str(), Hms(elapsed).c_str(),

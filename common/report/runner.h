@@ -21,6 +21,10 @@ struct RunnerOptions {
   std::string exe;        // the camrl executable
   std::string data_dir;   // HPID layout (real or synthetic)
   std::string runs_dir;   // one sub-directory per experiment id
+  // Finished experiments' small files (eval.json, eval.md, metrics.csv, reproduce.json,
+  // experiment.pbtxt) are copied to <archive_dir>/<id>/, meant to be committed: an archived
+  // experiment counts as finished even when runs_dir is gone (a new machine). "" = none.
+  std::string archive_dir;
   int jobs = 1;
   int domain_base = 100;  // experiment k of the list uses domain domain_base + k (<= 230)
   std::int64_t max_updates = 0;  // > 0 caps every run's budget (smoke tests only)
@@ -37,6 +41,10 @@ struct RunRecord {
   std::string last_error;
 };
 RunRecord ReadRecord(const std::string& run_dir);
+
+// Where experiment `id`'s finished files are: its run directory when that records it
+// finished, else its archive directory when that does, else the run directory.
+std::string ResultDir(const RunnerOptions& options, const std::string& id);
 Status WriteRecord(const std::string& run_dir, const RunRecord& record);
 
 // The config an experiment runs with: its catalog config with the data dir, the domain and
