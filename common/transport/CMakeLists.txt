@@ -21,7 +21,7 @@ target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${
 
 add_library(camrl_transport_cli bench_transport_command.cc bench_transport.cc)
 target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
-  PRIVATE nlohmann_json::nlohmann_json camrl_checkpoint)
+  PRIVATE nlohmann_json::nlohmann_json camrl_checkpoint camrl_progress)
 
 camrl_add_test(validate_test SOURCES validate_test.cc LIBS camrl_messages)
 camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport LABELS dds)

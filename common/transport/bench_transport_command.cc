@@ -1,4 +1,6 @@
 // `camrl bench transport [--json]`: see bench_transport.h for what is measured.
+#include <algorithm>
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <thread>
@@ -6,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli/commands.h"
+#include "common/cli/progress.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "common/nn/network.h"
 #include "common/transport/bench_transport.h"
@@ -50,7 +53,31 @@ Status Run(const Flags& f) {
       else return InvalidArgumentError("--parts: unknown part '" + p + "' (ingest, weights, sampling)");
     }
   }
-  CAMRL_ASSIGN_OR_RETURN(transport::BenchTransportResult r, transport::RunBenchTransport(o));
+  // Progress with an ETA from the benchmark's own schedule: each ingest round runs ours and
+  // ddsperf for ingest_seconds plus about 2 s of process start-up and discovery; weights and
+  // sampling take a few seconds per part. Drawn from a side thread while the benchmark runs.
+  double expected_s = 0;
+  if (o.run_ingest) expected_s += o.ingest_rounds * (o.ingest_seconds + 2) * (o.run_ddsperf ? 2 : 1);
+  if (o.run_weights) expected_s += 3 * 3.0;
+  if (o.run_sampling) expected_s += 4;
+  std::atomic<bool> done{false};
+  std::thread progress([&] {
+    cli::ProgressBar bar("bench transport (seconds, estimated)", expected_s);
+    const auto t0 = std::chrono::steady_clock::now();
+    while (!done.load()) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      bar.Update(std::min(el, expected_s * 0.99));
+    }
+    const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    bar.set_total(took);
+    bar.set_done(took);
+    bar.Finish();
+  });
+  StatusOr<transport::BenchTransportResult> result = transport::RunBenchTransport(o);
+  done.store(true);
+  progress.join();
+  CAMRL_ASSIGN_OR_RETURN(transport::BenchTransportResult r, std::move(result));
   const double fraction = r.ddsperf_msgs_per_s > 0 ? r.chunks_per_s / r.ddsperf_msgs_per_s : 0;
   const std::string where = f.child_netns.empty() ? "loopback" : "helpers in network namespace " + f.child_netns;
   std::printf("transport benchmark (Cyclone DDS, %s, %d writer process(es), chunks of %d steps = %zu bytes)\n",
