@@ -122,6 +122,7 @@ python3 - "$OUT" "$MAX_RSS" "$HWM" "$IDLE_RSS" "$LEARNER_SOAK_UPS" "$LEARNER_BAS
 import json, sys
 out, max_rss, hwm, idle, ups, base_ups, duration, actors = sys.argv[1:]
 max_rss, hwm, idle = int(max_rss) * 1024, int(hwm or 0) * 1024, int(idle or 0) * 1024
+last_rss = int(open(out + "/rss.tsv").read().split()[-1]) * 1024
 acc = json.load(open(out + "/run/accounting.json"))
 rep = json.load(open(out + "/run/accounting/replay.json"))
 FRAME, K = 64 * 64 * 3, 10
@@ -131,7 +132,8 @@ snapshot = table                                              # EncodeSnapshot's
 dds = 64 * chunk                                              # chunk reader history (KEEP_ALL, 64)
 staging_peak = rep["max_staged"] * chunk                      # staged chunks at the peak
 replies = 2 * 32 * 2 * FRAME                                  # sample replies in flight
-bound = idle + table + snapshot + dds + staging_peak + replies
+trim = 64 << 20      # common/cli/main.cc: M_TRIM_THRESHOLD 64 MB of freed heap may stay resident
+bound = idle + table + snapshot + dds + staging_peak + replies + trim
 t = acc["total"]
 def mb(x): return "%.1f MB" % (x / 1e6)
 print("replay RSS: peak sampled %s, VmHWM %s; bound %s -> HWM/bound %.2f" % (mb(max_rss), mb(hwm), mb(bound), hwm / bound))
@@ -139,7 +141,10 @@ print("  bound = idle process %s + table (frame ring %d x %d B + %d x 24 B) %s +
       % (mb(idle), rep["frame_capacity"], FRAME, rep["table_capacity"], mb(table), mb(snapshot)))
 print("          + DDS reader history 64 x %d B %s + staging peak %d chunks %s + sample replies %s"
       % (chunk, mb(dds), rep["max_staged"], mb(staging_peak), mb(replies)))
-print("  (mallopt: blocks >= 32 MB are mmapped and returned at free; the heap keeps <= 64 MB free before trimming)")
+print("          + freed heap kept below M_TRIM_THRESHOLD %s (mallopt in common/cli/main.cc; blocks >= 32 MB,"
+      " i.e. the table and the snapshot copy, are mmapped and return to the OS at free)" % mb(trim))
+print("  steady state (between snapshots, no snapshot copy): last sample %s vs %s"
+      % (mb(last_rss), mb(bound - snapshot)))
 print("chunks: published %d, stored %d, rejected %d, discarded at stop %d, lost since snapshot %d, lost at actor exit %d, unaccounted %d"
       % (t["published"], t["stored"], t["rejected"], t["discarded_at_stop"], t["lost_since_snapshot"], t["lost_at_actor_exit"], t["unaccounted"]))
 ratio = float(ups) / float(base_ups) if base_ups not in ("nan", "0") else float("nan")
@@ -148,7 +153,7 @@ print("rate limiter: inserts waited %d times, %.1f s; samples waited %d times, %
       % (rep["insert_waits"], rep["insert_blocked_s"], rep["sample_waits"], rep["sample_blocked_s"], rep["max_staged"], rep["staging_capacity"]))
 json.dump({"duration_s": int(duration), "actors": int(actors), "replay_rss_peak_bytes": max_rss, "replay_vmhwm_bytes": hwm,
            "replay_rss_bound_bytes": bound, "bound_terms": {"idle": idle, "table": table, "snapshot": snapshot, "dds": dds,
-           "staging_peak": staging_peak, "replies": replies}, "chunks": t, "learner_updates_per_s": float(ups),
+           "staging_peak": staging_peak, "replies": replies, "trim": trim}, "chunks": t, "learner_updates_per_s": float(ups),
            "learner_updates_per_s_no_actors": float(base_ups), "limiter": {k: rep[k] for k in
            ("insert_waits", "insert_blocked_s", "sample_waits", "sample_blocked_s", "max_staged")}},
           open(out + "/soak.json", "w"), indent=2)

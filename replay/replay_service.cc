@@ -105,11 +105,22 @@ struct ReplayService::Impl {
     server.reset();
     if (inserter_thread.joinable()) inserter_thread.join();
     if (flow_thread.joinable()) flow_thread.join();
+    // Chunks still staged (waiting for the rate limiter) go into the table anyway, so the
+    // final snapshot keeps them; only a chunk the table refuses is discarded.
     std::lock_guard<std::mutex> lock(staging_mu);
     std::lock_guard<std::mutex> ledger_lock(ledger_mu);
     for (const Staged& st : staging) {
-      ledger.Account(st.chunk.actor_id, st.chunk.sequence, st.rejected ? ChunkFate::kRejected : ChunkFate::kDiscarded);
-      if (!st.rejected) chunks_discarded.fetch_add(1);
+      ChunkFate fate = ChunkFate::kRejected;
+      if (!st.rejected) {
+        fate = table && table->Insert(st.chunk).ok() ? ChunkFate::kStored : ChunkFate::kDiscarded;
+        if (fate == ChunkFate::kStored) {
+          limiter->RecordInsert(st.chunk.num_steps());
+          chunks_stored.fetch_add(1);
+        } else {
+          chunks_discarded.fetch_add(1);
+        }
+      }
+      ledger.Account(st.chunk.actor_id, st.chunk.sequence, fate);
     }
     staging.clear();
     staged = 0;
@@ -140,18 +151,10 @@ struct ReplayService::Impl {
       tombstone.sequence = chunk.sequence;
       chunk = std::move(tombstone);
     }
-    if (draining.load()) {  // stopping: never inserted, but accounted for
+    if (draining.load()) {  // stopping: no more waiting for the rate limiter
       std::lock_guard<std::mutex> lock(staging_mu);
-      std::lock_guard<std::mutex> ledger_lock(ledger_mu);
-      if (staging.empty()) {  // the inserter has stopped; the queue is drained by Shutdown otherwise
-        ledger.Account(chunk.actor_id, chunk.sequence, rejected ? ChunkFate::kRejected : ChunkFate::kDiscarded);
-        if (!rejected) chunks_discarded.fetch_add(1);
-        return;
-      }
-      transport::TrajectoryChunk tombstone;  // keep the arrival order, not the frames
-      tombstone.actor_id = chunk.actor_id;
-      tombstone.sequence = chunk.sequence;
-      staging.push_back({std::move(tombstone), rejected});
+      // Staged behind the rest; Shutdown inserts them all, in arrival order.
+      staging.push_back({std::move(chunk), rejected});
       staged = staging.size();
       return;
     }
@@ -492,8 +495,9 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
     }
     std::this_thread::sleep_for(milliseconds(20));
   }
-  // Stop inserting, but keep taking (and counting as discarded) what actors still send
-  // until they are gone or options.drain_timeout passes, so no chunk goes unaccounted.
+  // Stop waiting for the rate limiter, but keep taking what actors still send until they are
+  // gone or options.drain_timeout passes; Shutdown inserts everything staged, so the final
+  // snapshot holds it and no chunk goes unaccounted.
   s.draining = true;
   s.chunk_cv.notify_all();
   s.limiter->Cancel();

@@ -53,8 +53,9 @@ struct ReplayServiceOptions {
   // JSON file of the chunk accounting (chunk_ledger.h), rewritten atomically about every
   // stats period, at every snapshot and at stop; "" = none.
   std::string accounting_path;
-  // At a stop, chunks still arriving are taken and counted as discarded until no actor's
-  // writer is matched any more or this much time has passed.
+  // At a stop, chunks still arriving are taken until no actor's writer is matched any more
+  // or this much time has passed; everything staged is then inserted without waiting for
+  // the rate limiter (it is in the final snapshot).
   std::chrono::milliseconds drain_timeout{3000};
 };
 
@@ -67,8 +68,9 @@ class ReplayService {
   ~ReplayService();
 
   // Blocks until *stop becomes true or a stop arrives on the control topic, publishing
-  // stats periodically; then stops the threads. Chunks still staged then are discarded
-  // and counted (chunks_discarded_at_stop), so received = stored + rejected + staged +
+  // stats periodically; then stops the threads. Chunks still staged then are inserted
+  // without waiting for the rate limiter (only a chunk the table refuses is discarded and
+  // counted, chunks_discarded_at_stop), so received = stored + rejected + staged +
   // discarded always holds. Returns OK on a clean stop.
   Status Run(const std::atomic<bool>* stop);
 

@@ -58,6 +58,13 @@ std::string ReplayTable::EncodeSnapshot(const std::string& extra) const {
   std::string out;
   {
     std::lock_guard<std::mutex> lock(mu_);
+    // Exact size up front: growing a 150 MB string by doubling would briefly hold two
+    // copies (measured in the soak: replay peak RSS 1.31x its bound before this).
+    const std::uint64_t live = end_ - begin_;
+    const std::uint64_t first_frame = begin_ < end_ ? transitions_[begin_ % options_.capacity].obs_frame : next_frame_;
+    out.reserve(8 + 12 + 48 + 4 + 64 + 4 + extra.size() + 10000 +
+                live * (sizeof(std::uint64_t) + 4 + 4 + 1 + 4 * options_.action_dim) +
+                (next_frame_ - first_frame) * kFrameBytes + 8);
     out.append(kMagic, 8);
     Put(&out, options_.capacity);
     Put(&out, static_cast<std::uint32_t>(options_.max_chunk_steps));
