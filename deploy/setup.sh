@@ -18,6 +18,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libcli11-dev nlohmann-json3-dev
   iproute2 openssl procps
+  python3                     # deploy/soak.sh report
   clang libclang-rt-14-dev
 )
 
