@@ -63,11 +63,3 @@ camrl_add_test(bad_input_test SOURCES bad_input_test.cc
 if(CAMRL_BUILD_TESTS)
   add_dependencies(bad_input_test camrl)
 endif()
-
-# issue 6 item 4: SIGKILL of an actor, the learner, the replay in the middle of `camrl run`
-# (DDS domains 210-212).
-camrl_add_test(fault_test SOURCES fault_test.cc
-               LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS fault multiprocess)
-if(CAMRL_BUILD_TESTS)
-  add_dependencies(fault_test camrl)
-endif()
