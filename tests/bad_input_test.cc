@@ -129,11 +129,9 @@ TEST_F(BadInputTest, MissingDataDirectoryIsNamedByEveryCommandThatReadsImages) {
       {none, "no such data directory"});
 }
 
-// `camrl run` starts its children first and only fails after each of them has used up its
-// restarts (about a minute), with a message that points at a child's log instead of the
-// directory. Needs a data-directory check in common/cli/run_command.cc before anything
-// starts; enable this test with that fix.
-TEST_F(BadInputTest, DISABLED_RunWithMissingDataDirectoryFailsBeforeStartingChildren) {
+// `camrl run` checks the directory before it starts any child (with restarts on by default,
+// a child-side failure would take every child's restarts first).
+TEST_F(BadInputTest, RunWithMissingDataDirectoryFailsBeforeStartingChildren) {
   const std::string none = dir_ + "/no-such-data";
   ExpectOneClearLine(RunCamrl({"run", "--config", TestConfig("tiny_dcs.pbtxt"), "--data", none, "--domain",
                                kDomain, "--run-dir", dir_ + "/run"}),

@@ -2,6 +2,7 @@
 #include <atomic>
 #include <csignal>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
 
@@ -25,6 +26,12 @@ struct RunFlags {
 Status RunCommand(const RunFlags& f) {
   CAMRL_ASSIGN_OR_RETURN(std::string exe, SelfExecutable());
   CAMRL_ASSIGN_OR_RETURN(RunPlan plan, MakeRunPlan(f.config, f.overrides, exe));
+  // Checked before any child starts: with restarts on, a missing directory would otherwise
+  // surface only after every child had used up its restarts.
+  if (!plan.synthetic_data && !std::filesystem::is_directory(plan.data_dir)) {
+    return NotFoundError(plan.data_dir + ": no such data directory: pass --data DIR (the HPID layout), or "
+                         "write one with `camrl dataset synth --out " + plan.data_dir + "`");
+  }
   std::signal(SIGINT, OnRunSignal);
   std::signal(SIGTERM, OnRunSignal);
   if (plan.synthetic_data) CAMRL_RETURN_IF_ERROR(EnsureSyntheticData(plan));
