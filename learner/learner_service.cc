@@ -1,5 +1,6 @@
 #include "learner/learner_service.h"
 
+#include <algorithm>
 #include <cinttypes>
 #include <cmath>
 #include <filesystem>
@@ -25,13 +26,17 @@ std::string Num(double v) {
   return buf;
 }
 
-// Reads a number from the checkpoint's extra map; `fallback` when absent or malformed.
+// Reads a number from the checkpoint's extra map; `fallback` when absent, malformed, not
+// finite or beyond +-2^53 (so the integer counters cast from it are always defined).
 double ExtraNumber(const nn::LearnerState& s, const std::string& key, double fallback) {
   auto it = s.extra.find(key);
   if (it == s.extra.end()) return fallback;
   char* end = nullptr;
   double v = std::strtod(it->second.c_str(), &end);
-  return (end == it->second.c_str() || *end != '\0') ? fallback : v;
+  if (end == it->second.c_str() || *end != '\0' || !std::isfinite(v) || std::fabs(v) > 9007199254740992.0) {
+    return fallback;
+  }
+  return v;
 }
 
 // "a/b" of an evaluation: tilt/pan (DCS) or position/zoom (CCS).
@@ -134,7 +139,7 @@ Status LearnerService::Resume() {
   // most checkpoint_every updates' worth), or actors would ignore them as stale.
   const std::uint64_t every = std::max<std::uint32_t>(1, config_.learner().publish_weights_every());
   const std::uint64_t since = config_.learner().checkpoint_every() / every + 1;
-  weights_version_ = static_cast<std::uint64_t>(ExtraNumber(s, "weights_version", 0)) + since;
+  weights_version_ = static_cast<std::uint64_t>(std::max(0.0, ExtraNumber(s, "weights_version", 0))) + since;
   last_checkpoint_step_ = core_->step();
   if (!options_.quiet) {
     std::fprintf(options_.out, "learner: resumed from %s at update %" PRId64 " (env steps %" PRIu64

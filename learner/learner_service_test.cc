@@ -143,6 +143,38 @@ TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
   EXPECT_TRUE(fs::exists(fs::path(dir_) / "eval.json"));
 }
 
+// A checkpoint whose bookkeeping numbers are NaN, huge or negative (a hostile or corrupt
+// file that still passes the checksum) resumes with the defaults instead of undefined casts.
+TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDefaults) {
+  std::atomic<bool> interrupted{false};
+  {
+    auto service = MakeService(kConfig, &interrupted);
+    ASSERT_NE(service, nullptr);
+    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+    source.InterruptAfter(20, &interrupted);
+    RecordingLink link;
+    ASSERT_TRUE(service->Run(&source, &link).ok());
+  }
+  const std::string ckpt = (fs::path(dir_) / "ckpt-20.pb").string();
+  auto state = checkpoint::LoadCheckpointFile(ckpt);
+  ASSERT_TRUE(state.ok()) << state.status().ToString();
+  state->extra["best_update"] = "nan";
+  state->extra["last_eval_update"] = "1e300";
+  state->extra["weights_version"] = "-5";
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(ckpt, *state).ok());
+  interrupted = false;
+  auto service = MakeService(kConfig, &interrupted);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  EXPECT_EQ(*outcome, RunOutcome::kFinished);
+  EXPECT_EQ(service->core().step(), 60);
+  ASSERT_FALSE(link.versions.empty());
+  EXPECT_LT(link.versions.front(), 1000u);  // not a wrapped-around negative version
+}
+
 TEST_F(LearnerServiceTest, ControlStopEndsTheLoopWithoutTheFinalTable) {
   auto service = MakeService(kConfig);
   ASSERT_NE(service, nullptr);
