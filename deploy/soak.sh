@@ -132,7 +132,10 @@ snapshot = table                                              # EncodeSnapshot's
 dds = 64 * chunk                                              # chunk reader history (KEEP_ALL, 64)
 staging_peak = rep["max_staged"] * chunk                      # staged chunks at the peak
 replies = 2 * 32 * 2 * FRAME                                  # sample replies in flight
-trim = 64 << 20      # common/cli/main.cc: M_TRIM_THRESHOLD 64 MB of freed heap may stay resident
+# Freed heap: common/cli/main.cc lets 64 MB of freed heap stay resident (M_TRIM_THRESHOLD), but
+# the replay calls malloc_trim(0) after every snapshot, so what stays is what is staged (counted
+# above); no separate term.
+trim = 0
 bound = idle + table + snapshot + dds + staging_peak + replies + trim
 t = acc["total"]
 def mb(x): return "%.1f MB" % (x / 1e6)
@@ -141,8 +144,8 @@ print("  bound = idle process %s + table (frame ring %d x %d B + %d x 24 B) %s +
       % (mb(idle), rep["frame_capacity"], FRAME, rep["table_capacity"], mb(table), mb(snapshot)))
 print("          + DDS reader history 64 x %d B %s + staging peak %d chunks %s + sample replies %s"
       % (chunk, mb(dds), rep["max_staged"], mb(staging_peak), mb(replies)))
-print("          + freed heap kept below M_TRIM_THRESHOLD %s (mallopt in common/cli/main.cc; blocks >= 32 MB,"
-      " i.e. the table and the snapshot copy, are mmapped and return to the OS at free)" % mb(trim))
+print("          (no term for freed heap: the replay malloc_trim()s after every snapshot; blocks >= 32 MB,"
+      " i.e. the table and the snapshot copy, are mmapped and return to the OS at free)")
 print("  steady state (between snapshots, no snapshot copy): last sample %s vs %s"
       % (mb(last_rss), mb(bound - snapshot)))
 print("chunks: published %d, stored %d, rejected %d, discarded at stop %d, lost since snapshot %d, lost at actor exit %d, unaccounted %d"
