@@ -20,7 +20,7 @@ const Row* FindRow(const Table& t, const std::string& label) {
   return nullptr;
 }
 
-std::string RunDir(const RunnerOptions& o, const Experiment& e) { return ResultDir(o, e.id); }
+std::string RunDir(const RunnerOptions& o, const Experiment& e) { return ResultDir(o, e); }
 
 bool Finished(const RunnerOptions& o, const Experiment& e) {
   return ReadRecord(RunDir(o, e)).finished;

@@ -142,6 +142,43 @@ TEST_F(ResultsTest, ReadsEvalJsonAndTheRecordAndDistrustsAFinishedRecordWithoutE
   EXPECT_FALSE(ReadRunResult(dir_.string()).ok());
 }
 
+TEST_F(ResultsTest, AFinishedRunCountsOnlyWhileItsConfigIsTheCatalogs) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Experiment& e = FindRow(t5->front(), "DDPG hint").runs.front();
+  RunnerOptions o;
+  o.runs_dir = (dir_ / "runs").string();
+  o.archive_dir = (dir_ / "archive").string();
+  o.data_dir = "/data/hpid";
+  const fs::path archived = dir_ / "archive" / e.id;
+  fs::create_directories(archived);
+  RunRecord rec;
+  rec.finished = true;
+  ASSERT_TRUE(WriteRecord(archived.string(), rec).ok());
+  std::ofstream(archived / "eval.json") << "{}";
+  auto write_config = [&](ExperimentConfig c) {
+    std::ofstream(archived / "experiment.pbtxt", std::ios::trunc) << config::ToText(c);
+  };
+  // Another domain, data path and restart policy: still the same experiment.
+  ExperimentConfig c = EffectiveConfig(e, o, 117);
+  c.mutable_data()->set_dir("/elsewhere/hpid");
+  c.mutable_run()->set_restart_policy("never");
+  write_config(c);
+  EXPECT_EQ(ConfigDifference(e, o, archived.string()), "");
+  EXPECT_EQ(ResultDir(o, e), archived.string());
+  // The catalog's budget changed since the run: it no longer counts, and runs again.
+  c.mutable_learner()->set_total_updates(c.learner().total_updates() / 2);
+  write_config(c);
+  EXPECT_EQ(ConfigDifference(e, o, archived.string()), "learner");
+  EXPECT_EQ(ResultDir(o, e), (dir_ / "runs" / e.id).string());
+  c = EffectiveConfig(e, o, 0);
+  c.mutable_env()->set_a_p(0.4f);
+  write_config(c);
+  EXPECT_EQ(ConfigDifference(e, o, archived.string()), "env");
+  std::ofstream(archived / "experiment.pbtxt", std::ios::trunc) << "learner { no_such_field: 1 }";
+  EXPECT_NE(ConfigDifference(e, o, archived.string()), "");
+}
+
 Result Finished(double a, double b) {
   Result r;
   r.finished = true;

@@ -125,7 +125,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   std::map<std::string, report::Result> results;
   CAMRL_RETURN_IF_ERROR(report::RunBaselines(tables, ro, ctx, !a.report_only, &results));
   for (const report::Experiment* e : experiments) {
-    CAMRL_ASSIGN_OR_RETURN(results[e->id], report::ReadRunResult(report::ResultDir(ro, e->id)));
+    CAMRL_ASSIGN_OR_RETURN(results[e->id], report::ReadRunResult(report::ResultDir(ro, *e)));
   }
   std::error_code ec;
   fs::create_directories(a.out, ec);

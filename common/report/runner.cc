@@ -14,6 +14,8 @@
 #include "common/cli/run_process.h"
 #include "common/config/config.h"
 
+#include <google/protobuf/util/message_differencer.h>
+
 namespace camrl::report {
 namespace {
 
@@ -90,11 +92,36 @@ Status WriteRecord(const std::string& run_dir, const RunRecord& r) {
   return Status::Ok();
 }
 
-std::string ResultDir(const RunnerOptions& o, const std::string& id) {
-  const std::string run = (fs::path(o.runs_dir) / id).string();
-  if (ReadRecord(run).finished || o.archive_dir.empty()) return run;
-  const std::string archived = (fs::path(o.archive_dir) / id).string();
-  return ReadRecord(archived).finished ? archived : run;
+std::string ConfigDifference(const Experiment& e, const RunnerOptions& o, const std::string& dir) {
+  const std::string path = (fs::path(dir) / "experiment.pbtxt").string();
+  StatusOr<ExperimentConfig> had = config::LoadConfigUnvalidated(path);
+  if (!had.ok()) return "its experiment.pbtxt does not load";
+  const ExperimentConfig want = EffectiveConfig(e, o, 0);
+  using google::protobuf::util::MessageDifferencer;
+  // What decides the result; the domain, the data path, restart policy and security do not.
+  if (!MessageDifferencer::Equivalent(had->env(), want.env())) return "env";
+  if (!MessageDifferencer::Equivalent(had->learner(), want.learner())) return "learner";
+  if (!MessageDifferencer::Equivalent(had->replay(), want.replay())) return "replay";
+  if (!MessageDifferencer::Equivalent(had->actor(), want.actor())) return "actor";
+  if (had->run().actors() != want.run().actors()) return "run.actors";
+  const auto same = [](const auto& a, const auto& b) {
+    return std::equal(a.begin(), a.end(), b.begin(), b.end());
+  };
+  if (!same(had->data().train_persons(), want.data().train_persons()) ||
+      !same(had->data().test_persons(), want.data().test_persons())) {
+    return "data persons";
+  }
+  return "";
+}
+
+std::string ResultDir(const RunnerOptions& o, const Experiment& e) {
+  const std::string run = (fs::path(o.runs_dir) / e.id).string();
+  const auto current = [&](const std::string& dir) {
+    return ReadRecord(dir).finished && ConfigDifference(e, o, dir).empty();
+  };
+  if (current(run) || o.archive_dir.empty()) return run;
+  const std::string archived = (fs::path(o.archive_dir) / e.id).string();
+  return current(archived) ? archived : run;
 }
 
 namespace {
@@ -149,7 +176,16 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
   int done = 0;
   for (std::size_t k = 0; k < experiments.size(); ++k) {
     const Experiment* e = experiments[k];
-    const RunRecord r = ReadRecord(ResultDir(o, e->id));
+    const std::string dir = ResultDir(o, *e);
+    RunRecord r = ReadRecord(dir);
+    if (r.finished) {
+      const std::string diff = ConfigDifference(*e, o, dir);
+      if (!diff.empty()) {
+        std::fprintf(o.out, "reproduce: %s finished earlier with another config (%s differs from the catalog's), runs again\n",
+                     e->id.c_str(), diff.c_str());
+        r.finished = false;
+      }
+    }
     if (r.finished) {
       std::fprintf(o.out, "reproduce: %s finished earlier (%s over %d attempt%s), skipped\n", e->id.c_str(),
                    Hms(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");

@@ -42,9 +42,14 @@ struct RunRecord {
 };
 RunRecord ReadRecord(const std::string& run_dir);
 
-// Where experiment `id`'s finished files are: its run directory when that records it
-// finished, else its archive directory when that does, else the run directory.
-std::string ResultDir(const RunnerOptions& options, const std::string& id);
+// Where experiment e's finished files are: its run directory when that records it finished
+// with e's current config, else its archive directory when that does, else the run
+// directory. A finished run whose config differs from the catalog's (the catalog changed
+// since) does not count: it runs again.
+std::string ResultDir(const RunnerOptions& options, const Experiment& e);
+// "" when <dir>/experiment.pbtxt ran e as the catalog says now (domain, data path, restart
+// policy and security aside), else the first block that differs ("env", "learner", ...).
+std::string ConfigDifference(const Experiment& e, const RunnerOptions& options, const std::string& dir);
 Status WriteRecord(const std::string& run_dir, const RunRecord& record);
 
 // The config an experiment runs with: its catalog config with the data dir, the domain and
