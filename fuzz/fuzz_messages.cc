@@ -13,6 +13,7 @@
 
 #include "camrl.h"
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/transport/flow_channel.h"
 #include "common/transport/validate.h"
 #include "common/transport/wire_convert.h"
 #include "fuzz/fuzz_targets.h"
@@ -290,8 +291,8 @@ Status Stats(FuzzedDataProvider* in) {
   return st;
 }
 
-// Control and flow messages have no validator: the reader acts on command == 1 (stop)
-// only and treats flow state as advisory. The conversion must still be exact.
+// Control and flow: exact conversion, then the validators the readers apply (an accepted
+// control message is a stop with a bounded reason; an accepted flow state is consistent).
 Status Control(FuzzedDataProvider* in) {
   std::string reason;
   camrl_wire_Control w{};
@@ -305,7 +306,9 @@ Status Control(FuzzedDataProvider* in) {
   camrl_wire_Control back{};
   ToWire(m, &back);
   CAMRL_CHECK(back.command == w.command && std::string(back.reason) == m.reason);
-  return m.command == ControlCommand::kStop ? Status::Ok() : InvalidArgumentError("unknown command");
+  const Status st = ValidateControl(m);
+  if (st.ok()) CAMRL_CHECK(m.command == ControlCommand::kStop && m.reason.size() <= kMaxControlReasonBytes);
+  return st;
 }
 
 Status Flow(FuzzedDataProvider* in) {
@@ -323,7 +326,9 @@ Status Flow(FuzzedDataProvider* in) {
   CAMRL_CHECK(back.seq == w.seq && back.accepting == w.accepting && back.inserted_total == w.inserted_total &&
               back.staged_chunks == w.staged_chunks && back.staging_capacity == w.staging_capacity &&
               back.issued_ns == w.issued_ns);
-  return Status::Ok();
+  const Status st = ValidateFlowState(f);
+  if (st.ok()) CAMRL_CHECK(f.staging_capacity > 0 && (!f.accepting || f.staged_chunks < f.staging_capacity));
+  return st;
 }
 
 }  // namespace

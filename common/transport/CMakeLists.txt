@@ -24,5 +24,5 @@ target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
   PRIVATE nlohmann_json::nlohmann_json camrl_checkpoint camrl_progress)
 
 camrl_add_test(validate_test SOURCES validate_test.cc LIBS camrl_messages)
-camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport LABELS dds)
+camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport camrl_idl_dds CycloneDDS::ddsc LABELS dds)
 camrl_add_test(flow_channel_test SOURCES flow_channel_test.cc LIBS camrl_transport LABELS dds)

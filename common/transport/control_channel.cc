@@ -1,10 +1,12 @@
 #include "common/transport/control_channel.h"
 
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
+#include "common/transport/validate.h"
 #include "common/transport/wire_convert.h"
 
 namespace camrl::transport {
@@ -21,6 +23,7 @@ struct ControlChannel::Impl {
   mutable std::condition_variable cv;
   bool stop = false;     // guarded by mu
   std::string reason;    // guarded by mu
+  std::uint64_t rejected = 0;  // guarded by mu
   std::vector<ControlMessage> taken;  // reader thread only
 
   void OnData() {
@@ -29,6 +32,14 @@ struct ControlChannel::Impl {
         reader.get(), 16, [](const camrl_wire_Control& w, ControlMessage* m) { FromWire(w, m); }, &taken);
     std::lock_guard<std::mutex> lock(mu);
     for (const auto& m : taken) {
+      const Status st = ValidateControl(m);
+      if (!st.ok()) {
+        if (rejected++ == 0) {
+          std::fprintf(stderr, "camrl: ignoring a control message from a peer: %s (further ones are counted)\n",
+                       st.message().c_str());
+        }
+        continue;
+      }
       if (m.command == ControlCommand::kStop && !stop) {
         stop = true;
         reason = m.reason;
@@ -78,6 +89,11 @@ bool ControlChannel::WaitForStop(std::chrono::milliseconds timeout) const {
 std::string ControlChannel::stop_reason() const {
   std::lock_guard<std::mutex> lock(impl_->mu);
   return impl_->reason;
+}
+
+std::uint64_t ControlChannel::rejected() const {
+  std::lock_guard<std::mutex> lock(impl_->mu);
+  return impl_->rejected;
 }
 
 }  // namespace camrl::transport

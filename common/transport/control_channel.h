@@ -5,6 +5,7 @@
 #define CAMRL_COMMON_TRANSPORT_CONTROL_CHANNEL_H_
 
 #include <chrono>
+#include <cstdint>
 #include <memory>
 #include <string>
 
@@ -27,6 +28,9 @@ class ControlChannel {
   // Blocks up to `timeout`; true if a stop was requested.
   bool WaitForStop(std::chrono::milliseconds timeout) const;
   std::string stop_reason() const;
+  // Control messages that failed ValidateControl (unknown command, oversized reason):
+  // ignored, the first one reported on stderr.
+  std::uint64_t rejected() const;
 
   struct Impl;
 

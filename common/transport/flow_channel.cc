@@ -1,5 +1,7 @@
 #include "common/transport/flow_channel.h"
 
+#include <cstdio>
+
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
@@ -70,10 +72,23 @@ struct FlowSubscriber::Impl {
         reader.get(), 16, [](const camrl_wire_FlowState& w, FlowState* s) { FromWire(w, s); }, &taken);
     if (n <= 0 || taken.empty()) return;  // only invalid samples (writer gone): nothing new
     std::lock_guard<std::mutex> lock(mu);
-    // Arrival order is the publisher's order; a restarted replay counts from 0 again, so
-    // the newest arrival wins, not the highest sequence.
     counters.states_received += taken.size();
-    latest = taken.back();
+    // Arrival order is the publisher's order; a restarted replay counts from 0 again, so
+    // the newest valid arrival wins, not the highest sequence.
+    const FlowState* newest = nullptr;
+    for (const FlowState& f : taken) {
+      const Status st = ValidateFlowState(f);
+      if (st.ok()) {
+        newest = &f;
+        continue;
+      }
+      if (counters.states_rejected++ == 0) {
+        std::fprintf(stderr, "camrl: ignoring a flow state from a peer: %s (further ones are counted)\n",
+                     st.message().c_str());
+      }
+    }
+    if (newest == nullptr) return;
+    latest = *newest;
     received_at = Clock::now();
     cv.notify_all();
   }
@@ -85,6 +100,15 @@ struct FlowSubscriber::Impl {
     return MatchedWriters(reader.get()) == 0;
   }
 };
+
+Status ValidateFlowState(const FlowState& f) {
+  if (f.staging_capacity == 0) return InvalidArgumentError("flow: staging_capacity is 0");
+  if (f.accepting && f.staged_chunks >= f.staging_capacity) {
+    return InvalidArgumentError("flow: accepting with " + std::to_string(f.staged_chunks) + " of " +
+                                std::to_string(f.staging_capacity) + " staging slots taken");
+  }
+  return Status::Ok();
+}
 
 FlowSubscriber::FlowSubscriber(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 FlowSubscriber::~FlowSubscriber() { impl_->loop.Stop(); }

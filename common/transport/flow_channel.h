@@ -32,6 +32,11 @@ struct FlowState {
   std::uint64_t issued_ns = 0;       // FlowPublisher sets it (steady clock)
 };
 
+// staging_capacity >= 1, and a state that says accepting has staged_chunks below the
+// capacity (the replay admits only below its low watermark). A subscriber ignores (and
+// counts) a state that fails, keeping the previous one.
+Status ValidateFlowState(const FlowState& state);
+
 // Thread safety: Publish from one thread at a time.
 class FlowPublisher {
  public:
@@ -64,6 +69,7 @@ class FlowSubscriber {
  public:
   struct Counters {
     std::uint64_t states_received = 0;
+    std::uint64_t states_rejected = 0;  // failed ValidateFlowState: ignored
     std::uint64_t waits = 0;       // WaitUntilAccepting calls that had to block
     std::uint64_t timeouts = 0;    // ... and returned false
     std::uint64_t blocked_ns = 0;  // total time spent blocked in WaitUntilAccepting

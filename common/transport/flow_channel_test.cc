@@ -95,6 +95,38 @@ TEST(FlowChannelTest, NotAcceptingBlocksUntilAcceptingArrives) {
   EXPECT_GE(c.blocked_ns, 150'000'000u);  // 60 ms timed out + >= 100 ms until accepting
 }
 
+TEST(FlowChannelTest, AnInconsistentStateFromAPeerIsIgnoredAndCounted) {
+  Participant p = Join();
+  auto pub = Must(FlowPublisher::Create(p));
+  auto sub = Must(FlowSubscriber::Create(p));
+  ASSERT_TRUE(WaitFor([&] { return pub->matched_subscribers() >= 1; }));
+  ASSERT_TRUE(pub->Publish(State(false, 300)).ok());
+  ASSERT_TRUE(WaitFor([&] { return sub->counters().states_received == 1; }));
+  // Published one at a time: the reader keeps only the newest sample (KEEP_LAST 1).
+  FlowState hostile = State(true, 600);  // "accepting" with more staged than the capacity
+  ASSERT_TRUE(pub->Publish(hostile).ok());
+  ASSERT_TRUE(WaitFor([&] { return sub->counters().states_rejected == 1; }));
+  hostile = State(true);
+  hostile.staging_capacity = 0;
+  ASSERT_TRUE(pub->Publish(hostile).ok());
+  ASSERT_TRUE(WaitFor([&] { return sub->counters().states_rejected == 2; }));
+  EXPECT_EQ(sub->counters().states_received, 3u);
+  EXPECT_FALSE(sub->Latest()->accepting);  // the last valid state stands
+  EXPECT_EQ(sub->Latest()->staged_chunks, 300u);
+  EXPECT_FALSE(sub->WaitUntilAccepting(milliseconds(30)));
+}
+
+TEST(FlowStateValidation, CapacityAndAdmissionMustAgree) {
+  EXPECT_TRUE(ValidateFlowState(State(true, 511)).ok());
+  EXPECT_TRUE(ValidateFlowState(State(false, 513)).ok());  // a stopping replay may overfill
+  Status s = ValidateFlowState(State(true, 512));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("512 of 512"), std::string::npos) << s.message();
+  FlowState f = State(false);
+  f.staging_capacity = 0;
+  EXPECT_NE(ValidateFlowState(f).message().find("staging_capacity"), std::string::npos);
+}
+
 TEST(FlowChannelTest, LateJoinerGetsNewestState) {
   Participant p = Join();
   auto pub = Must(FlowPublisher::Create(p));

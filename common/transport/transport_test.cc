@@ -12,6 +12,8 @@
 #include "common/transport/chunk_channel.h"
 #include "common/transport/control_channel.h"
 #include "common/transport/participant.h"
+#include "common/transport/participant_impl.h"
+#include "common/transport/wire_convert.h"  // the idlc wire types (camrl.h)
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
 #include "common/transport/weights_channel.h"
@@ -255,6 +257,31 @@ TEST(TransportTest, StopReachesEveryoneIncludingLateJoiners) {
   Participant late = Join(Experiment("a"));
   auto ctl_late = Must(ControlChannel::Create(late));
   EXPECT_TRUE(ctl_late->WaitForStop(milliseconds(5000)));
+}
+
+TEST(TransportTest, AnUnknownControlCommandFromAPeerIsIgnoredAndCounted) {
+  Participant rogue = Join(Experiment("a")), actor = Join(Experiment("a"));
+  auto ctl_actor = Must(ControlChannel::Create(actor));
+  Qos qos = ReliableKeepLastQos(1, /*transient_local=*/true);
+  auto writer = rogue.impl()->CreateWriter(&camrl_wire_Control_desc, "camrl_control", qos.get());
+  ASSERT_TRUE(writer.ok()) << writer.status().ToString();
+  std::this_thread::sleep_for(milliseconds(200));
+  camrl_wire_Control w{};
+  w.command = 7;
+  w.reason = const_cast<char*>("not a command");
+  ASSERT_GE(dds_write(writer->get(), &w), 0);
+  const auto deadline = std::chrono::steady_clock::now() + milliseconds(5000);
+  while (ctl_actor->rejected() == 0 && std::chrono::steady_clock::now() < deadline) {
+    std::this_thread::sleep_for(milliseconds(5));
+  }
+  EXPECT_EQ(ctl_actor->rejected(), 1u);
+  EXPECT_FALSE(ctl_actor->stop_requested());
+  // A real stop still works after it.
+  w.command = 1;
+  w.reason = const_cast<char*>("done");
+  ASSERT_GE(dds_write(writer->get(), &w), 0);
+  EXPECT_TRUE(ctl_actor->WaitForStop(milliseconds(5000)));
+  EXPECT_EQ(ctl_actor->stop_reason(), "done");
 }
 
 }  // namespace

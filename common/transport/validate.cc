@@ -160,4 +160,16 @@ Status ValidateRoleStats(const RoleStats& s) {
   return Status::Ok();
 }
 
+Status ValidateControl(const ControlMessage& c) {
+  if (c.command != ControlCommand::kStop) {
+    return InvalidArgumentError("control: command " + std::to_string(static_cast<std::uint32_t>(c.command)) +
+                                " is not a known command (1 = stop)");
+  }
+  if (c.reason.size() > kMaxControlReasonBytes) {
+    return InvalidArgumentError("control: reason of " + std::to_string(c.reason.size()) + " bytes (at most " +
+                                std::to_string(kMaxControlReasonBytes) + ")");
+  }
+  return Status::Ok();
+}
+
 }  // namespace camrl::transport

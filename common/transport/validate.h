@@ -57,6 +57,12 @@ Status ValidateWeights(const Weights& weights, std::uint64_t expected_architectu
 // Role non-empty, names non-empty, values finite.
 Status ValidateRoleStats(const RoleStats& stats);
 
+// The reason of a stop request may be at most this long.
+inline constexpr std::size_t kMaxControlReasonBytes = 4096;
+// command is a known ControlCommand (1 = stop) and the reason at most
+// kMaxControlReasonBytes. A reader ignores (and counts) a control message that fails.
+Status ValidateControl(const ControlMessage& control);
+
 }  // namespace camrl::transport
 
 #endif  // CAMRL_COMMON_TRANSPORT_VALIDATE_H_

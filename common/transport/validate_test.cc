@@ -154,5 +154,18 @@ TEST(ValidateTest, StatsMustBeFinite) {
   EXPECT_FALSE(ValidateRoleStats(s).ok());
 }
 
+TEST(ValidateTest, ControlIsAKnownCommandWithABoundedReason) {
+  ControlMessage c;
+  c.reason = "learner finished";
+  EXPECT_TRUE(ValidateControl(c).ok());
+  c.command = static_cast<ControlCommand>(7);
+  Status s = ValidateControl(c);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("command 7"), std::string::npos) << s.message();
+  c.command = ControlCommand::kStop;
+  c.reason.assign(kMaxControlReasonBytes + 1, 'x');
+  EXPECT_NE(ValidateControl(c).message().find("reason"), std::string::npos);
+}
+
 }  // namespace
 }  // namespace camrl::transport
