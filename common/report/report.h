@@ -43,6 +43,7 @@ struct ReportContext {
   bool test_present = false;
   std::string command;  // the command that reproduces the table
   int pose_epochs = 100;  // camrl train-pose --epochs for the pose-regression row
+  long long max_updates = 0;  // > 0: every run was capped (--max-updates), said at the top
 };
 
 // results keyed by experiment id (kRun rows) and by "stay-<env>" / "pose-regression-<env>".

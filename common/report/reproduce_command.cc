@@ -109,6 +109,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   ctx.test_present = report::PersonsPresent(a.data, config::TestPersons(first));
   ctx.command = command;
   ctx.pose_epochs = a.pose_epochs;
+  ctx.max_updates = a.max_updates;
   if (!report::PersonsPresent(a.data, config::TrainPersons(first))) {
     return NotFoundError("--data " + a.data + " lacks some of the train persons " + ctx.train_persons +
                          " (PersonNN directories)");
@@ -175,6 +176,8 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_flag("--list", a->list, "print the experiments and exit");
   cmd->callback([a, cmd] {
     std::string command = "deploy/reproduce.sh " + a->target + (a->data.empty() ? "" : " --data " + a->data);
+    if (a->max_updates > 0) command += " --max-updates " + std::to_string(a->max_updates);
+    if (a->pose_epochs != 100) command += " --pose-epochs " + std::to_string(a->pose_epochs);
     Status s = Reproduce(*a, command);
     if (s.code() == StatusCode::kCancelled) {
       std::fprintf(stderr, "camrl reproduce: %s\n", s.message().c_str());
