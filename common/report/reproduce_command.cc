@@ -125,8 +125,14 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
 
   std::map<std::string, report::Result> results;
   CAMRL_RETURN_IF_ERROR(report::RunBaselines(tables, ro, ctx, !a.report_only, &results));
-  for (const report::Experiment* e : experiments) {
-    CAMRL_ASSIGN_OR_RETURN(results[e->id], report::ReadRunResult(report::ResultDir(ro, *e)));
+  // Every row of the tables, not only what --only selected: what finished earlier shows.
+  for (const report::Table& t : tables) {
+    for (const report::Row& r : t.rows) {
+      for (const report::Experiment& e : r.runs) {
+        if (results.count(e.id) != 0) continue;
+        CAMRL_ASSIGN_OR_RETURN(results[e.id], report::ReadRunResult(report::ResultDir(ro, e)));
+      }
+    }
   }
   std::error_code ec;
   fs::create_directories(a.out, ec);

@@ -78,6 +78,12 @@ TEST_F(ReproduceTest, RunsThroughTheRealSystemWritesTheTableWithTestRowsAndResum
   ASSERT_EQ(Shell(Reproduce("--report-only"), &out), 0) << out;
   const std::string again = Slurp(dir_ / "results" / "table4.md");
   EXPECT_NE(again.find("| dcs-ddqn-hint-s1 | `dcs_hint.pbtxt` | yes | 1 |"), std::string::npos) << again;
+  // --only selects what runs, not what the table shows: the finished hint run stays in it.
+  std::string other = Reproduce("--report-only");
+  other.replace(other.find("--only dcs-ddqn-hint-s1"), 23, "--only dcs-ddqn-plain-s1");
+  ASSERT_EQ(Shell(other, &out), 0) << out;
+  const std::string third = Slurp(dir_ / "results" / "table4.md");
+  EXPECT_NE(third.find("| dcs-ddqn-hint-s1 | `dcs_hint.pbtxt` | yes | 1 |"), std::string::npos) << third;
 }
 
 TEST_F(ReproduceTest, ClearErrorsForMissingDataAndUnknownTargets) {
