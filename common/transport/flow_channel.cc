@@ -1,10 +1,9 @@
 #include "common/transport/flow_channel.h"
 
-#include <cstdio>
-
 #include <algorithm>
 #include <atomic>
 #include <condition_variable>
+#include <cstdio>
 #include <mutex>
 #include <vector>
 
