@@ -115,6 +115,17 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
   CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
   o.tau = l.tau();
   o.seed = l.seed();
+  if (l.td3()) {
+    if (!(l.td3_target_noise() >= 0.f) || !(l.td3_noise_clip() >= 0.f)) {
+      return InvalidArgumentError("learner.td3_target_noise and td3_noise_clip must be >= 0");
+    }
+    if (l.td3_policy_delay() < 1) return InvalidArgumentError("learner.td3_policy_delay must be >= 1");
+    o.td3 = true;
+    o.network.twin_critic = true;
+    o.target_noise = l.td3_target_noise();
+    o.noise_clip = l.td3_noise_clip();
+    o.policy_delay = static_cast<int>(l.td3_policy_delay());
+  }
   return o;
 }
 
@@ -160,6 +171,9 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
   }
   core->augment_seed_ = config.learner().seed();
   if (core->algorithm_ == "ddqn") {
+    if (config.learner().td3()) {
+      return InvalidArgumentError("learner.td3: TD3 is a DDPG variant; algorithm is ddqn");
+    }
     CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
     core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
     core->agent_ = std::make_unique<QNetworkAgent>(&core->ddqn_->online(), "ddqn");
@@ -172,6 +186,11 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
     CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
     core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
     core->agent_ = std::make_unique<ActorCriticAgent>(&core->ddpg_->online(), "ddpg");
+    if (o.network.twin_critic) {
+      nn::ActorCriticOptions plain = o.network;
+      plain.twin_critic = false;
+      core->acting_ac_ = std::make_unique<nn::ActorCritic>(plain, o.seed);
+    }
   } else {
     return InvalidArgumentError("learner.algorithm: unknown value '" + core->algorithm_ +
                                 "' (expected ddqn or ddpg)");
@@ -226,12 +245,17 @@ std::string LearnerCore::SerializeOnlineWeights(std::int64_t version) const {
     ddqn_->online().FoldDuelingInto(acting_.get());
     return checkpoint::SerializeWeights(*acting_, version, step());
   }
+  if (acting_ac_) {
+    ddpg_->online().FoldTwinInto(acting_ac_.get());
+    return checkpoint::SerializeWeights(*acting_ac_, version, step());
+  }
   if (ddqn_) return checkpoint::SerializeWeights(ddqn_->online(), version, step());
   return checkpoint::SerializeWeights(ddpg_->online(), version, step());
 }
 
 std::uint64_t LearnerCore::architecture_hash() const {
   if (acting_) return acting_->signature_hash();
+  if (acting_ac_) return acting_ac_->signature_hash();
   return ddqn_ ? ddqn_->online().signature_hash() : ddpg_->online().signature_hash();
 }
 

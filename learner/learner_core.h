@@ -65,6 +65,7 @@ class LearnerCore {
   // The weights payload of the online network (DDQN) / online actor-critic (DDPG). With
   // learner.dueling the payload is the equal plain-head network (a plain q_net signature),
   // so actors act on the same Q without knowing the head; checkpoints keep the dueling net.
+  // With learner.td3 it is the single-critic network with the same actor and trunk.
   std::string SerializeOnlineWeights(std::int64_t version) const;
   std::uint64_t architecture_hash() const;
 
@@ -84,6 +85,9 @@ class LearnerCore {
   // learner.dueling: the plain-head network equal to the dueling online net, refreshed by
   // SerializeOnlineWeights (actors build plain heads; see QNetwork::FoldDuelingInto).
   mutable std::unique_ptr<nn::QNetwork> acting_;
+  // learner.td3: the single-critic network with the online actor (FoldTwinInto), what the
+  // actors receive, so they need no critic option.
+  mutable std::unique_ptr<nn::ActorCritic> acting_ac_;
   // learner.augment "shift": pixels of the random shift (0 = off) and the stream's seed.
   int augment_pad_ = 0;
   std::uint64_t augment_seed_ = 0;

@@ -244,6 +244,76 @@ TEST(AugmentLearner, ResumedRunAugmentsLikeAnUninterruptedOne) {
   EXPECT_EQ((*resumed)->SerializeOnlineWeights(1), WeightsAfter(kShift, batches));
 }
 
+// ---- learner.td3 ----
+
+const char* kTd3 = "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true }";
+
+std::unique_ptr<LearnerCore> TrainedContinuous(const std::string& text, int updates, std::uint64_t seed0) {
+  auto core = LearnerCore::Create(TestConfig(text));
+  EXPECT_TRUE(core.ok()) << core.status().ToString();
+  for (int k = 0; k < updates; ++k) {
+    auto u = (*core)->Update(RandomBatch(8, 3, 0, seed0 + k));
+    EXPECT_TRUE(u.ok()) << u.status().ToString();
+  }
+  return std::move(core).value();
+}
+
+TEST(Td3Learner, BroadcastIsASingleCriticNetworkThatActsLikeTheOnlineActor) {
+  auto core = TrainedContinuous(kTd3, 3, 10);
+  // What an actor does with the payload: build the plain actor-critic from the config, load.
+  nn::ActorCritic actor_net(nn::ActorCriticOptions{}, 123);
+  const std::string payload = core->SerializeOnlineWeights(4);
+  ASSERT_TRUE(checkpoint::LoadWeights(payload, &actor_net).ok());
+  EXPECT_EQ(core->architecture_hash(), actor_net.signature_hash());
+  auto online = ActorCriticFromWeights(core->Snapshot().networks[0]);
+  ASSERT_TRUE(online.ok()) << online.status().ToString();
+  EXPECT_TRUE((*online)->options().twin_critic);
+  transport::SampleBatch b = RandomBatch(6, 3, 0, 77);
+  std::vector<float> mine(6 * 3), theirs(6 * 3);
+  (*online)->Act(nn::Observations::Frames(b.obs.data(), 6), mine.data());
+  actor_net.Act(nn::Observations::Frames(b.obs.data(), 6), theirs.data());
+  EXPECT_EQ(mine, theirs);
+}
+
+TEST(Td3Learner, CheckpointEvaluatesThroughTheDdpgAgentLikeTheLearner) {
+  auto core = TrainedContinuous(kTd3, 3, 20);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_td3_" + std::to_string(::getpid()) + ".ckpt")).string();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, core->Snapshot()).ok());
+  auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
+  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+  auto data = env::testing::MakeTestEnvData(2);
+  env::EvalOptions o;
+  o.episodes = 20;
+  o.batch = 10;
+  auto mine = core->Evaluate(data, o);
+  auto theirs = env::Evaluate(env::EnvKind::kCcsCont, data, **agent, o);
+  ASSERT_TRUE(mine.ok() && theirs.ok());
+  EXPECT_EQ(mine->position_error_px, theirs->position_error_px);
+  EXPECT_EQ(mine->zoom_error_px, theirs->zoom_error_px);
+  std::filesystem::remove(path);
+}
+
+TEST(Td3Learner, TrainsDifferentlyFromDdpgAndCheckpointsDoNotCross) {
+  auto td3 = TrainedContinuous(kTd3, 2, 30);
+  auto ddpg = TrainedContinuous("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }", 2, 30);
+  EXPECT_NE(td3->architecture_hash(), 0u);
+  Status s = ddpg->Restore(td3->Snapshot());
+  EXPECT_FALSE(s.ok());
+  s = td3->Restore(ddpg->Snapshot());
+  EXPECT_FALSE(s.ok());
+  EXPECT_EQ(td3->step(), 2);
+}
+
+TEST(Td3Learner, IsRejectedForDdqn) {
+  // Past the config validator (which rejects it too), the learner itself refuses.
+  ExperimentConfig c = TestConfig("env { kind: \"ccs\" }");
+  c.mutable_learner()->set_td3(true);
+  auto core = LearnerCore::Create(c);
+  ASSERT_FALSE(core.ok());
+  EXPECT_NE(core.status().message().find("td3"), std::string::npos) << core.status().message();
+}
+
 TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {
   env::EvalResult r;
   r.kind = env::EnvKind::kDcs;

@@ -169,6 +169,12 @@ StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
   nn::ActorCriticOptions options;
   CAMRL_ASSIGN_OR_RETURN(options.action_dims, PositiveField(weights.signature, "actions"));
   CAMRL_ASSIGN_OR_RETURN(options.trunk, TrunkFromSignature(weights.signature));
+  const std::string critic = SignatureField(weights.signature, "critic");  // "" = single
+  if (!critic.empty() && critic != "twin") {
+    return InvalidArgumentError("network signature '" + weights.signature +
+                                "': unknown critic '" + critic + "'");
+  }
+  options.twin_critic = critic == "twin";
   auto net = std::make_unique<nn::ActorCritic>(options, /*seed=*/1);
   CAMRL_RETURN_IF_ERROR(CheckAndApply(weights, net.get()));
   return net;

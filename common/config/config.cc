@@ -142,6 +142,13 @@ Status ValidateLearner(const ExperimentConfig& c) {
   // Improvements beyond the paper (fields 30-39).
   if (l.dueling() && l.algorithm() != "ddqn")
     return Field("learner.dueling", "is a Q-network head, only for algorithm ddqn (got '" + l.algorithm() + "')");
+  if (l.td3() && l.algorithm() != "ddpg")
+    return Field("learner.td3", "is a DDPG variant, only for algorithm ddpg (got '" + l.algorithm() + "')");
+  if (!(l.td3_target_noise() >= 0.f) || !std::isfinite(l.td3_target_noise()))
+    return Field("learner.td3_target_noise", "must be a finite number >= 0");
+  if (!(l.td3_noise_clip() >= 0.f) || !std::isfinite(l.td3_noise_clip()))
+    return Field("learner.td3_noise_clip", "must be a finite number >= 0");
+  if (l.td3_policy_delay() < 1) return Field("learner.td3_policy_delay", "must be >= 1");
   CAMRL_RETURN_IF_ERROR(CheckChoice("learner.augment", l.augment(), {"", "shift"}));
   if (l.augment_pad() < 1 || l.augment_pad() > 16)
     return Field("learner.augment_pad", std::to_string(l.augment_pad()) + " is outside 1..16 pixels");

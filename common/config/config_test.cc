@@ -122,6 +122,7 @@ TEST(ConfigTest, ImprovementsBeyondThePaperAreOffByDefault) {
   auto c = ParseConfig(kMinimal, "mem");
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_FALSE(c->learner().dueling());
+  EXPECT_FALSE(c->learner().td3());
   EXPECT_EQ(c->learner().augment(), "");
   EXPECT_EQ(c->learner().augment_pad(), 4u);
   for (const char* name : {"dcs_hint", "ccs_hint", "ccs_cont_hint"}) {
@@ -134,6 +135,15 @@ TEST(ConfigTest, ImprovementsBeyondThePaperAreOffByDefault) {
 TEST(ConfigTest, RejectsDuelingForDdpg) {
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" dueling: true }",
                 "learner.dueling");
+}
+TEST(ConfigTest, RejectsTd3ForDdqnAndBadTd3Numbers) {
+  ExpectInvalid("learner { td3: true }", "learner.td3");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true td3_policy_delay: 0 }",
+                "learner.td3_policy_delay");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true td3_target_noise: -1 }",
+                "learner.td3_target_noise");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true td3_noise_clip: nan }",
+                "learner.td3_noise_clip");
 }
 TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");

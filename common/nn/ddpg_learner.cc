@@ -1,5 +1,7 @@
 #include "common/nn/ddpg_learner.h"
 
+#include <algorithm>
+
 #include "common/nn/losses.h"
 
 namespace camrl::nn {
@@ -10,7 +12,9 @@ DdpgLearner::DdpgLearner(const DdpgOptions& options)
       target_(std::make_unique<ActorCritic>(options.network, options.seed)),
       actor_opt_(options.actor_optimizer, online_->actor_begin(), online_->params().size()),
       critic_opt_(options.critic_optimizer, 0, online_->actor_begin()),
-      rng_(options.seed ^ 0x9e3779b97f4a7c15ULL) {}
+      rng_(options.seed ^ 0x9e3779b97f4a7c15ULL) {
+  CAMRL_CHECK(!options.td3 || (options.network.twin_critic && options.policy_delay >= 1));
+}
 
 DdpgLearner::~DdpgLearner() = default;
 
@@ -25,39 +29,61 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
   {
     const Matrix& f = target_->ForwardTrunk(Observations::Frames(batch.next_obs, n),
                                             Mode::kInference, nullptr);
-    const Matrix next_a = target_->ForwardActor(f);
-    const Matrix& q_next = target_->ForwardCritic(f, next_a);
+    Matrix next_a = target_->ForwardActor(f);
+    if (options_.td3 && options_.target_noise > 0.f) {  // target-policy smoothing
+      for (Eigen::Index i = 0; i < next_a.size(); ++i) {
+        const float e = std::clamp(rng_.Normal(0.f, options_.target_noise), -options_.noise_clip,
+                                   options_.noise_clip);
+        next_a.data()[i] = std::clamp(next_a.data()[i] + e, -1.f, 1.f);
+      }
+    }
+    const Matrix& q_next = target_->ForwardCritic(f, next_a, 0);
     y_.resize(1, n);
-    for (int i = 0; i < n; ++i) y_(0, i) = batch.rewards[i] + batch.discounts[i] * q_next(0, i);
+    for (int i = 0; i < n; ++i) y_(0, i) = q_next(0, i);
+    if (options_.td3) {
+      const Matrix& q2_next = target_->ForwardCritic(f, next_a, 1);
+      for (int i = 0; i < n; ++i) y_(0, i) = std::min(y_(0, i), q2_next(0, i));
+    }
+    for (int i = 0; i < n; ++i) y_(0, i) = batch.rewards[i] + batch.discounts[i] * y_(0, i);
   }
 
   online_->params().ZeroGrad();
   features_ = online_->ForwardTrunk(Observations::Frames(batch.obs, n), Mode::kTrain, &rng_);
 
   // Actor: d(-mean Q(s, mu(s)))/d(mu) through the critic, into the actor head only.
+  const bool actor_step = !options_.td3 || step_ % options_.policy_delay == 0;
   {
     const Matrix& mu = online_->ForwardActor(features_);
-    const Matrix& q_mu = online_->ForwardCritic(features_, mu);
+    const Matrix& q_mu = online_->ForwardCritic(features_, mu, 0);
     stats.mean_policy_q = q_mu.mean();
-    d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
-    online_->BackwardCritic(d_q_, /*accumulate_params=*/false, nullptr, &d_actions_);
-    online_->BackwardActor(d_actions_);
+    if (actor_step) {
+      d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
+      online_->BackwardCritic(d_q_, /*accumulate_params=*/false, nullptr, &d_actions_, 0);
+      online_->BackwardActor(d_actions_);
+    }
   }
 
-  // Critic: MSE (or Huber) of Q(s, a) against y, into the critic head and the trunk.
+  // Critic: MSE (or Huber) of Q(s, a) against y, into the critic head(s) and the trunk.
   {
     actions_ = ConstMatrixMap(batch.actions, dims, n);
-    const Matrix& q = online_->ForwardCritic(features_, actions_);
-    stats.mean_q = q.mean();
     Matrix grad;
-    stats.critic_loss =
-        options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
-    online_->BackwardCritic(grad, /*accumulate_params=*/true, &d_features_, nullptr);
+    for (int h = 0; h < online_->critic_heads(); ++h) {
+      const Matrix& q = online_->ForwardCritic(features_, actions_, h);
+      const float loss =
+          options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
+      if (h == 0) {
+        stats.mean_q = q.mean();
+        stats.critic_loss = loss;
+      }
+      online_->BackwardCritic(grad, /*accumulate_params=*/true,
+                              h == 0 ? &d_features_ : &d_features2_, nullptr, h);
+    }
+    if (online_->critic_heads() > 1) d_features_ += d_features2_;
     online_->BackwardTrunk(d_features_);
   }
 
   critic_opt_.Step(&online_->params());
-  actor_opt_.Step(&online_->params());
+  if (actor_step) actor_opt_.Step(&online_->params());
   target_->SoftUpdateFrom(*online_, options_.tau);
   ++step_;
   return stats;

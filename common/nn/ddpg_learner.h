@@ -7,6 +7,12 @@
 //           back through the actor head only (see ActorCritic for why the trunk is not).
 //   then one RMSProp step each (actor lr 1e-4, critic lr 1e-2) and the soft target update.
 // The trunk is run once on s in training mode and its features serve both heads.
+//
+// TD3 (Fujimoto et al. 2018; beyond the paper, off by default; needs network.twin_critic):
+//   y = r + discount * min_k Q'_k(s', clip(mu'(s') + clip(N(0, target_noise), +-noise_clip)))
+//   both critic heads regress on the same y (their trunk gradients summed); the actor
+//   climbs Q_1 and steps only every policy_delay-th update. The soft target update stays
+//   after every update, as in the paper's DDPG.
 #ifndef CAMRL_COMMON_NN_DDPG_LEARNER_H_
 #define CAMRL_COMMON_NN_DDPG_LEARNER_H_
 
@@ -30,6 +36,10 @@ struct DdpgOptions {
   }();
   float tau = 1e-3f;        // soft update of the target actor-critic after every update
   bool huber_critic = false;  // false: MSE critic loss (keras-rl); true: Huber delta 1
+  bool td3 = false;           // see the file comment; REQUIRES network.twin_critic
+  float target_noise = 0.2f;  // TD3 target-policy smoothing sigma (action units)
+  float noise_clip = 0.5f;    // ... clipped to +-noise_clip
+  int policy_delay = 2;       // TD3: actor steps on updates 0, d, 2d, ... (>= 1)
   std::uint64_t seed = 1;
 };
 
@@ -73,7 +83,7 @@ class DdpgLearner {
   Optimizer actor_opt_, critic_opt_;
   Rng rng_;
   std::int64_t step_ = 0;
-  Matrix actions_, y_, d_q_, d_actions_, d_features_, features_;
+  Matrix actions_, y_, d_q_, d_actions_, d_features_, d_features2_, features_;
 };
 
 }  // namespace camrl::nn

@@ -235,6 +235,87 @@ TEST(DdpgTest, RestoreFromSnapshotContinuesIdentically) {
   EXPECT_EQ(a.online().params().values(), b.online().params().values());
 }
 
+// ---- TD3 (learner.td3) ----
+
+DdpgOptions Td3(float target_noise = 0.2f) {
+  DdpgOptions o;
+  o.td3 = true;
+  o.network.twin_critic = true;
+  o.target_noise = target_noise;
+  return o;
+}
+
+std::vector<float> Slice(const ParamSet& p, const std::string& first, const std::string& last) {
+  const TensorInfo* a = p.Find(first);
+  const TensorInfo* b = p.Find(last);
+  return std::vector<float>(p.data(a->offset), p.data(b->offset) + b->size);
+}
+
+TEST(Td3Test, ActorStepsEveryPolicyDelayUpdateAndBothCriticsEveryUpdate) {
+  DdpgLearner learner(Td3());
+  const int n = 4;
+  auto s = RandomFrames(n, 41), s2 = RandomFrames(n, 42);
+  std::vector<float> actions(n * 3, 0.4f), rewards(n, 1.f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  const ParamSet& p = learner.online().params();
+  for (int k = 0; k < 4; ++k) {
+    const auto actor = Slice(p, "actor_fc/kernel", "actor_out/bias");
+    const auto c1 = Slice(p, "critic_fc/kernel", "critic_q/bias");
+    const auto c2 = Slice(p, "critic2_fc/kernel", "critic2_q/bias");
+    learner.Update(batch);
+    EXPECT_EQ(actor != Slice(p, "actor_fc/kernel", "actor_out/bias"), k % 2 == 0) << "update " << k;
+    EXPECT_NE(c1, Slice(p, "critic_fc/kernel", "critic_q/bias")) << "update " << k;
+    EXPECT_NE(c2, Slice(p, "critic2_fc/kernel", "critic2_q/bias")) << "update " << k;
+  }
+  EXPECT_EQ(learner.step(), 4);
+}
+
+// Without smoothing noise the target is r + discount * min(Q1', Q2'): set the two target
+// critics to constants 5 and 2 and the critic's loss after one update with a zero
+// learning rate tells which one the target used.
+TEST(Td3Test, TargetUsesTheSmallerTargetCritic) {
+  DdpgOptions o = Td3(/*target_noise=*/0.f);
+  o.critic_optimizer.learning_rate = 0.f;
+  o.actor_optimizer.learning_rate = 0.f;
+  DdpgLearner learner(o);
+  auto constant = [](ParamSet* p, const std::string& layer, float v) {
+    const TensorInfo* k = p->Find(layer + "/kernel");
+    const TensorInfo* b = p->Find(layer + "/bias");
+    std::fill(p->data(k->offset), p->data(k->offset) + k->size, 0.f);
+    p->data(b->offset)[0] = v;
+  };
+  constant(&learner.target().params(), "critic_q", 5.f);
+  constant(&learner.target().params(), "critic2_q", 2.f);
+  constant(&learner.online().params(), "critic_q", 0.f);
+  const int n = 3;
+  auto s = RandomFrames(n, 43), s2 = RandomFrames(n, 44);
+  std::vector<float> actions(n * 3, 0.f), rewards(n, 1.f), discounts(n, 0.5f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  const DdpgStats st = learner.Update(batch);
+  // Online Q is 0; y = 1 + 0.5 * min(5, 2) = 2; MSE = 4 (5 would give 3.5^2 = 12.25).
+  EXPECT_NEAR(st.critic_loss, 4.f, 1e-4);
+  EXPECT_NEAR(st.mean_q, 0.f, 1e-6);
+}
+
+TEST(Td3Test, RestoreFromSnapshotContinuesIdentically) {
+  DdpgLearner a(Td3());
+  const int n = 4;
+  auto s = RandomFrames(n, 45), s2 = RandomFrames(n, 46);
+  std::vector<float> actions(n * 3, -0.2f), rewards(n, 0.5f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  a.Update(batch);
+  DdpgOptions other = Td3();
+  other.seed = 7;
+  DdpgLearner b(other);
+  ASSERT_TRUE(b.Restore(a.Snapshot()).ok());
+  for (int k = 0; k < 2; ++k) {  // the second is a delayed (critic-only) update
+    a.Update(batch);
+    b.Update(batch);
+  }
+  EXPECT_EQ(a.online().params().values(), b.online().params().values());
+  EXPECT_EQ(a.target().params().values(), b.target().params().values());
+}
+
 TEST(PoseRegressorTest, StepsReduceTheErrorAndPredictReturnsDegrees) {
   PoseRegressorOptions o;
   // No BN: inference output equals the trained one without waiting for running statistics.

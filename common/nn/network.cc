@@ -145,21 +145,31 @@ void QNetwork::FoldDuelingInto(QNetwork* plain) const {
 ActorCritic::ActorCritic(const ActorCriticOptions& options, std::uint64_t seed)
     : options_(options) {
   CAMRL_CHECK(options.action_dims > 0);
+  // The single-critic network keeps its signature, tensor names and init order (old
+  // checkpoints load, the paper's runs are unchanged); the twin head appends to all three.
   signature_ = "actor_critic(actions=" + std::to_string(options.action_dims) + "," +
-               TrunkSignature(options.trunk) + ")";
+               TrunkSignature(options.trunk) + (options.twin_critic ? ",critic=twin" : "") + ")";
   trunk_ = std::make_unique<Trunk>(&params_, &buffers_, options.trunk);
-  critic_fc1_ = std::make_unique<Dense>(&params_, "critic_fc",
-                                        Trunk::kFeatures + options.action_dims, 64);
-  critic_fc2_ = std::make_unique<Dense>(&params_, "critic_q", 64, 1);
+  const int critic_in = Trunk::kFeatures + options.action_dims;
+  critic_[0].fc1 = std::make_unique<Dense>(&params_, "critic_fc", critic_in, 64);
+  critic_[0].fc2 = std::make_unique<Dense>(&params_, "critic_q", 64, 1);
+  if (options.twin_critic) {
+    critic_[1].fc1 = std::make_unique<Dense>(&params_, "critic2_fc", critic_in, 64);
+    critic_[1].fc2 = std::make_unique<Dense>(&params_, "critic2_q", 64, 1);
+  }
   actor_begin_ = params_.size();
   actor_fc1_ = std::make_unique<Dense>(&params_, "actor_fc", Trunk::kFeatures, 64);
   actor_fc2_ = std::make_unique<Dense>(&params_, "actor_out", 64, options.action_dims);
   Rng rng(seed);
   trunk_->Init(&params_, &buffers_, &rng);
-  critic_fc1_->InitGlorot(&params_, &rng);
-  critic_fc2_->InitNormal(&params_, &rng, options.output_init_stddev);
+  critic_[0].fc1->InitGlorot(&params_, &rng);
+  critic_[0].fc2->InitNormal(&params_, &rng, options.output_init_stddev);
   actor_fc1_->InitGlorot(&params_, &rng);
   actor_fc2_->InitNormal(&params_, &rng, options.output_init_stddev);
+  if (options.twin_critic) {
+    critic_[1].fc1->InitGlorot(&params_, &rng);
+    critic_[1].fc2->InitNormal(&params_, &rng, options.output_init_stddev);
+  }
 }
 
 ActorCritic::~ActorCritic() = default;
@@ -177,25 +187,48 @@ const Matrix& ActorCritic::ForwardActor(const Matrix& features) {
   return actor_out_;
 }
 
-const Matrix& ActorCritic::ForwardCritic(const Matrix& features, const Matrix& actions) {
+ActorCritic::CriticHead& ActorCritic::head(int i) {
+  CAMRL_CHECK(i >= 0 && i < critic_heads());
+  return critic_[i];
+}
+
+const Matrix& ActorCritic::ForwardCritic(const Matrix& features, const Matrix& actions,
+                                         int head_index) {
   CAMRL_CHECK(actions.rows() == options_.action_dims && actions.cols() == features.cols());
-  critic_in_.resize(features.rows() + actions.rows(), features.cols());
-  critic_in_.topRows(features.rows()) = features;
-  critic_in_.bottomRows(actions.rows()) = actions;
-  critic_fc1_->Forward(params_, critic_in_, &critic_h_);
-  ActivationForward(ToAct(options_.trunk.activation), &critic_h_);
-  critic_fc2_->Forward(params_, critic_h_, &critic_q_);
-  return critic_q_;
+  CriticHead& c = head(head_index);
+  c.in.resize(features.rows() + actions.rows(), features.cols());
+  c.in.topRows(features.rows()) = features;
+  c.in.bottomRows(actions.rows()) = actions;
+  c.fc1->Forward(params_, c.in, &c.h);
+  ActivationForward(ToAct(options_.trunk.activation), &c.h);
+  c.fc2->Forward(params_, c.h, &c.q);
+  return c.q;
 }
 
 void ActorCritic::BackwardCritic(const Matrix& d_q, bool accumulate_params, Matrix* d_features,
-                                 Matrix* d_actions) {
-  critic_fc2_->Backward(&params_, critic_h_, d_q, &d_critic_h_, accumulate_params);
-  ActivationBackward(ToAct(options_.trunk.activation), critic_h_, &d_critic_h_);
-  critic_fc1_->Backward(&params_, critic_in_, d_critic_h_, &d_critic_in_, accumulate_params);
+                                 Matrix* d_actions, int head_index) {
+  CriticHead& c = head(head_index);
+  c.fc2->Backward(&params_, c.h, d_q, &c.d_h, accumulate_params);
+  ActivationBackward(ToAct(options_.trunk.activation), c.h, &c.d_h);
+  c.fc1->Backward(&params_, c.in, c.d_h, &c.d_in, accumulate_params);
   const Eigen::Index f = Trunk::kFeatures;
-  if (d_features != nullptr) *d_features = d_critic_in_.topRows(f);
-  if (d_actions != nullptr) *d_actions = d_critic_in_.bottomRows(options_.action_dims);
+  if (d_features != nullptr) *d_features = c.d_in.topRows(f);
+  if (d_actions != nullptr) *d_actions = c.d_in.bottomRows(options_.action_dims);
+}
+
+void ActorCritic::FoldTwinInto(ActorCritic* plain) const {
+  const std::string& p = plain->signature_;
+  CAMRL_CHECK(options_.twin_critic && !plain->options_.twin_critic &&
+              p.substr(0, p.size() - 1) + ",critic=twin)" == signature_);
+  // Every tensor of the plain network has the same name and shape here (offsets differ:
+  // the second critic sits before the actor).
+  for (const TensorInfo& t : plain->params_.tensors()) {
+    const TensorInfo* src = params_.Find(t.name);
+    CAMRL_CHECK(src != nullptr && src->size == t.size);
+    std::copy(params_.data(src->offset), params_.data(src->offset) + t.size,
+              plain->params_.data(t.offset));
+  }
+  plain->buffers_.values() = buffers_.values();
 }
 
 void ActorCritic::BackwardActor(const Matrix& d_actions) {
@@ -218,7 +251,7 @@ void ActorCritic::Act(const Observations& obs, float* out) {
 void ActorCritic::CriticValues(const Observations& obs, const float* actions, float* out) {
   const Matrix& f = ForwardTrunk(obs, Mode::kInference, nullptr);
   Matrix a = ConstMatrixMap(actions, options_.action_dims, obs.n);
-  const Matrix& q = ForwardCritic(f, a);
+  const Matrix& q = ForwardCritic(f, a, 0);
   std::memcpy(out, q.data(), sizeof(float) * q.size());
 }
 

@@ -8,6 +8,7 @@
 //              or, dueling: FC 64 act -> {FC 1 (V), FC n (A)}, Q = V + A - mean(A)
 // ActorCritic: trunk -> actor  FC 64 act -> FC 3 tanh
 //                    -> critic concat(trunk, action) -> FC 64 act -> FC 1 linear
+//                    [-> critic 2, the same shape (twin critics, TD3; beyond the paper)]
 //
 // Input: n observations, either uint8 frames (common/frame.h layout; the mean subtraction
 // is fused into the first convolution) or float tensors already mean-subtracted
@@ -132,6 +133,11 @@ struct ActorCriticOptions {
   int action_dims = 3;               // CCS continuous: (dx, dy, dz) in [-1, 1]
   TrunkOptions trunk;
   float output_init_stddev = 1e-3f;  // N(0, 0.001) init of both last layers (SPEC.md)
+  // Twin critics (TD3, Fujimoto et al. 2018; beyond the paper, off by default): a second
+  // critic head of the same shape on the same trunk. The signature gains ",critic=twin",
+  // so checkpoints of the two kinds never load into each other; the plain-critic network
+  // with the same actor is what actors receive (FoldTwinInto).
+  bool twin_critic = false;
 };
 
 // Actor and critic sharing the trunk. Training split (documented choice): the trunk is
@@ -154,13 +160,14 @@ class ActorCritic : public Network {
   // Actor head on features: [action_dims x n], cached for BackwardActor (which reads
   // `features` again: keep it alive and unchanged until then).
   const Matrix& ForwardActor(const Matrix& features);
-  // Critic head on (features, actions [action_dims x n]): [1 x n], cached for BackwardCritic.
-  const Matrix& ForwardCritic(const Matrix& features, const Matrix& actions);
-  // Backprop d_q [1 x n] through the critic head of the last ForwardCritic. Accumulates
-  // critic-head gradients when accumulate_params, and returns d/d(features) and
+  // Critic head `head` (0, or 1 when twin_critic) on (features, actions [action_dims x n]):
+  // [1 x n], cached per head for BackwardCritic.
+  const Matrix& ForwardCritic(const Matrix& features, const Matrix& actions, int head = 0);
+  // Backprop d_q [1 x n] through critic head `head` of its last ForwardCritic. Accumulates
+  // that head's gradients when accumulate_params, and returns d/d(features) and
   // d/d(actions) through *d_features / *d_actions (either may be null).
   void BackwardCritic(const Matrix& d_q, bool accumulate_params, Matrix* d_features,
-                      Matrix* d_actions);
+                      Matrix* d_actions, int head = 0);
   // Backprop d_actions through the actor head (accumulates actor-head gradients only).
   void BackwardActor(const Matrix& d_actions);
   // Backprop d_features through the trunk of the last ForwardTrunk.
@@ -170,15 +177,27 @@ class ActorCritic : public Network {
   // optimizer), [actor_begin(), size) = actor head (actor optimizer).
   std::size_t actor_begin() const { return actor_begin_; }
   const ActorCriticOptions& options() const { return options_; }
+  int critic_heads() const { return options_.twin_critic ? 2 : 1; }
+
+  // Copies trunk, batch-norm statistics, critic head 0 and the actor into the plain-critic
+  // network `plain`, which then acts and values exactly as this one's head 0. REQUIRES
+  // (CHECKed): this is twin, `plain` is not, same action dims and trunk options.
+  void FoldTwinInto(ActorCritic* plain) const;
 
  private:
+  struct CriticHead {
+    std::unique_ptr<Dense> fc1, fc2;
+    Matrix in, h, q, d_h, d_in;  // caches of the last ForwardCritic / BackwardCritic
+  };
+  CriticHead& head(int i);
   ActorCriticOptions options_;
   std::unique_ptr<Trunk> trunk_;
-  std::unique_ptr<Dense> critic_fc1_, critic_fc2_, actor_fc1_, actor_fc2_;
+  CriticHead critic_[2];
+  std::unique_ptr<Dense> actor_fc1_, actor_fc2_;
   std::size_t actor_begin_ = 0;
   const Matrix* actor_in_ = nullptr;  // features of the last ForwardActor
-  Matrix critic_in_, critic_h_, critic_q_, actor_h_, actor_out_;
-  Matrix d_critic_h_, d_critic_in_, d_actor_h_, d_actor_pre_;
+  Matrix actor_h_, actor_out_;
+  Matrix d_actor_h_, d_actor_pre_;
 };
 
 }  // namespace camrl::nn

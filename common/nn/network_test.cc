@@ -4,7 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <vector>
 
 #include "common/frame.h"
 #include "common/nn/grad_check.h"
@@ -270,6 +272,53 @@ TEST(ActorCriticTest, ActionsAreInRangeAndOutputLayersStartNearZero) {
     EXPECT_NEAR(std::sqrt(ss / t->size), 1e-3, 3e-4) << name;
   }
   EXPECT_EQ(net.signature(), "actor_critic(actions=3,act=elu,reg=bn,in=64x64x3)");
+}
+
+TEST(ActorCriticTest, TwinCriticKeepsTheSingleLayoutAndFoldsIntoIt) {
+  ActorCriticOptions o;
+  o.output_init_stddev = 0.3f;
+  ActorCritic single(o, 5);
+  o.twin_critic = true;
+  ActorCritic twin(o, 5);
+  EXPECT_EQ(twin.signature(), "actor_critic(actions=3,act=elu,reg=bn,in=64x64x3,critic=twin)");
+  EXPECT_EQ(twin.critic_heads(), 2);
+  // Same seed: every tensor the single network has starts equal (the twin's are drawn last).
+  for (const TensorInfo& t : single.params().tensors()) {
+    const TensorInfo* u = twin.params().Find(t.name);
+    ASSERT_NE(u, nullptr) << t.name;
+    EXPECT_TRUE(std::equal(single.params().data(t.offset), single.params().data(t.offset) + t.size,
+                           twin.params().data(u->offset)))
+        << t.name;
+  }
+  // The second critic is its own head, inside the critic optimizer's range.
+  ASSERT_NE(twin.params().Find("critic2_q/kernel"), nullptr);
+  EXPECT_LT(twin.params().Find("critic2_q/bias")->offset, twin.actor_begin());
+  const int n = 3;
+  auto frames = RandomFrames(n, 6);
+  std::mt19937 rng(7);
+  Matrix a = RandomMatrix(3, n, &rng).array().tanh();
+  const Matrix& f = twin.ForwardTrunk(Observations::Frames(frames.data(), n), Mode::kInference, nullptr);
+  const Matrix q0 = twin.ForwardCritic(f, a, 0);
+  const Matrix q1 = twin.ForwardCritic(f, a, 1);
+  EXPECT_GT((q0 - q1).cwiseAbs().maxCoeff(), 1e-4f);  // two different heads
+  // Gradients of head 1 land in head 1 only.
+  twin.params().ZeroGrad();
+  twin.BackwardCritic(Matrix::Ones(1, n), /*accumulate_params=*/true, nullptr, nullptr, 1);
+  for (const TensorInfo& t : twin.params().tensors()) {
+    double g = 0;
+    for (std::size_t i = 0; i < t.size; ++i) g += std::fabs(twin.params().grad(t.offset)[i]);
+    EXPECT_EQ(g > 0, t.name.rfind("critic2_", 0) == 0) << t.name;
+  }
+  // Folding: the single-critic network then acts and values like the twin's head 0.
+  ActorCritic plain(ActorCriticOptions{}, 99);
+  twin.FoldTwinInto(&plain);
+  std::vector<float> act_twin(n * 3), act_plain(n * 3), q_twin(n), q_plain(n);
+  twin.Act(Observations::Frames(frames.data(), n), act_twin.data());
+  plain.Act(Observations::Frames(frames.data(), n), act_plain.data());
+  EXPECT_EQ(act_twin, act_plain);
+  twin.CriticValues(Observations::Frames(frames.data(), n), act_twin.data(), q_twin.data());
+  plain.CriticValues(Observations::Frames(frames.data(), n), act_twin.data(), q_plain.data());
+  EXPECT_EQ(q_twin, q_plain);
 }
 
 }  // namespace

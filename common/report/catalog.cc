@@ -196,6 +196,12 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
     t.rows.push_back(std::move(r));
   }
+  // DDPG's own improvement: TD3's three changes (twin critics, target-policy smoothing,
+  // delayed actor steps) on the faithful DDPG config, same budget and noise schedule.
+  CAMRL_ASSIGN_OR_RETURN(Row td3, b.Seeded("DDPG hint + TD3 (twin critics, target smoothing, delayed actor)",
+                                           "ccs-ddpg-hint-td3", "ccs_cont_hint.pbtxt",
+                                           "learner { td3: true }", 1, {}, {}, true));
+  t.rows.push_back(std::move(td3));
   return t;
 }
 
