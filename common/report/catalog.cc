@@ -169,7 +169,7 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
 StatusOr<Table> Table5(Builder& b, int seeds) {
   Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
           "DDQN on the discrete CCS and DDPG on the continuous CCS, 100,000 updates as the paper "
-          "says (the authors' code row: DDPG with the code's gamma 0.1 and 50,000 updates); best "
+          "says (the authors' code row: DDPG with the code's gamma 0.1, 50,000 updates and ReLU); best "
           "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
@@ -181,11 +181,12 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                             {48.60, 14.09}, {40.41, 11.66}));
   CAMRL_ASSIGN_OR_RETURN(Row ddpg, b.Seeded("DDPG hint", "ccs-ddpg-hint", "ccs_cont_hint.pbtxt", "", seeds,
                                             {27.37, 11.66}, {24.27, 11.42}));
-  // The authors' code trains DDPG with gamma 0.1 for 50,000 updates where the paper says 0.95
-  // and 100,000 (SPEC section 5): both are run, with the same seeds.
-  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, gamma 0.1, 50k updates (the authors' code)",
+  // The authors' code trains DDPG with gamma 0.1 for 50,000 updates, and its networks use
+  // ReLU, where the paper says 0.95, 100,000 and ELU (SPEC section 5): both are run, with the
+  // same seeds.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, gamma 0.1, 50k updates, ReLU (the authors' code)",
                                                  "ccs-ddpg-hint-g01", "ccs_cont_hint.pbtxt",
-                                                 "learner { gamma: 0.1 total_updates: 50000 }", seeds,
+                                                 "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" }", seeds,
                                                  {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));

@@ -22,9 +22,7 @@ const Row* FindRow(const Table& t, const std::string& label) {
 
 std::string RunDir(const RunnerOptions& o, const Experiment& e) { return ResultDir(o, e); }
 
-bool Finished(const RunnerOptions& o, const Experiment& e) {
-  return ReadRecord(RunDir(o, e)).finished;
-}
+bool Finished(const RunnerOptions& o, const Experiment& e) { return !CurrentResultDir(o, e).empty(); }
 
 // Fig. 2: the evaluation error during training of the plain, clipped and hint rows.
 Status RewardFigure(const Table& t, const RunnerOptions& o, const std::string& path, std::string* md,

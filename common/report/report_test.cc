@@ -171,6 +171,17 @@ TEST_F(ResultsTest, AFinishedRunCountsOnlyWhileItsConfigIsTheCatalogs) {
   write_config(c);
   EXPECT_EQ(ConfigDifference(e, o, archived.string()), "learner");
   EXPECT_EQ(ResultDir(o, e), (dir_ / "runs" / e.id).string());
+  EXPECT_EQ(CurrentResultDir(o, e), "");  // the tables show it as not run yet
+  // ... also when the stale run is still in the run directory, not only in the archive.
+  const fs::path run = dir_ / "runs" / e.id;
+  fs::create_directories(run);
+  ASSERT_TRUE(WriteRecord(run.string(), rec).ok());
+  std::ofstream(run / "eval.json") << "{}";
+  std::ofstream(run / "experiment.pbtxt") << config::ToText(c);
+  EXPECT_EQ(CurrentResultDir(o, e), "");
+  std::ofstream(run / "experiment.pbtxt", std::ios::trunc) << config::ToText(EffectiveConfig(e, o, 3));
+  EXPECT_EQ(CurrentResultDir(o, e), run.string());
+  fs::remove_all(run);
   c = EffectiveConfig(e, o, 0);
   c.mutable_env()->set_a_p(0.4f);
   write_config(c);

@@ -130,7 +130,13 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
     for (const report::Row& r : t.rows) {
       for (const report::Experiment& e : r.runs) {
         if (results.count(e.id) != 0) continue;
-        CAMRL_ASSIGN_OR_RETURN(results[e.id], report::ReadRunResult(report::ResultDir(ro, e)));
+        // A stale result (the catalog's config changed since) shows as not run yet.
+        const std::string dir = report::CurrentResultDir(ro, e);
+        if (dir.empty()) {
+          results[e.id] = report::Result{};
+          continue;
+        }
+        CAMRL_ASSIGN_OR_RETURN(results[e.id], report::ReadRunResult(dir));
       }
     }
   }

@@ -114,14 +114,23 @@ std::string ConfigDifference(const Experiment& e, const RunnerOptions& o, const 
   return "";
 }
 
+namespace {
+bool IsCurrent(const RunnerOptions& o, const Experiment& e, const std::string& dir) {
+  return ReadRecord(dir).finished && ConfigDifference(e, o, dir).empty();
+}
+}  // namespace
+
 std::string ResultDir(const RunnerOptions& o, const Experiment& e) {
+  const std::string current = CurrentResultDir(o, e);
+  return current.empty() ? (fs::path(o.runs_dir) / e.id).string() : current;
+}
+
+std::string CurrentResultDir(const RunnerOptions& o, const Experiment& e) {
   const std::string run = (fs::path(o.runs_dir) / e.id).string();
-  const auto current = [&](const std::string& dir) {
-    return ReadRecord(dir).finished && ConfigDifference(e, o, dir).empty();
-  };
-  if (current(run) || o.archive_dir.empty()) return run;
+  if (IsCurrent(o, e, run)) return run;
+  if (o.archive_dir.empty()) return "";
   const std::string archived = (fs::path(o.archive_dir) / e.id).string();
-  return current(archived) ? archived : run;
+  return IsCurrent(o, e, archived) ? archived : "";
 }
 
 namespace {

@@ -47,6 +47,9 @@ RunRecord ReadRecord(const std::string& run_dir);
 // directory. A finished run whose config differs from the catalog's (the catalog changed
 // since) does not count: it runs again.
 std::string ResultDir(const RunnerOptions& options, const Experiment& e);
+// The directory holding e's finished result with its current config (the run directory,
+// else the archive), or "" when neither does: what the tables and figures may show.
+std::string CurrentResultDir(const RunnerOptions& options, const Experiment& e);
 // "" when <dir>/experiment.pbtxt ran e as the catalog says now (domain, data path, restart
 // policy and security aside), else the first block that differs ("env", "learner", ...).
 std::string ConfigDifference(const Experiment& e, const RunnerOptions& options, const std::string& dir);
