@@ -181,6 +181,19 @@ TEST_F(ResultsTest, AFinishedRunCountsOnlyWhileItsConfigIsTheCatalogs) {
   EXPECT_EQ(CurrentResultDir(o, e), "");
   std::ofstream(run / "experiment.pbtxt", std::ios::trunc) << config::ToText(EffectiveConfig(e, o, 3));
   EXPECT_EQ(CurrentResultDir(o, e), run.string());
+  auto nothing = SetAsideStaleRun(e, o);
+  ASSERT_TRUE(nothing.ok());
+  EXPECT_EQ(*nothing, "");
+  // A run of another config, finished or not, is moved aside: its checkpoints must not be
+  // resumed by the new config.
+  std::ofstream(run / "ckpt-100.pb") << "old";
+  std::ofstream(run / "experiment.pbtxt", std::ios::trunc) << config::ToText(c);
+  ASSERT_TRUE(WriteRecord(run.string(), RunRecord{}).ok());
+  auto moved = SetAsideStaleRun(e, o);
+  ASSERT_TRUE(moved.ok()) << moved.status().ToString();
+  EXPECT_NE(moved->find("moved to"), std::string::npos) << *moved;
+  EXPECT_FALSE(fs::exists(run));
+  EXPECT_TRUE(fs::exists(dir_ / "runs" / (e.id + ".stale") / "ckpt-100.pb"));
   fs::remove_all(run);
   c = EffectiveConfig(e, o, 0);
   c.mutable_env()->set_a_p(0.4f);

@@ -174,6 +174,21 @@ bool PersonsPresent(const std::string& data_dir, const std::vector<int>& persons
   return !persons.empty();
 }
 
+StatusOr<std::string> SetAsideStaleRun(const Experiment& e, const RunnerOptions& o) {
+  const fs::path run = fs::path(o.runs_dir) / e.id;
+  if (!fs::exists(run / "experiment.pbtxt")) return std::string();
+  const std::string diff = ConfigDifference(e, o, run.string());
+  if (diff.empty()) return std::string();
+  fs::path aside = run;
+  aside += ".stale";
+  std::error_code ec;
+  fs::remove_all(aside, ec);
+  fs::rename(run, aside, ec);
+  if (ec) return InternalError(run.string() + ": cannot move the stale run aside: " + ec.message());
+  return e.id + " in " + run.string() + " ran with another config (" + diff +
+         " differs from the catalog's): moved to " + aside.string() + ", runs afresh";
+}
+
 Status RunExperiments(const std::vector<const Experiment*>& experiments, const RunnerOptions& o) {
   if (o.jobs < 1) return InvalidArgumentError("--jobs must be >= 1");
   if (o.domain_base < 0 || o.domain_base + static_cast<int>(experiments.size()) - 1 > 230) {
@@ -185,16 +200,14 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
   int done = 0;
   for (std::size_t k = 0; k < experiments.size(); ++k) {
     const Experiment* e = experiments[k];
-    const std::string dir = ResultDir(o, *e);
-    RunRecord r = ReadRecord(dir);
-    if (r.finished) {
-      const std::string diff = ConfigDifference(*e, o, dir);
-      if (!diff.empty()) {
-        std::fprintf(o.out, "reproduce: %s finished earlier with another config (%s differs from the catalog's), runs again\n",
-                     e->id.c_str(), diff.c_str());
-        r.finished = false;
-      }
+    CAMRL_ASSIGN_OR_RETURN(const std::string set_aside, SetAsideStaleRun(*e, o));
+    if (!set_aside.empty()) std::fprintf(o.out, "reproduce: %s\n", set_aside.c_str());
+    const std::string archived = o.archive_dir.empty() ? "" : (fs::path(o.archive_dir) / e->id).string();
+    if (!archived.empty() && ReadRecord(archived).finished && CurrentResultDir(o, *e).empty()) {
+      std::fprintf(o.out, "reproduce: %s finished earlier with another config (%s differs from the catalog's), runs again\n",
+                   e->id.c_str(), ConfigDifference(*e, o, archived).c_str());
     }
+    const RunRecord r = ReadRecord(ResultDir(o, *e));
     if (r.finished) {
       std::fprintf(o.out, "reproduce: %s finished earlier (%s over %d attempt%s), skipped\n", e->id.c_str(),
                    Hms(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");

@@ -54,6 +54,11 @@ std::string CurrentResultDir(const RunnerOptions& options, const Experiment& e);
 // policy and security aside), else the first block that differs ("env", "learner", ...).
 std::string ConfigDifference(const Experiment& e, const RunnerOptions& options, const std::string& dir);
 Status WriteRecord(const std::string& run_dir, const RunRecord& record);
+// When e's run directory holds a run (finished or not) made with another config than the
+// catalog's, renames it to <run_dir>.stale (replacing an older one), so the experiment
+// starts afresh instead of resuming the old config's checkpoints and replay snapshot.
+// Returns what it did ("" when nothing was stale).
+StatusOr<std::string> SetAsideStaleRun(const Experiment& e, const RunnerOptions& options);
 
 // The config an experiment runs with: its catalog config with the data dir, the domain and
 // the budget cap applied. Written to <run_dir>/experiment.pbtxt.
