@@ -203,6 +203,13 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                            "ccs-ddpg-hint-td3", "ccs_cont_hint.pbtxt",
                                            "learner { td3: true }", 1, {}, {}, true));
   t.rows.push_back(std::move(td3));
+  // The faithful DDPG gets worse once its action noise has annealed to 0.01: with a
+  // 10,000-transition replay the critic then sees almost only the policy's own actions.
+  // This row keeps the noise at its starting 0.1 (exploration only; evaluation is greedy).
+  CAMRL_ASSIGN_OR_RETURN(Row noise, b.Seeded("DDPG hint + action noise kept at 0.1",
+                                             "ccs-ddpg-hint-noise01", "ccs_cont_hint.pbtxt",
+                                             "actor { noise_end: 0.1 }", 1, {}, {}, true));
+  t.rows.push_back(std::move(noise));
   return t;
 }
 
