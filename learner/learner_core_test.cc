@@ -128,11 +128,14 @@ TEST(FaithfulDefaults, DdpgWeightsAfterUpdatesMatchThePreImprovementChecksum) {
 
 // ---- learner.dueling ----
 
-std::unique_ptr<LearnerCore> Trained(const std::string& text, int updates, std::uint64_t seed0) {
+// A learner after `updates` random batches (DCS-shaped by default; action_dim 3 and
+// num_actions 0 for ccs-cont).
+std::unique_ptr<LearnerCore> Trained(const std::string& text, int updates, std::uint64_t seed0,
+                                     int action_dim = 0, int num_actions = 5) {
   auto core = LearnerCore::Create(TestConfig(text));
   EXPECT_TRUE(core.ok()) << core.status().ToString();
   for (int k = 0; k < updates; ++k) {
-    auto u = (*core)->Update(RandomBatch(8, 0, 5, seed0 + k));
+    auto u = (*core)->Update(RandomBatch(8, action_dim, num_actions, seed0 + k));
     EXPECT_TRUE(u.ok()) << u.status().ToString();
   }
   return std::move(core).value();
@@ -249,13 +252,7 @@ TEST(AugmentLearner, ResumedRunAugmentsLikeAnUninterruptedOne) {
 const char* kTd3 = "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true }";
 
 std::unique_ptr<LearnerCore> TrainedContinuous(const std::string& text, int updates, std::uint64_t seed0) {
-  auto core = LearnerCore::Create(TestConfig(text));
-  EXPECT_TRUE(core.ok()) << core.status().ToString();
-  for (int k = 0; k < updates; ++k) {
-    auto u = (*core)->Update(RandomBatch(8, 3, 0, seed0 + k));
-    EXPECT_TRUE(u.ok()) << u.status().ToString();
-  }
-  return std::move(core).value();
+  return Trained(text, updates, seed0, /*action_dim=*/3, /*num_actions=*/0);
 }
 
 TEST(Td3Learner, BroadcastIsASingleCriticNetworkThatActsLikeTheOnlineActor) {
