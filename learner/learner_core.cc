@@ -115,11 +115,7 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
   CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
   o.tau = l.tau();
   o.seed = l.seed();
-  if (l.td3()) {
-    if (!(l.td3_target_noise() >= 0.f) || !(l.td3_noise_clip() >= 0.f)) {
-      return InvalidArgumentError("learner.td3_target_noise and td3_noise_clip must be >= 0");
-    }
-    if (l.td3_policy_delay() < 1) return InvalidArgumentError("learner.td3_policy_delay must be >= 1");
+  if (l.td3()) {  // its numbers are checked by the config validator (config.cc)
     o.td3 = true;
     o.network.twin_critic = true;
     o.target_noise = l.td3_target_noise();

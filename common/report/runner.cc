@@ -202,12 +202,15 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
     const Experiment* e = experiments[k];
     CAMRL_ASSIGN_OR_RETURN(const std::string set_aside, SetAsideStaleRun(*e, o));
     if (!set_aside.empty()) std::fprintf(o.out, "reproduce: %s\n", set_aside.c_str());
-    const std::string archived = o.archive_dir.empty() ? "" : (fs::path(o.archive_dir) / e->id).string();
-    if (!archived.empty() && ReadRecord(archived).finished && CurrentResultDir(o, *e).empty()) {
-      std::fprintf(o.out, "reproduce: %s finished earlier with another config (%s differs from the catalog's), runs again\n",
-                   e->id.c_str(), ConfigDifference(*e, o, archived).c_str());
+    const std::string current = CurrentResultDir(o, *e);
+    if (current.empty() && !o.archive_dir.empty()) {
+      const std::string archived = (fs::path(o.archive_dir) / e->id).string();
+      if (ReadRecord(archived).finished) {
+        std::fprintf(o.out, "reproduce: %s finished earlier with another config (%s differs from the catalog's), runs again\n",
+                     e->id.c_str(), ConfigDifference(*e, o, archived).c_str());
+      }
     }
-    const RunRecord r = ReadRecord(ResultDir(o, *e));
+    const RunRecord r = current.empty() ? RunRecord{} : ReadRecord(current);
     if (r.finished) {
       std::fprintf(o.out, "reproduce: %s finished earlier (%s over %d attempt%s), skipped\n", e->id.c_str(),
                    Hms(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");
