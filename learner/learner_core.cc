@@ -115,6 +115,7 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
   CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
   o.tau = l.tau();
   o.seed = l.seed();
+  o.preact_penalty = l.actor_preact_penalty();
   if (l.td3()) {  // its numbers are checked by the config validator (config.cc)
     o.td3 = true;
     o.network.twin_critic = true;

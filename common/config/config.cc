@@ -149,6 +149,11 @@ Status ValidateLearner(const ExperimentConfig& c) {
   if (!(l.td3_noise_clip() >= 0.f) || !std::isfinite(l.td3_noise_clip()))
     return Field("learner.td3_noise_clip", "must be a finite number >= 0");
   if (l.td3_policy_delay() < 1) return Field("learner.td3_policy_delay", "must be >= 1");
+  if (!(l.actor_preact_penalty() >= 0.f) || !std::isfinite(l.actor_preact_penalty()))
+    return Field("learner.actor_preact_penalty", "must be a finite number >= 0");
+  if (l.actor_preact_penalty() > 0.f && l.algorithm() != "ddpg")
+    return Field("learner.actor_preact_penalty",
+                 "acts on the DDPG actor, only for algorithm ddpg (got '" + l.algorithm() + "')");
   CAMRL_RETURN_IF_ERROR(CheckChoice("learner.augment", l.augment(), {"", "shift"}));
   if (l.augment_pad() < 1 || l.augment_pad() > 16)
     return Field("learner.augment_pad", std::to_string(l.augment_pad()) + " is outside 1..16 pixels");

@@ -123,6 +123,7 @@ TEST(ConfigTest, ImprovementsBeyondThePaperAreOffByDefault) {
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_FALSE(c->learner().dueling());
   EXPECT_FALSE(c->learner().td3());
+  EXPECT_EQ(c->learner().actor_preact_penalty(), 0.f);
   EXPECT_EQ(c->learner().augment(), "");
   EXPECT_EQ(c->learner().augment_pad(), 4u);
   for (const char* name : {"dcs_hint", "ccs_hint", "ccs_cont_hint"}) {
@@ -144,6 +145,13 @@ TEST(ConfigTest, RejectsTd3ForDdqnAndBadTd3Numbers) {
                 "learner.td3_target_noise");
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" td3: true td3_noise_clip: nan }",
                 "learner.td3_noise_clip");
+}
+TEST(ConfigTest, RejectsThePreactPenaltyForDdqnAndBadValues) {
+  ExpectInvalid("learner { actor_preact_penalty: 0.001 }", "learner.actor_preact_penalty");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" actor_preact_penalty: -1 }",
+                "learner.actor_preact_penalty");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" actor_preact_penalty: inf }",
+                "learner.actor_preact_penalty");
 }
 TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");

@@ -59,7 +59,7 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
     if (actor_step) {
       d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
       online_->BackwardCritic(d_q_, /*accumulate_params=*/false, nullptr, &d_actions_, 0);
-      online_->BackwardActor(d_actions_);
+      online_->BackwardActor(d_actions_, options_.preact_penalty);
     }
   }
 

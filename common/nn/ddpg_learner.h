@@ -40,6 +40,9 @@ struct DdpgOptions {
   float target_noise = 0.2f;  // TD3 target-policy smoothing sigma (action units)
   float noise_clip = 0.5f;    // ... clipped to +-noise_clip
   int policy_delay = 2;       // TD3: actor steps on updates 0, d, 2d, ... (>= 1)
+  // Beyond the paper, off by default: + preact_penalty * mean_batch |u|^2 on the actor's
+  // loss, u its pre-tanh output, so a command pinned at +-1 can leave the bound.
+  float preact_penalty = 0.f;
   std::uint64_t seed = 1;
 };
 

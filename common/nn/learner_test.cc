@@ -235,6 +235,60 @@ TEST(DdpgTest, RestoreFromSnapshotContinuesIdentically) {
   EXPECT_EQ(a.online().params().values(), b.online().params().values());
 }
 
+// ---- learner.actor_preact_penalty ----
+
+// An actor whose zoom command is pinned at tanh(20) = 1: under a frozen critic the policy
+// gradient through the saturated tanh is exactly 0 in float, so without the penalty the
+// command never moves; with it, each update pulls the pre-activation back toward 0.
+TEST(DdpgTest, PreactPenaltyPullsASaturatedCommandOffTheBound) {
+  auto zoom_bias_after = [](float penalty, int updates) {
+    DdpgOptions o;
+    o.critic_optimizer.learning_rate = 0.f;
+    o.actor_optimizer.learning_rate = 1e-3f;
+    o.preact_penalty = penalty;
+    DdpgLearner learner(o);
+    ParamSet& p = learner.online().params();
+    const TensorInfo* k = p.Find("actor_out/kernel");
+    const TensorInfo* b = p.Find("actor_out/bias");
+    std::fill(p.data(k->offset), p.data(k->offset) + k->size, 0.f);
+    p.data(b->offset)[2] = 20.f;
+    const int n = 4;
+    auto s = RandomFrames(n, 51), s2 = RandomFrames(n, 52);
+    std::vector<float> actions(n * 3, 0.f), rewards(n, 1.f), discounts(n, 0.5f);
+    DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+    std::vector<float> bias;
+    for (int i = 0; i < updates; ++i) {
+      learner.Update(batch);
+      bias.push_back(p.data(b->offset)[2]);
+    }
+    return bias;
+  };
+  for (float v : zoom_bias_after(0.f, 10)) EXPECT_EQ(v, 20.f);
+  const std::vector<float> pulled = zoom_bias_after(1e-3f, 10);
+  for (std::size_t i = 1; i < pulled.size(); ++i) EXPECT_LT(pulled[i], pulled[i - 1]) << i;
+  EXPECT_LT(pulled.back(), 20.f - 0.01f);
+}
+
+// The penalty's gradient alone (zero policy gradient): with a zero output kernel u = bias
+// in every column, so d/d(bias) of penalty * mean |u|^2 is 2 * penalty * bias.
+TEST(DdpgTest, PreactPenaltyGradientIsTwicePenaltyTimesThePreactivation) {
+  ActorCritic net(ActorCriticOptions{}, 3);
+  ParamSet& p = net.params();
+  const TensorInfo* k = p.Find("actor_out/kernel");
+  const TensorInfo* b = p.Find("actor_out/bias");
+  std::fill(p.data(k->offset), p.data(k->offset) + k->size, 0.f);
+  const float u[3] = {0.5f, -2.f, 7.f};
+  std::copy(u, u + 3, p.data(b->offset));
+  const int n = 5;
+  auto frames = RandomFrames(n, 53);
+  const Matrix& f = net.ForwardTrunk(Observations::Frames(frames.data(), n), Mode::kTrain, nullptr);
+  net.ForwardActor(f);
+  p.ZeroGrad();
+  net.BackwardActor(Matrix::Zero(3, n), 0.25f);
+  for (int d = 0; d < 3; ++d) EXPECT_NEAR(p.grad(b->offset)[d], 2.f * 0.25f * u[d], 1e-5f) << d;
+  for (std::size_t i = 0; i < net.actor_begin(); ++i) ASSERT_EQ(p.grads()[i], 0.f) << i;
+}
+
 // ---- TD3 (learner.td3) ----
 
 DdpgOptions Td3(float target_noise = 0.2f) {

@@ -181,7 +181,8 @@ const Matrix& ActorCritic::ForwardTrunk(const Observations& obs, Mode mode, Rng*
 const Matrix& ActorCritic::ForwardActor(const Matrix& features) {
   actor_fc1_->Forward(params_, features, &actor_h_);
   ActivationForward(ToAct(options_.trunk.activation), &actor_h_);
-  actor_fc2_->Forward(params_, actor_h_, &actor_out_);
+  actor_fc2_->Forward(params_, actor_h_, &actor_pre_);
+  actor_out_ = actor_pre_;
   ActivationForward(Act::kTanh, &actor_out_);
   actor_in_ = &features;
   return actor_out_;
@@ -231,10 +232,13 @@ void ActorCritic::FoldTwinInto(ActorCritic* plain) const {
   plain->buffers_.values() = buffers_.values();
 }
 
-void ActorCritic::BackwardActor(const Matrix& d_actions) {
+void ActorCritic::BackwardActor(const Matrix& d_actions, float preact_penalty) {
   CAMRL_CHECK(actor_in_ != nullptr);
   d_actor_pre_ = d_actions;
   ActivationBackward(Act::kTanh, actor_out_, &d_actor_pre_);
+  if (preact_penalty > 0.f) {
+    d_actor_pre_ += (2.f * preact_penalty / static_cast<float>(actor_pre_.cols())) * actor_pre_;
+  }
   actor_fc2_->Backward(&params_, actor_h_, d_actor_pre_, &d_actor_h_);
   ActivationBackward(ToAct(options_.trunk.activation), actor_h_, &d_actor_h_);
   actor_fc1_->Backward(&params_, *actor_in_, d_actor_h_, nullptr);

@@ -169,7 +169,9 @@ class ActorCritic : public Network {
   void BackwardCritic(const Matrix& d_q, bool accumulate_params, Matrix* d_features,
                       Matrix* d_actions, int head = 0);
   // Backprop d_actions through the actor head (accumulates actor-head gradients only).
-  void BackwardActor(const Matrix& d_actions);
+  // preact_penalty > 0 adds the gradient of preact_penalty * mean_batch |u|^2, u the
+  // pre-tanh output of the last ForwardActor.
+  void BackwardActor(const Matrix& d_actions, float preact_penalty = 0.f);
   // Backprop d_features through the trunk of the last ForwardTrunk.
   void BackwardTrunk(const Matrix& d_features);
 
@@ -196,7 +198,7 @@ class ActorCritic : public Network {
   std::unique_ptr<Dense> actor_fc1_, actor_fc2_;
   std::size_t actor_begin_ = 0;
   const Matrix* actor_in_ = nullptr;  // features of the last ForwardActor
-  Matrix actor_h_, actor_out_;
+  Matrix actor_h_, actor_pre_, actor_out_;
   Matrix d_actor_h_, d_actor_pre_;
 };
 

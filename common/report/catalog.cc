@@ -210,6 +210,16 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                              "ccs-ddpg-hint-noise01", "ccs_cont_hint.pbtxt",
                                              "actor { noise_end: 0.1 }", 1, {}, {}, true));
   t.rows.push_back(std::move(noise));
+  // The authors'-code DDPG fails by saturation: one seed's zoom command sits at tanh = -1
+  // from the first evaluation on, where the policy gradient through tanh is ~0. A small
+  // penalty on the actor's pre-tanh output (learner.actor_preact_penalty) pulls it back;
+  // same seeds, budget and noise as the row it builds on, so its mean compares with it.
+  CAMRL_ASSIGN_OR_RETURN(Row preact, b.Seeded("DDPG hint, authors' code + pre-tanh penalty 1e-3",
+                                              "ccs-ddpg-hint-g01-preact", "ccs_cont_hint.pbtxt",
+                                              "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
+                                              "actor_preact_penalty: 0.001 }",
+                                              seeds, {}, {}, true));
+  t.rows.push_back(std::move(preact));
   return t;
 }
 
