@@ -99,12 +99,12 @@ StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::stri
   return b.Seeded(imp.label, sim + "-ddqn-hint-" + imp.id, base, imp.patch, 1, {}, {}, true);
 }
 
-StatusOr<Table> Table2(Builder& b) {
+StatusOr<Table> Table2(Builder& b, int seeds) {
   Table t{"table2", "Table 2: DCS, clipping threshold e_thres (clipped reward, short runs)", "tilt (deg)",
           "pan (deg)",
           "DDQN with the clipped reward on DCS, the paper's short runs (100 episodes x 50 steps: 4,500 "
-          "updates after the 500-step warm-up), one seed, evaluated on the train split (the paper "
-          "tuned on it). e_thres = 1 is the plain reward.",
+          "updates after the 500-step warm-up), one seed unless `--sweep-seeds`, evaluated on the "
+          "train split (the paper tuned on it). e_thres = 1 is the plain reward.",
           {}};
   const double th[] = {0.01, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0};
   const Pair paper[] = {{26.94, 39.36}, {15.99, 29.76}, {9.36, 17.01}, {10.71, 19.59},
@@ -112,18 +112,18 @@ StatusOr<Table> Table2(Builder& b) {
   for (int i = 0; i < 7; ++i) {
     const std::string v = Fmt("%g", th[i]);
     CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded("e_thres = " + v, "t2-ethres" + v, "dcs_clipped.pbtxt",
-                                           std::string(kShortRun) + " env { e_thres: " + v + " }", 1,
+                                           std::string(kShortRun) + " env { e_thres: " + v + " }", seeds,
                                            paper[i], {}));
     t.rows.push_back(std::move(r));
   }
   return t;
 }
 
-StatusOr<Table> Table3(Builder& b) {
+StatusOr<Table> Table3(Builder& b, int seeds) {
   Table t{"table3", "Table 3: DCS, hint penalty a_p and bonus a_r (hint reward, short runs)", "tilt (deg)",
           "pan (deg)",
           "DDQN with the hint reward (e_thres = 0.2) on DCS, the paper's short runs (4,500 updates), "
-          "one seed, train split.",
+          "one seed unless `--sweep-seeds`, train split.",
           {}};
   const double ap[] = {0.15, 0.2, 0.3, 0.4, 0.25, 0.3, 0.4, 0.5, 0.6, 0.45, 0.5, 0.6};
   const double ar[] = {0.1, 0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4, 0.4, 0.4};
@@ -135,7 +135,7 @@ StatusOr<Table> Table3(Builder& b) {
     CAMRL_ASSIGN_OR_RETURN(Row row, b.Seeded("a_p = " + p + ", a_r = " + r, "t3-ap" + p + "-ar" + r,
                                              "dcs_hint.pbtxt",
                                              std::string(kShortRun) + " env { a_p: " + p + " a_r: " + r + " }",
-                                             1, paper[i], {}));
+                                             seeds, paper[i], {}));
     t.rows.push_back(std::move(row));
   }
   return t;
@@ -271,11 +271,12 @@ std::vector<std::string> Targets() { return {"table2", "table3", "table4", "tabl
 
 StatusOr<std::vector<Table>> Catalog(const std::string& target, const CatalogOptions& options) {
   if (options.seeds < 1) return InvalidArgumentError("seeds must be >= 1");
+  if (options.sweep_seeds < 1) return InvalidArgumentError("sweep_seeds must be >= 1");
   Builder b(options);
   std::vector<Table> out;
   const bool all = target == "all";
-  if (all || target == "table2") { CAMRL_ASSIGN_OR_RETURN(Table t, Table2(b)); out.push_back(std::move(t)); }
-  if (all || target == "table3") { CAMRL_ASSIGN_OR_RETURN(Table t, Table3(b)); out.push_back(std::move(t)); }
+  if (all || target == "table2") { CAMRL_ASSIGN_OR_RETURN(Table t, Table2(b, options.sweep_seeds)); out.push_back(std::move(t)); }
+  if (all || target == "table3") { CAMRL_ASSIGN_OR_RETURN(Table t, Table3(b, options.sweep_seeds)); out.push_back(std::move(t)); }
   if (all || target == "table4") { CAMRL_ASSIGN_OR_RETURN(Table t, Table4(b, options.seeds)); out.push_back(std::move(t)); }
   if (all || target == "table5") { CAMRL_ASSIGN_OR_RETURN(Table t, Table5(b, options.seeds)); out.push_back(std::move(t)); }
   if (all || target == "table6") { CAMRL_ASSIGN_OR_RETURN(Table t, Table6(b, options.seeds)); out.push_back(std::move(t)); }

@@ -51,7 +51,8 @@ struct Table {
 
 struct CatalogOptions {
   std::string configs_dir = "deploy/configs";
-  int seeds = 3;  // seeds of the hint rows (the issue asks for 3; others use one)
+  int seeds = 3;        // seeds of the hint rows (the issue asks for 3; others use one)
+  int sweep_seeds = 1;  // seeds of every row of the Table 2-3 sweeps (the paper: one run each)
 };
 
 // "table2" ... "table6", or "all" (the five in order). Loads and validates every base

@@ -132,6 +132,68 @@ RowOutcome Outcome(const Row& row, const std::map<std::string, Result>& results)
 
 double Score(const Agg& g) { return g.ma + g.mb; }
 
+// Findings of a one-parameter sweep (Tables 2, 3): camrl's ranking beside the paper's, the
+// paper's choice against camrl's best, and how flat the top is, so a best that differs from
+// the paper's says whether the difference is larger than what one seed per row resolves.
+// Rows run with one seed differ by seed noise too; a gap within `plateau` of the best is
+// reported as a plateau, not as a ranking.
+std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& outcomes,
+                          const std::string& paper_choice, const std::string& what) {
+  struct Ranked {
+    const Row* row;
+    double camrl, paper;
+    int seeds;
+  };
+  std::vector<Ranked> v;
+  int missing = 0;
+  for (const auto& [r, o] : outcomes) {
+    if (r->improvement || r->kind != RowKind::kRun) continue;
+    const Agg g = Aggregate(o.train);
+    if (g.n == 0) {
+      ++missing;
+      continue;
+    }
+    v.push_back({r, Score(g), r->paper_train.present() ? r->paper_train.a + r->paper_train.b : NAN, g.n});
+  }
+  if (v.empty()) return "- Best " + what + " on the train split: no row has run yet\n";
+  auto ranking = [&](bool paper) {
+    std::vector<Ranked> r = v;
+    std::stable_sort(r.begin(), r.end(), [&](const Ranked& x, const Ranked& y) {
+      return paper ? x.paper < y.paper : x.camrl < y.camrl;
+    });
+    std::string out;
+    for (const Ranked& x : r) out += (out.empty() ? "" : " < ") + x.row->label + " (" + F2(paper ? x.paper : x.camrl) + ")";
+    return out;
+  };
+  const Ranked best = *std::min_element(v.begin(), v.end(), [](const Ranked& x, const Ranked& y) { return x.camrl < y.camrl; });
+  std::ostringstream md;
+  md << "- Best " << what << " on the train split: " << best.row->label << " (" << F2(best.camrl) << ")";
+  if (missing > 0) md << "; " << missing << " rows not run yet";
+  md << "; the paper's choice is " << paper_choice;
+  for (const Ranked& x : v) {
+    if (x.row->label == paper_choice && x.row != best.row) {
+      md << ", which camrl scores " << F2(x.camrl) << " (" << F2(100.0 * (x.camrl / best.camrl - 1.0)) << "% above the best)";
+    }
+  }
+  md << ".\n";
+  md << "- Ranking, sum of the two train errors: camrl " << ranking(false) << "; the paper " << ranking(true) << ".\n";
+  constexpr double kPlateau = 0.15;
+  std::string flat;
+  int flat_n = 0, min_seeds = v.front().seeds;
+  for (const Ranked& x : v) {
+    min_seeds = std::min(min_seeds, x.seeds);
+    if (x.camrl <= best.camrl * (1.0 + kPlateau)) flat += (flat.empty() ? "" : ", ") + x.row->label, ++flat_n;
+  }
+  if (flat_n > 1) {
+    md << "- " << flat_n << " rows lie within " << static_cast<int>(kPlateau * 100) << "% of the best: " << flat
+       << ". " << (min_seeds == 1 ? "With one seed per row, their order inside that plateau is not resolved; "
+                                    "run more seeds (`--sweep-seeds 3`) before reading a best out of it."
+                                  : "Compare their gaps with the spread over seeds in the table above.")
+       << "\n";
+  }
+  return md.str();
+}
+
 }  // namespace
 
 std::string PersonsLabel(const std::vector<int>& persons) {
@@ -370,9 +432,9 @@ std::string TableMarkdown(const Table& t, const std::map<std::string, Result>& r
            (ok ? "at least as good" : "WORSE") + "\n";
   };
   if (t.target == "table2") {
-    md << "- Best e_thres on the train split: " << best_of(false) << "; the paper's best is e_thres = 0.2.\n";
+    md << SweepFindings(outcomes, "e_thres = 0.2", "e_thres");
   } else if (t.target == "table3") {
-    md << "- Best (a_p, a_r) on the train split: " << best_of(false) << "; the paper uses a_p = 0.5, a_r = 0.2.\n";
+    md << SweepFindings(outcomes, "a_p = 0.5, a_r = 0.2", "(a_p, a_r)");
   } else if (t.target == "table4" || t.target == "table5") {
     md << "- Plain worse than clipped worse than hint (train): "
        << order_check({"DDQN plain", "DDQN clipped", "DDQN hint"}, false) << "\n";

@@ -35,6 +35,7 @@ struct ReproduceArgs {
   std::string configs = "deploy/configs";
   int jobs = 0;
   int seeds = 3;
+  int sweep_seeds = 1;
   int domain_base = 100;
   long long max_updates = 0;
   int pose_epochs = 100;
@@ -60,6 +61,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   report::CatalogOptions co;
   co.configs_dir = a.configs;
   co.seeds = a.seeds;
+  co.sweep_seeds = a.sweep_seeds;
   CAMRL_ASSIGN_OR_RETURN(std::vector<report::Table> tables, report::Catalog(a.target, co));
   std::vector<const report::Experiment*> experiments;
   std::set<std::string> seen;
@@ -175,6 +177,9 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--configs", a->configs, "the base experiment configs")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores / 2)")->check(CLI::Range(1, 16));
   cmd->add_option("--seeds", a->seeds, "seeds of the hint rows")->capture_default_str()->check(CLI::Range(1, 10));
+  cmd->add_option("--sweep-seeds", a->sweep_seeds, "seeds of every Table 2-3 sweep row (the paper ran one)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10));
   cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
       ->capture_default_str()
       ->check(CLI::Range(0, 230));
