@@ -103,8 +103,8 @@ StatusOr<Table> Table2(Builder& b, int seeds) {
   Table t{"table2", "Table 2: DCS, clipping threshold e_thres (clipped reward, short runs)", "tilt (deg)",
           "pan (deg)",
           "DDQN with the clipped reward on DCS, the paper's short runs (100 episodes x 50 steps: 4,500 "
-          "updates after the 500-step warm-up), one seed unless `--sweep-seeds`, evaluated on the "
-          "train split (the paper tuned on it). e_thres = 1 is the plain reward.",
+          "updates after the 500-step warm-up), the mean of the seeds (`--table2-seeds`), evaluated on "
+          "the train split (the paper tuned on it). e_thres = 1 is the plain reward.",
           {}};
   const double th[] = {0.01, 0.1, 0.2, 0.4, 0.6, 0.8, 1.0};
   const Pair paper[] = {{26.94, 39.36}, {15.99, 29.76}, {9.36, 17.01}, {10.71, 19.59},
@@ -123,7 +123,7 @@ StatusOr<Table> Table3(Builder& b, int seeds) {
   Table t{"table3", "Table 3: DCS, hint penalty a_p and bonus a_r (hint reward, short runs)", "tilt (deg)",
           "pan (deg)",
           "DDQN with the hint reward (e_thres = 0.2) on DCS, the paper's short runs (4,500 updates), "
-          "one seed unless `--sweep-seeds`, train split.",
+          "one seed unless `--table3-seeds`, train split.",
           {}};
   const double ap[] = {0.15, 0.2, 0.3, 0.4, 0.25, 0.3, 0.4, 0.5, 0.6, 0.45, 0.5, 0.6};
   const double ar[] = {0.1, 0.1, 0.1, 0.1, 0.2, 0.2, 0.2, 0.2, 0.2, 0.4, 0.4, 0.4};
@@ -213,12 +213,12 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // The authors'-code DDPG fails by saturation: one seed's zoom command sits at tanh = -1
   // from the first evaluation on, where the policy gradient through tanh is ~0. A small
   // penalty on the actor's pre-tanh output (learner.actor_preact_penalty) pulls it back;
-  // same seeds, budget and noise as the row it builds on, so its mean compares with it.
+  // same budget and noise as the row it builds on. One seed, like the other DDPG variants.
   CAMRL_ASSIGN_OR_RETURN(Row preact, b.Seeded("DDPG hint, authors' code + pre-tanh penalty 1e-3",
                                               "ccs-ddpg-hint-g01-preact", "ccs_cont_hint.pbtxt",
                                               "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
                                               "actor_preact_penalty: 0.001 }",
-                                              seeds, {}, {}, true));
+                                              1, {}, {}, true));
   t.rows.push_back(std::move(preact));
   return t;
 }
@@ -271,12 +271,14 @@ std::vector<std::string> Targets() { return {"table2", "table3", "table4", "tabl
 
 StatusOr<std::vector<Table>> Catalog(const std::string& target, const CatalogOptions& options) {
   if (options.seeds < 1) return InvalidArgumentError("seeds must be >= 1");
-  if (options.sweep_seeds < 1) return InvalidArgumentError("sweep_seeds must be >= 1");
+  if (options.table2_seeds < 1 || options.table3_seeds < 1) {
+    return InvalidArgumentError("table2_seeds and table3_seeds must be >= 1");
+  }
   Builder b(options);
   std::vector<Table> out;
   const bool all = target == "all";
-  if (all || target == "table2") { CAMRL_ASSIGN_OR_RETURN(Table t, Table2(b, options.sweep_seeds)); out.push_back(std::move(t)); }
-  if (all || target == "table3") { CAMRL_ASSIGN_OR_RETURN(Table t, Table3(b, options.sweep_seeds)); out.push_back(std::move(t)); }
+  if (all || target == "table2") { CAMRL_ASSIGN_OR_RETURN(Table t, Table2(b, options.table2_seeds)); out.push_back(std::move(t)); }
+  if (all || target == "table3") { CAMRL_ASSIGN_OR_RETURN(Table t, Table3(b, options.table3_seeds)); out.push_back(std::move(t)); }
   if (all || target == "table4") { CAMRL_ASSIGN_OR_RETURN(Table t, Table4(b, options.seeds)); out.push_back(std::move(t)); }
   if (all || target == "table5") { CAMRL_ASSIGN_OR_RETURN(Table t, Table5(b, options.seeds)); out.push_back(std::move(t)); }
   if (all || target == "table6") { CAMRL_ASSIGN_OR_RETURN(Table t, Table6(b, options.seeds)); out.push_back(std::move(t)); }

@@ -52,7 +52,10 @@ struct Table {
 struct CatalogOptions {
   std::string configs_dir = "deploy/configs";
   int seeds = 3;        // seeds of the hint rows (the issue asks for 3; others use one)
-  int sweep_seeds = 1;  // seeds of every row of the Table 2-3 sweeps (the paper: one run each)
+  // Seeds of every sweep row. Table 2 runs 3: its best e_thres is one of the paper's
+  // findings, and its top rows lie closer together than one seed resolves. Table 3: one.
+  int table2_seeds = 3;
+  int table3_seeds = 1;
 };
 
 // "table2" ... "table6", or "all" (the five in order). Loads and validates every base

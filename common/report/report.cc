@@ -138,11 +138,13 @@ double Score(const Agg& g) { return g.ma + g.mb; }
 // Rows run with one seed differ by seed noise too; a gap within `plateau` of the best is
 // reported as a plateau, not as a ranking.
 std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& outcomes,
-                          const std::string& paper_choice, const std::string& what) {
+                          const std::string& paper_choice, const std::string& what,
+                          const std::string& seeds_flag) {
   struct Ranked {
     const Row* row;
     double camrl, paper;
     int seeds;
+    double var_of_mean;  // sample variance of the per-seed sums / seeds (0 with one seed)
   };
   std::vector<Ranked> v;
   int missing = 0;
@@ -153,7 +155,10 @@ std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& 
       ++missing;
       continue;
     }
-    v.push_back({r, Score(g), r->paper_train.present() ? r->paper_train.a + r->paper_train.b : NAN, g.n});
+    double var = 0;
+    for (const Pair& p : o.train) var += std::pow(p.a + p.b - Score(g), 2);
+    var = g.n > 1 ? var / (g.n - 1) / g.n : 0;
+    v.push_back({r, Score(g), r->paper_train.present() ? r->paper_train.a + r->paper_train.b : NAN, g.n, var});
   }
   if (v.empty()) return "- Best " + what + " on the train split: no row has run yet\n";
   auto ranking = [&](bool paper) {
@@ -170,12 +175,22 @@ std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& 
   md << "- Best " << what << " on the train split: " << best.row->label << " (" << F2(best.camrl) << ")";
   if (missing > 0) md << "; " << missing << " rows not run yet";
   md << "; the paper's choice is " << paper_choice;
+  std::string gap;
   for (const Ranked& x : v) {
     if (x.row->label == paper_choice && x.row != best.row) {
       md << ", which camrl scores " << F2(x.camrl) << " (" << F2(100.0 * (x.camrl / best.camrl - 1.0)) << "% above the best)";
+      const double se = std::sqrt(x.var_of_mean + best.var_of_mean);
+      if (x.seeds > 1 && best.seeds > 1 && se > 0) {
+        const double k = (x.camrl - best.camrl) / se;
+        gap = "- The gap from " + paper_choice + " to the best, " + F2(x.camrl - best.camrl) + ", is " + F2(k) +
+              " standard errors over seeds (" + F2(se) + "): " +
+              (k < 2 ? "within seed noise, so camrl does not contradict the paper's choice."
+                     : "larger than seed noise, so camrl's best differs from the paper's.") +
+              "\n";
+      }
     }
   }
-  md << ".\n";
+  md << ".\n" << gap;
   md << "- Ranking, sum of the two train errors: camrl " << ranking(false) << "; the paper " << ranking(true) << ".\n";
   constexpr double kPlateau = 0.15;
   std::string flat;
@@ -187,7 +202,7 @@ std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& 
   if (flat_n > 1) {
     md << "- " << flat_n << " rows lie within " << static_cast<int>(kPlateau * 100) << "% of the best: " << flat
        << ". " << (min_seeds == 1 ? "With one seed per row, their order inside that plateau is not resolved; "
-                                    "run more seeds (`--sweep-seeds 3`) before reading a best out of it."
+                                    "run more seeds (`" + seeds_flag + " 3`) before reading a best out of it."
                                   : "Compare their gaps with the spread over seeds in the table above.")
        << "\n";
   }
@@ -432,9 +447,9 @@ std::string TableMarkdown(const Table& t, const std::map<std::string, Result>& r
            (ok ? "at least as good" : "WORSE") + "\n";
   };
   if (t.target == "table2") {
-    md << SweepFindings(outcomes, "e_thres = 0.2", "e_thres");
+    md << SweepFindings(outcomes, "e_thres = 0.2", "e_thres", "--table2-seeds");
   } else if (t.target == "table3") {
-    md << SweepFindings(outcomes, "a_p = 0.5, a_r = 0.2", "(a_p, a_r)");
+    md << SweepFindings(outcomes, "a_p = 0.5, a_r = 0.2", "(a_p, a_r)", "--table3-seeds");
   } else if (t.target == "table4" || t.target == "table5") {
     md << "- Plain worse than clipped worse than hint (train): "
        << order_check({"DDQN plain", "DDQN clipped", "DDQN hint"}, false) << "\n";

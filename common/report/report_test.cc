@@ -93,15 +93,15 @@ TEST(CatalogTest, ShortRunsAndSweepValues) {
   EXPECT_EQ(h.runs[0].config.env().reward(), "hint");
   EXPECT_EQ(h.runs.size(), 1u);
   // --sweep-seeds: every sweep row gets that many seeds, named like the hint rows' seeds.
+  ASSERT_EQ(r.runs.size(), 3u);  // Table 2: 3 seeds by default
+  EXPECT_EQ(r.runs[0].id, "t2-ethres0.2-s1");
+  EXPECT_EQ(r.runs[2].id, "t2-ethres0.2-s3");
+  EXPECT_EQ(r.runs[2].config.learner().seed(), 3u);
   CatalogOptions three = Options();
-  three.sweep_seeds = 3;
-  auto t2s = Catalog("table2", three);
-  ASSERT_TRUE(t2s.ok());
-  const Row& s = FindRow(t2s->front(), "e_thres = 0.2");
-  ASSERT_EQ(s.runs.size(), 3u);
-  EXPECT_EQ(s.runs[2].id, "t2-ethres0.2-s3");
-  EXPECT_EQ(s.runs[0].id, r.runs[0].id);  // seed 1 is the one-seed run: more seeds reuse it
-  EXPECT_EQ(s.runs[2].config.learner().seed(), 3u);
+  three.table3_seeds = 3;
+  auto t3s = Catalog("table3", three);
+  ASSERT_TRUE(t3s.ok());
+  EXPECT_EQ(FindRow(t3s->front(), "a_p = 0.5, a_r = 0.2").runs.size(), 3u);
 }
 
 TEST(ApplyPatchTest, MergesNamedFieldsAndNamesABadPatch) {
@@ -263,6 +263,7 @@ TEST(TableMarkdownTest, SweepFindingsRankBothAndCallAFlatTopAPlateau) {
   std::map<std::string, Result> results;
   const char* ids[] = {"0.01", "0.1", "0.2", "0.4", "0.6", "0.8", "1"};
   const double sums[] = {60, 38, 33, 35, 31, 34, 40};
+  // Only seed 1 of each row finished: rows are ranked on what ran, a plateau is unresolved.
   for (int i = 0; i < 7; ++i) results[std::string("t2-ethres") + ids[i] + "-s1"] = Finished(sums[i] / 2, sums[i] / 2);
   ReportContext ctx{"../shared/hpid", "01-10", "11-15", false, "camrl reproduce table2"};
   std::string md = TableMarkdown(t, results, ctx);
@@ -276,8 +277,24 @@ TEST(TableMarkdownTest, SweepFindingsRankBothAndCallAFlatTopAPlateau) {
                     "With one seed per row"),
             std::string::npos)
       << md;
+  EXPECT_NE(md.find("run more seeds (`--table2-seeds 3`)"), std::string::npos) << md;
+  EXPECT_EQ(md.find("standard errors"), std::string::npos) << md;
+  // Three seeds of the best and of the paper's choice: the gap is weighed against them.
+  // 0.6: sums 31, 30, 32 (mean 31); 0.2: 33, 31, 35 (mean 33); SE = sqrt(1/3 + 4/3) = 1.29.
+  results["t2-ethres0.6-s2"] = Finished(15, 15);
+  results["t2-ethres0.6-s3"] = Finished(16, 16);
+  results["t2-ethres0.2-s2"] = Finished(15.5, 15.5);
+  results["t2-ethres0.2-s3"] = Finished(17.5, 17.5);
+  md = TableMarkdown(t, results, ctx);
+  EXPECT_NE(md.find("- The gap from e_thres = 0.2 to the best, 2.00, is 1.55 standard errors over seeds (1.29): "
+                    "within seed noise"),
+            std::string::npos)
+      << md;
+  results["t2-ethres0.2-s2"] = Finished(20, 20);
+  results["t2-ethres0.2-s3"] = Finished(20.5, 20.5);  // 0.2: 33, 40, 41 (mean 38), SE 2.58
+  EXPECT_NE(TableMarkdown(t, results, ctx).find("larger than seed noise"), std::string::npos);
   // A clear best at the paper's choice: no comparison clause and no plateau.
-  results["t2-ethres0.2-s1"] = Finished(5, 5);
+  for (const char* k : {"-s1", "-s2", "-s3"}) results[std::string("t2-ethres0.2") + k] = Finished(5, 5);
   md = TableMarkdown(t, results, ctx);
   EXPECT_NE(md.find("on the train split: e_thres = 0.2 (10.00); the paper's choice is e_thres = 0.2.\n"), std::string::npos) << md;
   EXPECT_EQ(md.find("rows lie within"), std::string::npos) << md;

@@ -35,7 +35,8 @@ struct ReproduceArgs {
   std::string configs = "deploy/configs";
   int jobs = 0;
   int seeds = 3;
-  int sweep_seeds = 1;
+  int table2_seeds = 3;
+  int table3_seeds = 1;
   int domain_base = 100;
   long long max_updates = 0;
   int pose_epochs = 100;
@@ -61,7 +62,8 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   report::CatalogOptions co;
   co.configs_dir = a.configs;
   co.seeds = a.seeds;
-  co.sweep_seeds = a.sweep_seeds;
+  co.table2_seeds = a.table2_seeds;
+  co.table3_seeds = a.table3_seeds;
   CAMRL_ASSIGN_OR_RETURN(std::vector<report::Table> tables, report::Catalog(a.target, co));
   std::vector<const report::Experiment*> experiments;
   std::set<std::string> seen;
@@ -177,7 +179,10 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--configs", a->configs, "the base experiment configs")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores / 2)")->check(CLI::Range(1, 16));
   cmd->add_option("--seeds", a->seeds, "seeds of the hint rows")->capture_default_str()->check(CLI::Range(1, 10));
-  cmd->add_option("--sweep-seeds", a->sweep_seeds, "seeds of every Table 2-3 sweep row (the paper ran one)")
+  cmd->add_option("--table2-seeds", a->table2_seeds, "seeds of every Table 2 (e_thres) row")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10));
+  cmd->add_option("--table3-seeds", a->table3_seeds, "seeds of every Table 3 (a_p, a_r) row")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
   cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
