@@ -135,8 +135,9 @@ double Score(const Agg& g) { return g.ma + g.mb; }
 // Findings of a one-parameter sweep (Tables 2, 3): camrl's ranking beside the paper's, the
 // paper's choice against camrl's best, and how flat the top is, so a best that differs from
 // the paper's says whether the difference is larger than what one seed per row resolves.
-// Rows run with one seed differ by seed noise too; a gap within `plateau` of the best is
-// reported as a plateau, not as a ranking.
+// Rows within kPlateau (15%) of the best are named as a plateau; with one seed their order is
+// reported as unresolved. With seeds, the gap from the paper's choice to the best counts as
+// seed noise below 2 standard errors of the difference of the two means.
 std::string SweepFindings(const std::vector<std::pair<const Row*, RowOutcome>>& outcomes,
                           const std::string& paper_choice, const std::string& what,
                           const std::string& seeds_flag) {
