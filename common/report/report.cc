@@ -465,7 +465,13 @@ std::string TableMarkdown(const Table& t, const std::map<std::string, Result>& r
     }
   } else if (t.target == "table6") {
     md << "- Best regularisation on the train split: " << best_of(false) << "\n";
-    if (ctx.test_present) md << "- Best on the test split: " << best_of(true) << "; the paper's best is batch norm.\n";
+    if (ctx.test_present) {
+      md << "- Best on the test split: " << best_of(true) << "; the paper's best is batch norm.\n";
+    } else {
+      md << "- The paper ranks these on the test split only (regularisation is about generalising to "
+            "unseen persons), which this data directory does not hold: the train ranking above does not "
+            "test the paper's finding.\n";
+    }
   }
   // Every run, for the record.
   md << "\n## Runs\n\n| run | config | finished | attempts | wall-clock | best update | train | test |\n";

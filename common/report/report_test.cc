@@ -300,6 +300,18 @@ TEST(TableMarkdownTest, SweepFindingsRankBothAndCallAFlatTopAPlateau) {
   EXPECT_EQ(md.find("rows lie within"), std::string::npos) << md;
 }
 
+TEST(TableMarkdownTest, Table6SaysItsFindingNeedsTheTestSplit) {
+  auto t6 = Catalog("table6", Options());
+  ASSERT_TRUE(t6.ok());
+  std::map<std::string, Result> results;
+  results["dcs-ddqn-hint-noreg-s1"] = Finished(0.2, 0.3);
+  ReportContext ctx{"../shared/hpid", "01-10", "11-15", false, "camrl reproduce table6"};
+  const std::string md = TableMarkdown(t6->front(), results, ctx);
+  EXPECT_NE(md.find("the train ranking above does not test the paper's finding"), std::string::npos) << md;
+  ctx.test_present = true;
+  EXPECT_EQ(TableMarkdown(t6->front(), results, ctx).find("does not test the paper's finding"), std::string::npos);
+}
+
 TEST(PersonsTest, LabelsAndPresence) {
   EXPECT_EQ(PersonsLabel({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}), "01-10");
   EXPECT_EQ(PersonsLabel({9, 1}), "01,09");
