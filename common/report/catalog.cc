@@ -210,10 +210,11 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                              "ccs-ddpg-hint-noise01", "ccs_cont_hint.pbtxt",
                                              "actor { noise_end: 0.1 }", 1, {}, {}, true));
   t.rows.push_back(std::move(noise));
-  // The authors'-code DDPG fails by saturation: one seed's zoom command sits at tanh = -1
-  // from the first evaluation on, where the policy gradient through tanh is ~0. A small
-  // penalty on the actor's pre-tanh output (learner.actor_preact_penalty) pulls it back;
-  // same budget and noise as the row it builds on. One seed, like the other DDPG variants.
+  // The authors'-code DDPG seed 3 ends every episode with its zoom command at tanh = -1,
+  // where the policy gradient through tanh is ~0. This row tests whether saturation is the
+  // cause: a small penalty on the actor's pre-tanh output (learner.actor_preact_penalty),
+  // same budget and noise as the row it builds on, one seed like the other DDPG variants.
+  // Measured (docs/RESULTS.md): it keeps a_z near -0.9, off the bound, and z still pins.
   CAMRL_ASSIGN_OR_RETURN(Row preact, b.Seeded("DDPG hint, authors' code + pre-tanh penalty 1e-3",
                                               "ccs-ddpg-hint-g01-preact", "ccs_cont_hint.pbtxt",
                                               "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "

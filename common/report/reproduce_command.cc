@@ -32,11 +32,8 @@ struct ReproduceArgs {
   std::string data;
   std::string out = "results";
   std::string runs = "runs/reproduce";
-  std::string configs = "deploy/configs";
+  report::CatalogOptions catalog;  // --configs and the seeds of each table, with their defaults
   int jobs = 0;
-  int seeds = 3;
-  int table2_seeds = 3;
-  int table3_seeds = 1;
   int domain_base = 100;
   long long max_updates = 0;
   int pose_epochs = 100;
@@ -59,12 +56,7 @@ bool Selected(const std::string& only, const std::string& id) {
 }
 
 Status Reproduce(const ReproduceArgs& a, const std::string& command) {
-  report::CatalogOptions co;
-  co.configs_dir = a.configs;
-  co.seeds = a.seeds;
-  co.table2_seeds = a.table2_seeds;
-  co.table3_seeds = a.table3_seeds;
-  CAMRL_ASSIGN_OR_RETURN(std::vector<report::Table> tables, report::Catalog(a.target, co));
+  CAMRL_ASSIGN_OR_RETURN(std::vector<report::Table> tables, report::Catalog(a.target, a.catalog));
   std::vector<const report::Experiment*> experiments;
   std::set<std::string> seen;
   for (const report::Table& t : tables) {
@@ -176,13 +168,13 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--out", a->out, "where the tables and figures go")->capture_default_str();
   cmd->add_option("--runs", a->runs, "one run directory per experiment (resume state lives here)")
       ->capture_default_str();
-  cmd->add_option("--configs", a->configs, "the base experiment configs")->capture_default_str();
+  cmd->add_option("--configs", a->catalog.configs_dir, "the base experiment configs")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores / 2)")->check(CLI::Range(1, 16));
-  cmd->add_option("--seeds", a->seeds, "seeds of the hint rows")->capture_default_str()->check(CLI::Range(1, 10));
-  cmd->add_option("--table2-seeds", a->table2_seeds, "seeds of every Table 2 (e_thres) row")
+  cmd->add_option("--seeds", a->catalog.seeds, "seeds of the hint rows")->capture_default_str()->check(CLI::Range(1, 10));
+  cmd->add_option("--table2-seeds", a->catalog.table2_seeds, "seeds of every Table 2 (e_thres) row")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
-  cmd->add_option("--table3-seeds", a->table3_seeds, "seeds of every Table 3 (a_p, a_r) row")
+  cmd->add_option("--table3-seeds", a->catalog.table3_seeds, "seeds of every Table 3 (a_p, a_r) row")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
   cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
