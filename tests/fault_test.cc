@@ -240,17 +240,21 @@ TEST(FaultInjection, AReplayKilledMidRunRestoresItsSnapshotAndCountsWhatItLost) 
   const std::size_t n = log.find("numbered=", at);
   ASSERT_NE(n, std::string::npos);
   const double numbered_at_snapshot = std::stod(log.substr(n + 9));
-  EXPECT_LE(numbered_at_snapshot, numbered_at_kill);
+  // numbered_at_kill comes from the replay's stats, which are up to 0.25 s old at the kill,
+  // and a snapshot may be written in that gap. In 0.25 s the two actors number well under
+  // kStatsLag chunks, so a restored snapshot from before the kill is at most that far ahead.
+  constexpr double kStatsLag = 200;
+  EXPECT_LE(numbered_at_snapshot, numbered_at_kill + kStatsLag);
   ExpectUpdatesNeverGoBackMuch(f);
   nlohmann::json acc = ExpectEveryChunkAccounted(f);
   if (acc.contains("total")) {
     EXPECT_EQ(acc["replay_restores"].get<int>(), 1) << acc.dump();
     EXPECT_EQ(acc["total"]["lost_at_actor_exit"].get<std::uint64_t>(), 0u) << acc.dump();
     // Lost = what the dead replay took after its last snapshot (numbered_at_kill from its
-    // stats, at most 0.25 s old) plus what was in transit to it: each actor's writer holds
-    // at most 64 chunks, and in 0.25 s the two actors number well under 200.
+    // stats, at most kStatsLag behind) plus what was in transit to it: each actor's writer
+    // holds at most 64 chunks.
     const double lost = acc["total"]["lost_since_snapshot"].get<double>();
-    EXPECT_LE(lost, numbered_at_kill - numbered_at_snapshot + 2 * 64 + 200) << acc.dump();
+    EXPECT_LE(lost, numbered_at_kill - numbered_at_snapshot + 2 * 64 + kStatsLag) << acc.dump();
   }
 }
 
