@@ -139,6 +139,10 @@ Status ValidateLearner(const ExperimentConfig& c) {
   CAMRL_RETURN_IF_ERROR(
       CheckChoice("learner.regularisation", l.regularisation(), {"batchnorm", "none", "dropout", "batchnorm+dropout"}));
   CAMRL_RETURN_IF_ERROR(CheckChoice("learner.optimizer", l.optimizer(), {"rmsprop", "adam"}));
+  if (l.actor_trains_trunk() && l.algorithm() != "ddpg")
+    return Field("learner.actor_trains_trunk",
+                 "is about the DDPG actor-critic's shared trunk, only for algorithm ddpg (got '" +
+                     l.algorithm() + "')");
   // Improvements beyond the paper (fields 30-39).
   if (l.dueling() && l.algorithm() != "ddqn")
     return Field("learner.dueling", "is a Q-network head, only for algorithm ddqn (got '" + l.algorithm() + "')");

@@ -153,6 +153,17 @@ TEST(ConfigTest, RejectsThePreactPenaltyForDdqnAndBadValues) {
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" actor_preact_penalty: inf }",
                 "learner.actor_preact_penalty");
 }
+TEST(ConfigTest, ActorTrainsTrunkIsOffByDefaultAndOnlyForDdpg) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FALSE(c->learner().actor_trains_trunk());
+  ExpectInvalid("learner { actor_trains_trunk: true }", "learner.actor_trains_trunk");
+  auto ddpg = ParseConfig(std::string(kMinimal) +
+                              "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" "
+                              "actor_trains_trunk: true }",
+                          "mem");
+  EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+}
 TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");
   ExpectInvalid("learner { augment: \"shift\" augment_pad: 0 }", "learner.augment_pad");

@@ -12,6 +12,7 @@ DdpgLearner::DdpgLearner(const DdpgOptions& options)
       target_(std::make_unique<ActorCritic>(options.network, options.seed)),
       actor_opt_(options.actor_optimizer, online_->actor_begin(), online_->params().size()),
       critic_opt_(options.critic_optimizer, 0, online_->actor_begin()),
+      actor_trunk_opt_(options.actor_optimizer, 0, online_->trunk_end()),
       rng_(options.seed ^ 0x9e3779b97f4a7c15ULL) {
   CAMRL_CHECK(!options.td3 || (options.network.twin_critic && options.policy_delay >= 1));
 }
@@ -50,16 +51,29 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
   online_->params().ZeroGrad();
   features_ = online_->ForwardTrunk(Observations::Frames(batch.obs, n), Mode::kTrain, &rng_);
 
-  // Actor: d(-mean Q(s, mu(s)))/d(mu) through the critic, into the actor head only.
+  // Actor: d(-mean Q(s, mu(s)))/d(mu) through the critic, into the actor head (and, with
+  // actor_trains_trunk, the trunk; those gradients are set aside for the actor-on-trunk
+  // optimizer, since the critic's pass below accumulates into the same trunk range).
   const bool actor_step = !options_.td3 || step_ % options_.policy_delay == 0;
+  const bool trunk_step = actor_step && options_.actor_trains_trunk;
   {
     const Matrix& mu = online_->ForwardActor(features_);
     const Matrix& q_mu = online_->ForwardCritic(features_, mu, 0);
     stats.mean_policy_q = q_mu.mean();
     if (actor_step) {
       d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
-      online_->BackwardCritic(d_q_, /*accumulate_params=*/false, nullptr, &d_actions_, 0);
-      online_->BackwardActor(d_actions_, options_.preact_penalty);
+      online_->BackwardCritic(d_q_, /*accumulate_params=*/false,
+                              trunk_step ? &d_policy_features_ : nullptr, &d_actions_, 0);
+      online_->BackwardActor(d_actions_, options_.preact_penalty,
+                             trunk_step ? &d_actor_features_ : nullptr);
+      if (trunk_step) {
+        d_policy_features_ += d_actor_features_;
+        online_->BackwardTrunk(d_policy_features_);
+        float* g = online_->params().grads().data();
+        const std::size_t end = online_->trunk_end();
+        policy_trunk_grads_.assign(g, g + end);
+        std::fill(g, g + end, 0.f);
+      }
     }
   }
 
@@ -84,6 +98,11 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
 
   critic_opt_.Step(&online_->params());
   if (actor_step) actor_opt_.Step(&online_->params());
+  if (trunk_step) {
+    std::copy(policy_trunk_grads_.begin(), policy_trunk_grads_.end(),
+              online_->params().grads().data());
+    actor_trunk_opt_.Step(&online_->params());
+  }
   target_->SoftUpdateFrom(*online_, options_.tau);
   ++step_;
   return stats;
@@ -98,13 +117,22 @@ LearnerState DdpgLearner::Snapshot() const {
   s.networks.push_back(CaptureWeights(*target_, "target"));
   s.optimizers.push_back(actor_opt_.Save());
   s.optimizers.push_back(critic_opt_.Save());
+  if (options_.actor_trains_trunk) s.optimizers.push_back(actor_trunk_opt_.Save());
   s.learner_step = step_;
   s.rng_state = rng_.State();
   return s;
 }
 
 Status DdpgLearner::Restore(const LearnerState& state) {
-  CAMRL_RETURN_IF_ERROR(CheckLearnerState(state, "ddpg", 2, 2));
+  const std::size_t optimizers = options_.actor_trains_trunk ? 3 : 2;
+  if (state.algorithm == "ddpg" && state.optimizers.size() != optimizers &&
+      (state.optimizers.size() == 2 || state.optimizers.size() == 3)) {
+    return InvalidArgumentError(
+        std::string("the checkpoint was trained with learner.actor_trains_trunk ") +
+        (state.optimizers.size() == 3 ? "true" : "false") + " but this learner has it " +
+        (options_.actor_trains_trunk ? "true" : "false") + "; set it to match");
+  }
+  CAMRL_RETURN_IF_ERROR(CheckLearnerState(state, "ddpg", 2, optimizers));
   ActorCritic online(options_.network, 0), target(options_.network, 0);
   CAMRL_RETURN_IF_ERROR(ApplyWeights(state.networks[0], &online).WithContext("online"));
   CAMRL_RETURN_IF_ERROR(ApplyWeights(state.networks[1], &target).WithContext("target"));
@@ -113,12 +141,16 @@ Status DdpgLearner::Restore(const LearnerState& state) {
     return InvalidArgumentError("actor optimizer state does not match this learner");
   if (!critic.Load(state.optimizers[1]))
     return InvalidArgumentError("critic optimizer state does not match this learner");
+  Optimizer actor_trunk = actor_trunk_opt_;
+  if (options_.actor_trains_trunk && !actor_trunk.Load(state.optimizers[2]))
+    return InvalidArgumentError("actor-on-trunk optimizer state does not match this learner");
   Rng rng;
   if (!rng.Restore(state.rng_state)) return InvalidArgumentError("bad rng_state");
   online_->CopyFrom(online);
   target_->CopyFrom(target);
   actor_opt_ = actor;
   critic_opt_ = critic;
+  actor_trunk_opt_ = actor_trunk;
   rng_ = rng;
   step_ = state.learner_step;
   return Status::Ok();

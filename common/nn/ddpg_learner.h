@@ -4,8 +4,13 @@
 //   critic: y = r + discount * Q'(s', mu'(s')) from the target network (inference mode);
 //           loss = MSE(Q(s, a) - y); gradients into the critic head AND the shared trunk.
 //   actor:  maximise Q(s, mu(s)): d(-mean Q)/d(action) through the critic's action input,
-//           back through the actor head only (see ActorCritic for why the trunk is not).
-//   then one RMSProp step each (actor lr 1e-4, critic lr 1e-2) and the soft target update.
+//           back through the actor head only (see ActorCritic for why the trunk is not),
+//           or with actor_trains_trunk also into the trunk, along both of its paths to Q
+//           (the features feed the critic head directly and through the actor head).
+//   then one RMSProp step each (actor lr 1e-4, critic lr 1e-2) and the soft target update;
+//   with actor_trains_trunk the trunk takes a second step, on the policy gradient, from an
+//   optimizer of the actor's settings with its own slots (the Keras model: two optimizers
+//   over the shared layers).
 // The trunk is run once on s in training mode and its features serve both heads.
 //
 // TD3 (Fujimoto et al. 2018; beyond the paper, off by default; needs network.twin_critic):
@@ -18,6 +23,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <vector>
 
 #include "common/nn/learner_state.h"
 #include "common/nn/network.h"
@@ -43,6 +49,9 @@ struct DdpgOptions {
   // Beyond the paper, off by default: + preact_penalty * mean_batch |u|^2 on the actor's
   // loss, u its pre-tanh output, so a command pinned at +-1 can leave the bound.
   float preact_penalty = 0.f;
+  // The authors' code (rl_control/models.py): the actor's trainable weights include the
+  // shared trunk, so the policy gradient trains it too. false: critic-only trunk.
+  bool actor_trains_trunk = false;
   std::uint64_t seed = 1;
 };
 
@@ -76,7 +85,8 @@ class DdpgLearner {
   Rng& rng() { return rng_; }
   const DdpgOptions& options() const { return options_; }
 
-  // Checkpoint: algorithm "ddpg", networks {online, target}, optimizers {actor, critic}.
+  // Checkpoint: algorithm "ddpg", networks {online, target}, optimizers {actor, critic}
+  // and, with actor_trains_trunk, {..., actor-on-trunk}.
   LearnerState Snapshot() const;
   Status Restore(const LearnerState& state);
 
@@ -84,9 +94,12 @@ class DdpgLearner {
   DdpgOptions options_;
   std::unique_ptr<ActorCritic> online_, target_;
   Optimizer actor_opt_, critic_opt_;
+  Optimizer actor_trunk_opt_;  // [0, trunk_end), stepped only with actor_trains_trunk
   Rng rng_;
   std::int64_t step_ = 0;
   Matrix actions_, y_, d_q_, d_actions_, d_features_, d_features2_, features_;
+  Matrix d_policy_features_, d_actor_features_;
+  std::vector<float> policy_trunk_grads_;  // the trunk's policy gradient, set aside
 };
 
 }  // namespace camrl::nn

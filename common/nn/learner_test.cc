@@ -289,6 +289,81 @@ TEST(DdpgTest, PreactPenaltyGradientIsTwicePenaltyTimesThePreactivation) {
   for (std::size_t i = 0; i < net.actor_begin(); ++i) ASSERT_EQ(p.grads()[i], 0.f) << i;
 }
 
+// ---- learner.actor_trains_trunk ----
+
+// -mean Q(s, mu(s)) through both of the trunk's paths to Q: the critic head reads the
+// features directly and through the actor head. Fills p.grads()[0, trunk_end) (checked
+// against a double-precision reference in network_test).
+void PolicyGradientIntoTrunk(ActorCritic* net, const std::vector<std::uint8_t>& frames, int n) {
+  const Matrix& f = net->ForwardTrunk(Observations::Frames(frames.data(), n), Mode::kTrain, nullptr);
+  const Matrix& mu = net->ForwardActor(f);
+  net->ForwardCritic(f, mu, 0);
+  Matrix d_q = Matrix::Constant(1, n, -1.f / static_cast<float>(n));
+  Matrix d_features, d_actions, d_actor_features;
+  net->params().ZeroGrad();
+  net->BackwardCritic(d_q, /*accumulate_params=*/false, &d_features, &d_actions, 0);
+  net->BackwardActor(d_actions, 0.f, &d_actor_features);
+  d_features += d_actor_features;
+  net->BackwardTrunk(d_features);
+}
+
+// With the critic frozen (lr 0), the first update moves the trunk by exactly one RMSProp
+// step of the actor's settings on the policy gradient alone: the critic's TD gradient,
+// accumulated into the same range in the same update, does not leak into it. Without the
+// option the frozen critic leaves the trunk where it was.
+TEST(DdpgTest, ActorTrainsTrunkStepsTheTrunkOnThePolicyGradientOnly) {
+  for (bool on : {false, true}) {
+    DdpgOptions o;
+    o.critic_optimizer.learning_rate = 0.f;
+    o.actor_optimizer.learning_rate = 1e-4f;
+    o.network.output_init_stddev = 0.3f;
+    o.actor_trains_trunk = on;
+    DdpgLearner learner(o);
+    ActorCritic reference(o.network, o.seed);  // the learner's online network, before the step
+    const int n = 4;
+    auto s = RandomFrames(n, 63), s2 = RandomFrames(n, 64);
+    std::vector<float> actions(n * 3, 0.5f), rewards(n, 3.f), discounts(n, 0.95f);
+    DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+    PolicyGradientIntoTrunk(&reference, s, n);
+    const ParamSet& p = learner.online().params();
+    const std::size_t end = learner.online().trunk_end();
+    const std::vector<float> before(p.values().begin(), p.values().begin() + end);
+    learner.Update(batch);
+    int moved = 0;
+    for (std::size_t i = 0; i < end; ++i) {
+      const float g = reference.params().grads()[i];
+      const float expected = on ? -1e-4f * g / (std::sqrt(0.1f * g * g) + 1e-7f) : 0.f;
+      ASSERT_NEAR(p.values()[i] - before[i], expected, 2e-6f) << "on " << on << " index " << i;
+      moved += p.values()[i] != before[i];
+    }
+    if (on) EXPECT_GT(moved, static_cast<int>(end / 2));
+  }
+}
+
+TEST(DdpgTest, ActorTrainsTrunkCheckpointsItsThirdOptimizerAndNamesAMismatch) {
+  DdpgOptions o;
+  o.actor_trains_trunk = true;
+  DdpgLearner a(o);
+  const int n = 4;
+  auto s = RandomFrames(n, 65), s2 = RandomFrames(n, 66);
+  std::vector<float> actions(n * 3, -0.2f), rewards(n, 0.5f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  a.Update(batch);
+  const LearnerState snap = a.Snapshot();
+  EXPECT_EQ(snap.optimizers.size(), 3u);
+  DdpgLearner plain{DdpgOptions{}};
+  const Status wrong = plain.Restore(snap);
+  ASSERT_FALSE(wrong.ok());
+  EXPECT_NE(wrong.message().find("learner.actor_trains_trunk true"), std::string::npos)
+      << wrong.message();
+  o.seed = 9;
+  DdpgLearner b(o);
+  ASSERT_TRUE(b.Restore(snap).ok());
+  a.Update(batch);
+  b.Update(batch);
+  EXPECT_EQ(a.online().params().values(), b.online().params().values());
+}
+
 // ---- TD3 (learner.td3) ----
 
 DdpgOptions Td3(float target_noise = 0.2f) {

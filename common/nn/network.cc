@@ -150,6 +150,7 @@ ActorCritic::ActorCritic(const ActorCriticOptions& options, std::uint64_t seed)
   signature_ = "actor_critic(actions=" + std::to_string(options.action_dims) + "," +
                TrunkSignature(options.trunk) + (options.twin_critic ? ",critic=twin" : "") + ")";
   trunk_ = std::make_unique<Trunk>(&params_, &buffers_, options.trunk);
+  trunk_end_ = params_.size();
   const int critic_in = Trunk::kFeatures + options.action_dims;
   critic_[0].fc1 = std::make_unique<Dense>(&params_, "critic_fc", critic_in, 64);
   critic_[0].fc2 = std::make_unique<Dense>(&params_, "critic_q", 64, 1);
@@ -232,7 +233,8 @@ void ActorCritic::FoldTwinInto(ActorCritic* plain) const {
   plain->buffers_.values() = buffers_.values();
 }
 
-void ActorCritic::BackwardActor(const Matrix& d_actions, float preact_penalty) {
+void ActorCritic::BackwardActor(const Matrix& d_actions, float preact_penalty,
+                                Matrix* d_features) {
   CAMRL_CHECK(actor_in_ != nullptr);
   d_actor_pre_ = d_actions;
   ActivationBackward(Act::kTanh, actor_out_, &d_actor_pre_);
@@ -241,7 +243,7 @@ void ActorCritic::BackwardActor(const Matrix& d_actions, float preact_penalty) {
   }
   actor_fc2_->Backward(&params_, actor_h_, d_actor_pre_, &d_actor_h_);
   ActivationBackward(ToAct(options_.trunk.activation), actor_h_, &d_actor_h_);
-  actor_fc1_->Backward(&params_, *actor_in_, d_actor_h_, nullptr);
+  actor_fc1_->Backward(&params_, *actor_in_, d_actor_h_, d_features);
 }
 
 void ActorCritic::BackwardTrunk(const Matrix& d_features) { trunk_->Backward(&params_, d_features); }

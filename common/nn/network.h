@@ -140,10 +140,12 @@ struct ActorCriticOptions {
   bool twin_critic = false;
 };
 
-// Actor and critic sharing the trunk. Training split (documented choice): the trunk is
-// trained by the critic's TD loss only; the actor's policy gradient updates the actor head
-// only (the trunk features are an input to it). Keeping one loss per parameter makes the
-// two learning rates (actor 1e-4, critic 1e-2) well defined for every weight.
+// Actor and critic sharing the trunk. By default the trunk is trained by the critic's TD
+// loss only and the actor's policy gradient updates the actor head only (the trunk features
+// are an input to it), so each weight has one loss and one learning rate.
+// DdpgOptions::actor_trains_trunk instead also steps the trunk on the policy gradient, with
+// the actor's optimizer, as the authors' Keras model does (its actor's weights include the
+// shared layers).
 class ActorCritic : public Network {
  public:
   ActorCritic(const ActorCriticOptions& options, std::uint64_t seed);
@@ -170,13 +172,16 @@ class ActorCritic : public Network {
                       Matrix* d_actions, int head = 0);
   // Backprop d_actions through the actor head (accumulates actor-head gradients only).
   // preact_penalty > 0 adds the gradient of preact_penalty * mean_batch |u|^2, u the
-  // pre-tanh output of the last ForwardActor.
-  void BackwardActor(const Matrix& d_actions, float preact_penalty = 0.f);
+  // pre-tanh output of the last ForwardActor. d_features (may be null) receives
+  // d/d(features) through the actor head.
+  void BackwardActor(const Matrix& d_actions, float preact_penalty = 0.f,
+                     Matrix* d_features = nullptr);
   // Backprop d_features through the trunk of the last ForwardTrunk.
   void BackwardTrunk(const Matrix& d_features);
 
-  // Parameter ranges in params(): [0, actor_begin()) = trunk + critic head (critic
-  // optimizer), [actor_begin(), size) = actor head (actor optimizer).
+  // Parameter ranges in params(): [0, trunk_end()) = trunk, [0, actor_begin()) = trunk +
+  // critic head (critic optimizer), [actor_begin(), size) = actor head (actor optimizer).
+  std::size_t trunk_end() const { return trunk_end_; }
   std::size_t actor_begin() const { return actor_begin_; }
   const ActorCriticOptions& options() const { return options_; }
   int critic_heads() const { return options_.twin_critic ? 2 : 1; }
@@ -196,6 +201,7 @@ class ActorCritic : public Network {
   std::unique_ptr<Trunk> trunk_;
   CriticHead critic_[2];
   std::unique_ptr<Dense> actor_fc1_, actor_fc2_;
+  std::size_t trunk_end_ = 0;
   std::size_t actor_begin_ = 0;
   const Matrix* actor_in_ = nullptr;  // features of the last ForwardActor
   Matrix actor_h_, actor_pre_, actor_out_;

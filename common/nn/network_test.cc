@@ -256,6 +256,19 @@ TEST(ActorCriticTest, CriticAndActorGradientsMatchCentralDifferences) {
     return ref_critic(true, &mu).first;
   };
   CheckAgainstReference(net.params(), &P, ref_actor, net.actor_begin(), net.params().size(), &rng, 8);
+
+  // learner.actor_trains_trunk: the same objective into the trunk, along both of its paths
+  // to Q (the features feed the critic head directly and through the actor head).
+  net.buffers().values() = buffers;
+  const Matrix& f2 = net.ForwardTrunk(obs, Mode::kTrain, nullptr);
+  net.ForwardCritic(f2, net.ForwardActor(f2));
+  net.params().ZeroGrad();
+  Matrix d_f_critic, d_f_actor;
+  net.BackwardCritic(r, false, &d_f_critic, &d_mu);
+  net.BackwardActor(d_mu, 0.f, &d_f_actor);
+  d_f_critic += d_f_actor;
+  net.BackwardTrunk(d_f_critic);
+  CheckAgainstReference(net.params(), &P, ref_actor, 0, net.trunk_end(), &rng);
 }
 
 TEST(ActorCriticTest, ActionsAreInRangeAndOutputLayersStartNearZero) {

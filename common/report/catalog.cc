@@ -188,11 +188,22 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                                  "ccs-ddpg-hint-g01", "ccs_cont_hint.pbtxt",
                                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" }", seeds,
                                                  {27.37, 11.66}, {24.27, 11.42}));
+  // The authors' Keras model also lets the actor's policy gradient train the shared trunk
+  // (its actor model's weights include the shared layers; rl_control/models.py), which the
+  // row above does not: this row adds that, so it is the authors' code in every setting
+  // SPEC.md and the code name.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code_trunk,
+                         b.Seeded("DDPG hint, the authors' code as above + the actor also trains the shared trunk",
+                                  "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",
+                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
+                                  "actor_trains_trunk: true }",
+                                  seeds, {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
   t.rows.push_back(std::move(ddpg));
   t.rows.push_back(std::move(ddpg_code));
+  t.rows.push_back(std::move(ddpg_code_trunk));
   for (const Improvement& imp : kImprovements) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
     t.rows.push_back(std::move(r));
