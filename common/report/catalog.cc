@@ -169,7 +169,8 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
 StatusOr<Table> Table5(Builder& b, int seeds) {
   Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
           "DDQN on the discrete CCS and DDPG on the continuous CCS, 100,000 updates as the paper "
-          "says (the authors' code row: DDPG with the code's gamma 0.1, 50,000 updates and ReLU); best "
+          "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU, the last "
+          "also with the code's actor training the shared trunk); best "
           "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
@@ -184,7 +185,14 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // The authors' code trains DDPG with gamma 0.1 for 50,000 updates, and its networks use
   // ReLU, where the paper says 0.95, 100,000 and ELU (SPEC section 5): both are run, with the
   // same seeds.
-  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, gamma 0.1, 50k updates, ReLU (the authors' code)",
+  // The paper's text says the actor and critic share the trunk; in the authors' Keras model
+  // sharing means both losses train it (see the ccs-ddpg-hint-code row below). This row is
+  // the paper-text DDPG with that reading.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_trunk, b.Seeded("DDPG hint, paper text + the actor also trains the shared trunk",
+                                                  "ccs-ddpg-hint-trunk", "ccs_cont_hint.pbtxt",
+                                                  "learner { actor_trains_trunk: true }", seeds,
+                                                  {27.37, 11.66}, {24.27, 11.42}));
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, the code's gamma 0.1, 50k updates, ReLU; critic-only trunk",
                                                  "ccs-ddpg-hint-g01", "ccs_cont_hint.pbtxt",
                                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" }", seeds,
                                                  {27.37, 11.66}, {24.27, 11.42}));
@@ -193,7 +201,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // row above does not: this row adds that, so it is the authors' code in every setting
   // SPEC.md and the code name.
   CAMRL_ASSIGN_OR_RETURN(Row ddpg_code_trunk,
-                         b.Seeded("DDPG hint, the authors' code as above + the actor also trains the shared trunk",
+                         b.Seeded(kDdpgAuthorsCodeRow,
                                   "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",
                                   "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
                                   "actor_trains_trunk: true }",
@@ -202,6 +210,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
   t.rows.push_back(std::move(ddpg));
+  t.rows.push_back(std::move(ddpg_trunk));
   t.rows.push_back(std::move(ddpg_code));
   t.rows.push_back(std::move(ddpg_code_trunk));
   for (const Improvement& imp : kImprovements) {

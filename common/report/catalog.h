@@ -22,6 +22,12 @@ struct Pair {
 
 enum class RowKind { kRun, kStay, kPoseRegression };
 
+// Table 5's DDPG row that follows the authors' code in every setting SPEC.md and the code
+// name (gamma 0.1, 50k updates, ReLU, the actor also training the shared trunk); the DDPG
+// figures (4 and 7) draw it.
+inline constexpr char kDdpgAuthorsCodeRow[] =
+    "DDPG hint, the authors' code: as above + the actor also trains the shared trunk";
+
 // One `camrl run`. The id is the run directory's name and is unique across all tables:
 // tables that share an experiment (Table 6's batch-norm row is Table 4's DDQN hint) share
 // its id, so `reproduce all` runs it once.

@@ -136,13 +136,15 @@ StatusOr<std::string> WriteFigures(const Table& t, const RunnerOptions& o, const
                                         "Fig. 5 (DCS control sequences, DDQN hint)", &md, link));
   } else if (t.target == "table5") {
     CAMRL_RETURN_IF_ERROR(RewardFigure(t, o, (d / "fig2_ccs.png").string(), &md, "CCS", link));
-    CAMRL_RETURN_IF_ERROR(QFigure(t, o, {"DDQN hint", "DDPG hint"}, (d / "fig4_ccs_q_reward.png").string(),
-                                  "Fig. 4 (CCS, DDQN and DDPG hint): mean Q and episode reward during training",
+    CAMRL_RETURN_IF_ERROR(QFigure(t, o, {"DDQN hint", kDdpgAuthorsCodeRow}, (d / "fig4_ccs_q_reward.png").string(),
+                                  "Fig. 4 (CCS, DDQN hint and DDPG hint with the authors' code): mean Q and "
+                                  "episode reward during training",
                                   &md, link));
     CAMRL_RETURN_IF_ERROR(ControlFigure(t, o, "DDQN hint", "ccs", (d / "fig6_ccs_ddqn").string(),
                                         "Fig. 6 (CCS control sequences, DDQN hint)", &md, link));
-    CAMRL_RETURN_IF_ERROR(ControlFigure(t, o, "DDPG hint", "ccs-cont", (d / "fig7_ccs_ddpg").string(),
-                                        "Fig. 7 (CCS control sequences, DDPG hint)", &md, link));
+    CAMRL_RETURN_IF_ERROR(ControlFigure(t, o, kDdpgAuthorsCodeRow, "ccs-cont", (d / "fig7_ccs_ddpg").string(),
+                                        "Fig. 7 (CCS control sequences, DDPG hint with the authors' code)", &md,
+                                        link));
   }
   return md;
 }

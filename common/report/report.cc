@@ -458,8 +458,19 @@ std::string TableMarkdown(const Table& t, const std::map<std::string, Result>& r
       md << "- The same on the test split: " << order_check({"DDQN plain", "DDQN clipped", "DDQN hint"}, true) << "\n";
     }
     if (t.target == "table5") {
-      md << "- DDPG better than DDQN (hint, train): " << order_check({"DDQN hint", "DDPG hint"}, false) << "\n";
-      md << meets("DDQN hint") << meets("DDPG hint");
+      // Every faithful DDPG row (the paper's text and the authors' code differ; each reading
+      // is checked, none is picked).
+      std::vector<std::string> ddpg;
+      for (auto& [r, o] : outcomes) {
+        if (!r->improvement && r->kind == RowKind::kRun && r->label.rfind("DDPG hint", 0) == 0)
+          ddpg.push_back(r->label);
+      }
+      for (const std::string& l : ddpg) {
+        md << "- DDPG better than DDQN (hint, train), row \"" << l
+           << "\": " << order_check({"DDQN hint", l}, false) << "\n";
+      }
+      md << meets("DDQN hint");
+      for (const std::string& l : ddpg) md << meets(l);
     } else {
       md << meets("DDQN hint");
     }

@@ -256,6 +256,40 @@ TEST(TableMarkdownTest, PaperBesideCamrlWithSpreadFindingsAndAbsentTestSplit) {
       << capped;
 }
 
+// Table 5 has several faithful DDPG readings (paper text, authors' code); the findings check
+// each of them, not only the first.
+TEST(TableMarkdownTest, Table5FindingsCheckEveryFaithfulDdpgRow) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok());
+  const Table& t = t5->front();
+  std::map<std::string, Result> results;
+  for (int s = 1; s <= 3; ++s) {
+    const std::string k = "-s" + std::to_string(s);
+    results["ccs-ddqn-hint" + k] = Finished(40, 12);
+    results["ccs-ddpg-hint" + k] = Finished(70, 27);
+    results["ccs-ddpg-hint-code" + k] = Finished(25, 8);
+  }
+  ReportContext ctx{"../shared/hpid", "01-10", "11-15", false, "camrl reproduce table5"};
+  const std::string md = TableMarkdown(t, results, ctx);
+  EXPECT_NE(md.find("row \"DDPG hint\": does NOT hold"), std::string::npos) << md;
+  EXPECT_NE(md.find(std::string("row \"") + kDdpgAuthorsCodeRow + "\": holds"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("row \"DDPG hint, paper text + the actor also trains the shared trunk\": not all "
+                    "rows have run yet"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("- DDPG hint train 70.00 / 27.00 (3 seeds) vs the paper's 27.37 / 11.66: WORSE"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("the shared trunk train 25.00 / 8.00 (3 seeds) vs the paper's 27.37 / 11.66: at "
+                    "least as good"),
+            std::string::npos)
+      << md;
+  // Improvement rows are not faithful readings.
+  EXPECT_EQ(md.find("row \"DDPG hint + TD3"), std::string::npos) << md;
+}
+
 TEST(TableMarkdownTest, SweepFindingsRankBothAndCallAFlatTopAPlateau) {
   auto t2 = Catalog("table2", Options());
   ASSERT_TRUE(t2.ok());
