@@ -241,6 +241,15 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                               "actor_preact_penalty: 0.001 }",
                                               1, {}, {}, true));
   t.rows.push_back(std::move(preact));
+  // Random-shift augmentation, the best DDQN change on CCS (Tables 4-5), on the DDPG that
+  // follows the authors' code; three seeds, since that row's seeds spread by 6 px.
+  CAMRL_ASSIGN_OR_RETURN(Row code_augment,
+                         b.Seeded("DDPG hint, the authors' code + random-shift augmentation (DrQ)",
+                                  "ccs-ddpg-hint-code-augment", "ccs_cont_hint.pbtxt",
+                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
+                                  "actor_trains_trunk: true augment: \"shift\" }",
+                                  seeds, {}, {}, true));
+  t.rows.push_back(std::move(code_augment));
   return t;
 }
 
