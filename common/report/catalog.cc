@@ -27,6 +27,13 @@ std::string Trim(const std::string& s) {
   return s.substr(a, s.find_last_not_of(' ') - a + 1);
 }
 
+// The learner settings in which the authors' code departs from the paper's text for DDPG
+// (SPEC section 5), plus `extra` learner fields.
+std::string AuthorsCodeDdpg(const std::string& extra = "") {
+  return "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" " +
+         (extra.empty() ? "" : extra + " ") + "}";
+}
+
 std::string SeedPatch(int seed) {
   if (seed == 1) return "";  // seed 1 is the base config, unchanged
   return "learner { seed: " + std::to_string(seed) + " } actor { seed: " + std::to_string(seed) +
@@ -194,7 +201,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                                   {27.37, 11.66}, {24.27, 11.42}));
   CAMRL_ASSIGN_OR_RETURN(Row ddpg_code, b.Seeded("DDPG hint, the code's gamma 0.1, 50k updates, ReLU; critic-only trunk",
                                                  "ccs-ddpg-hint-g01", "ccs_cont_hint.pbtxt",
-                                                 "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" }", seeds,
+                                                 AuthorsCodeDdpg(), seeds,
                                                  {27.37, 11.66}, {24.27, 11.42}));
   // The authors' Keras model also lets the actor's policy gradient train the shared trunk
   // (its actor model's weights include the shared layers; rl_control/models.py), which the
@@ -203,8 +210,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   CAMRL_ASSIGN_OR_RETURN(Row ddpg_code_trunk,
                          b.Seeded(kDdpgAuthorsCodeRow,
                                   "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",
-                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
-                                  "actor_trains_trunk: true }",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true"),
                                   seeds, {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
@@ -237,8 +243,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // Measured (docs/RESULTS.md): it keeps a_z near -0.9, off the bound, and z still pins.
   CAMRL_ASSIGN_OR_RETURN(Row preact, b.Seeded("DDPG hint, authors' code + pre-tanh penalty 1e-3",
                                               "ccs-ddpg-hint-g01-preact", "ccs_cont_hint.pbtxt",
-                                              "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
-                                              "actor_preact_penalty: 0.001 }",
+                                              AuthorsCodeDdpg("actor_preact_penalty: 0.001"),
                                               1, {}, {}, true));
   t.rows.push_back(std::move(preact));
   // Random-shift augmentation, the best DDQN change on CCS (Tables 4-5), on the DDPG that
@@ -246,8 +251,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   CAMRL_ASSIGN_OR_RETURN(Row code_augment,
                          b.Seeded("DDPG hint, the authors' code + random-shift augmentation (DrQ)",
                                   "ccs-ddpg-hint-code-augment", "ccs_cont_hint.pbtxt",
-                                  "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" "
-                                  "actor_trains_trunk: true augment: \"shift\" }",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true augment: \"shift\""),
                                   seeds, {}, {}, true));
   t.rows.push_back(std::move(code_augment));
   return t;
