@@ -143,6 +143,10 @@ Status ValidateLearner(const ExperimentConfig& c) {
     return Field("learner.actor_trains_trunk",
                  "is about the DDPG actor-critic's shared trunk, only for algorithm ddpg (got '" +
                      l.algorithm() + "')");
+  if (l.critic_steps_first() && l.algorithm() != "ddpg")
+    return Field("learner.critic_steps_first",
+                 "is the order of the DDPG critic and actor steps, only for algorithm ddpg (got '" +
+                     l.algorithm() + "')");
   // Improvements beyond the paper (fields 30-39).
   if (l.dueling() && l.algorithm() != "ddqn")
     return Field("learner.dueling", "is a Q-network head, only for algorithm ddqn (got '" + l.algorithm() + "')");

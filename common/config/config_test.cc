@@ -153,14 +153,16 @@ TEST(ConfigTest, RejectsThePreactPenaltyForDdqnAndBadValues) {
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" actor_preact_penalty: inf }",
                 "learner.actor_preact_penalty");
 }
-TEST(ConfigTest, ActorTrainsTrunkIsOffByDefaultAndOnlyForDdpg) {
+TEST(ConfigTest, ActorTrainsTrunkAndCriticStepsFirstAreOffByDefaultAndOnlyForDdpg) {
   auto c = ParseConfig(kMinimal, "mem");
   ASSERT_TRUE(c.ok()) << c.status().ToString();
   EXPECT_FALSE(c->learner().actor_trains_trunk());
+  EXPECT_FALSE(c->learner().critic_steps_first());
   ExpectInvalid("learner { actor_trains_trunk: true }", "learner.actor_trains_trunk");
+  ExpectInvalid("learner { critic_steps_first: true }", "learner.critic_steps_first");
   auto ddpg = ParseConfig(std::string(kMinimal) +
                               "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" "
-                              "actor_trains_trunk: true }",
+                              "actor_trains_trunk: true critic_steps_first: true }",
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }

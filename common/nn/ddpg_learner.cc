@@ -21,7 +21,6 @@ DdpgLearner::~DdpgLearner() = default;
 
 DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
   const int n = batch.size;
-  const int dims = options_.network.action_dims;
   CAMRL_CHECK(n > 0 && batch.obs && batch.actions && batch.rewards && batch.next_obs &&
               batch.discounts);
   DdpgStats stats;
@@ -48,64 +47,77 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
     for (int i = 0; i < n; ++i) y_(0, i) = batch.rewards[i] + batch.discounts[i] * y_(0, i);
   }
 
-  online_->params().ZeroGrad();
-  features_ = online_->ForwardTrunk(Observations::Frames(batch.obs, n), Mode::kTrain, &rng_);
-
-  // Actor: d(-mean Q(s, mu(s)))/d(mu) through the critic, into the actor head (and, with
-  // actor_trains_trunk, the trunk; those gradients are set aside for the actor-on-trunk
-  // optimizer, since the critic's pass below accumulates into the same trunk range).
   const bool actor_step = !options_.td3 || step_ % options_.policy_delay == 0;
   const bool trunk_step = actor_step && options_.actor_trains_trunk;
-  {
-    const Matrix& mu = online_->ForwardActor(features_);
-    const Matrix& q_mu = online_->ForwardCritic(features_, mu, 0);
-    stats.mean_policy_q = q_mu.mean();
-    if (actor_step) {
-      d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
-      online_->BackwardCritic(d_q_, /*accumulate_params=*/false,
-                              trunk_step ? &d_policy_features_ : nullptr, &d_actions_, 0);
-      online_->BackwardActor(d_actions_, options_.preact_penalty,
-                             trunk_step ? &d_actor_features_ : nullptr);
-      if (trunk_step) {
-        d_policy_features_ += d_actor_features_;
-        online_->BackwardTrunk(d_policy_features_);
-        float* g = online_->params().grads().data();
-        const std::size_t end = online_->trunk_end();
-        policy_trunk_grads_.assign(g, g + end);
-        std::fill(g, g + end, 0.f);
-      }
+  online_->params().ZeroGrad();
+  ForwardOnlineTrunk(batch);
+  if (options_.critic_steps_first) {
+    CriticGradient(batch, &stats);
+    critic_opt_.Step(&online_->params());
+    online_->params().ZeroGrad();
+    ForwardOnlineTrunk(batch);
+    PolicyGradient(n, actor_step, trunk_step, &stats);
+    if (actor_step) actor_opt_.Step(&online_->params());
+    if (trunk_step) actor_trunk_opt_.Step(&online_->params());
+  } else {
+    // The policy gradient comes first; its trunk part is set aside for the actor-on-trunk
+    // optimizer, since the critic's pass accumulates into the same trunk range.
+    PolicyGradient(n, actor_step, trunk_step, &stats);
+    if (trunk_step) {
+      float* g = online_->params().grads().data();
+      const std::size_t end = online_->trunk_end();
+      policy_trunk_grads_.assign(g, g + end);
+      std::fill(g, g + end, 0.f);
     }
-  }
-
-  // Critic: MSE (or Huber) of Q(s, a) against y, into the critic head(s) and the trunk.
-  {
-    actions_ = ConstMatrixMap(batch.actions, dims, n);
-    Matrix grad;
-    for (int h = 0; h < online_->critic_heads(); ++h) {
-      const Matrix& q = online_->ForwardCritic(features_, actions_, h);
-      const float loss =
-          options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
-      if (h == 0) {
-        stats.mean_q = q.mean();
-        stats.critic_loss = loss;
-      }
-      online_->BackwardCritic(grad, /*accumulate_params=*/true,
-                              h == 0 ? &d_features_ : &d_features2_, nullptr, h);
+    CriticGradient(batch, &stats);
+    critic_opt_.Step(&online_->params());
+    if (actor_step) actor_opt_.Step(&online_->params());
+    if (trunk_step) {
+      std::copy(policy_trunk_grads_.begin(), policy_trunk_grads_.end(),
+                online_->params().grads().data());
+      actor_trunk_opt_.Step(&online_->params());
     }
-    if (online_->critic_heads() > 1) d_features_ += d_features2_;
-    online_->BackwardTrunk(d_features_);
-  }
-
-  critic_opt_.Step(&online_->params());
-  if (actor_step) actor_opt_.Step(&online_->params());
-  if (trunk_step) {
-    std::copy(policy_trunk_grads_.begin(), policy_trunk_grads_.end(),
-              online_->params().grads().data());
-    actor_trunk_opt_.Step(&online_->params());
   }
   target_->SoftUpdateFrom(*online_, options_.tau);
   ++step_;
   return stats;
+}
+
+void DdpgLearner::ForwardOnlineTrunk(const DdpgBatch& batch) {
+  features_ = online_->ForwardTrunk(Observations::Frames(batch.obs, batch.size), Mode::kTrain, &rng_);
+}
+
+void DdpgLearner::PolicyGradient(int n, bool backward, bool trunk, DdpgStats* stats) {
+  const Matrix& mu = online_->ForwardActor(features_);
+  const Matrix& q_mu = online_->ForwardCritic(features_, mu, 0);
+  stats->mean_policy_q = q_mu.mean();
+  if (!backward) return;
+  d_q_.setConstant(1, n, -1.f / static_cast<float>(n));
+  online_->BackwardCritic(d_q_, /*accumulate_params=*/false, trunk ? &d_policy_features_ : nullptr,
+                          &d_actions_, 0);
+  online_->BackwardActor(d_actions_, options_.preact_penalty, trunk ? &d_actor_features_ : nullptr);
+  if (trunk) {
+    d_policy_features_ += d_actor_features_;
+    online_->BackwardTrunk(d_policy_features_);
+  }
+}
+
+void DdpgLearner::CriticGradient(const DdpgBatch& batch, DdpgStats* stats) {
+  const int n = batch.size;
+  actions_ = ConstMatrixMap(batch.actions, options_.network.action_dims, n);
+  Matrix grad;
+  for (int h = 0; h < online_->critic_heads(); ++h) {
+    const Matrix& q = online_->ForwardCritic(features_, actions_, h);
+    const float loss = options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
+    if (h == 0) {
+      stats->mean_q = q.mean();
+      stats->critic_loss = loss;
+    }
+    online_->BackwardCritic(grad, /*accumulate_params=*/true, h == 0 ? &d_features_ : &d_features2_,
+                            nullptr, h);
+  }
+  if (online_->critic_heads() > 1) d_features_ += d_features2_;
+  online_->BackwardTrunk(d_features_);
 }
 
 void DdpgLearner::Act(const Observations& obs, float* actions) { online_->Act(obs, actions); }

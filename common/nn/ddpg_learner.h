@@ -1,6 +1,7 @@
 // DDPG update rule (Lillicrap et al.; SPEC.md section 5), transport-independent.
 //
-// Per Update(batch), all gradients taken at the same parameters (before either step):
+// Per Update(batch), by default all gradients taken at the same parameters (before either
+// step; with critic_steps_first, keras-rl's order, see DdpgOptions):
 //   critic: y = r + discount * Q'(s', mu'(s')) from the target network (inference mode);
 //           loss = MSE(Q(s, a) - y); gradients into the critic head AND the shared trunk.
 //   actor:  maximise Q(s, mu(s)): d(-mean Q)/d(action) through the critic's action input,
@@ -52,6 +53,11 @@ struct DdpgOptions {
   // The authors' code (rl_control/models.py): the actor's trainable weights include the
   // shared trunk, so the policy gradient trains it too. false: critic-only trunk.
   bool actor_trains_trunk = false;
+  // keras-rl's DDPGAgent.backward (the authors' trainer) steps the critic first and then
+  // takes the policy gradient at the stepped parameters, from a second training-mode pass
+  // of the trunk (which moves the batch-norm averages a second time, as Keras's actor
+  // updates do). false: one trunk pass, both gradients at the same parameters.
+  bool critic_steps_first = false;
   std::uint64_t seed = 1;
 };
 
@@ -91,6 +97,14 @@ class DdpgLearner {
   Status Restore(const LearnerState& state);
 
  private:
+  // Training-mode trunk pass of the online network on the batch into features_.
+  void ForwardOnlineTrunk(const DdpgBatch& batch);
+  // Q(s, mu(s)) on features_ into stats->mean_policy_q and, if backward, d(-mean Q) into the
+  // actor head's gradients and, with trunk, the trunk's (both of its paths to Q).
+  void PolicyGradient(int n, bool backward, bool trunk, DdpgStats* stats);
+  // MSE (or Huber) of Q(s, a) against y_ on features_, into the critic head(s) and trunk.
+  void CriticGradient(const DdpgBatch& batch, DdpgStats* stats);
+
   DdpgOptions options_;
   std::unique_ptr<ActorCritic> online_, target_;
   Optimizer actor_opt_, critic_opt_;

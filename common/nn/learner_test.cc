@@ -340,6 +340,51 @@ TEST(DdpgTest, ActorTrainsTrunkStepsTheTrunkOnThePolicyGradientOnly) {
   }
 }
 
+// keras-rl's order (critic_steps_first): the actor's step is one RMSProp step on the
+// policy gradient taken at the parameters the critic's step left, not at those the update
+// started from. The reference is a twin learner whose actor (and actor-on-trunk) optimizer
+// has lr 0, so after its update it holds exactly the critic-stepped parameters.
+TEST(DdpgTest, CriticStepsFirstTakesThePolicyGradientAtTheSteppedParameters) {
+  DdpgOptions o;
+  o.actor_optimizer.learning_rate = 1e-4f;
+  o.network.output_init_stddev = 0.3f;
+  o.actor_trains_trunk = true;
+  o.critic_steps_first = true;
+  DdpgOptions frozen = o;
+  frozen.actor_optimizer.learning_rate = 0.f;
+  DdpgLearner learner(o), critic_only(frozen);
+  const int n = 4;
+  auto s = RandomFrames(n, 67), s2 = RandomFrames(n, 68);
+  std::vector<float> actions(n * 3, 0.5f), rewards(n, 3.f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  ActorCritic at_start(o.network, o.seed);  // the online network before the update
+  PolicyGradientIntoTrunk(&at_start, s, n);
+  learner.Update(batch);
+  critic_only.Update(batch);
+  ActorCritic stepped(o.network, 0);
+  stepped.CopyFrom(critic_only.online());
+  PolicyGradientIntoTrunk(&stepped, s, n);
+  const ParamSet& p = learner.online().params();
+  const ParamSet& c = critic_only.online().params();
+  const std::size_t trunk_end = learner.online().trunk_end();
+  const std::size_t actor_begin = learner.online().actor_begin();
+  auto rmsprop = [](float g) { return -1e-4f * g / (std::sqrt(0.1f * g * g) + 1e-7f); };
+  int checked = 0, start_would_differ = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (i >= trunk_end && i < actor_begin) {  // the critic head: the actor never moves it
+      ASSERT_EQ(p.values()[i], c.values()[i]) << "index " << i;
+      continue;
+    }
+    const float step = p.values()[i] - c.values()[i];
+    ASSERT_NEAR(step, rmsprop(stepped.params().grads()[i]), 2e-6f) << "index " << i;
+    start_would_differ += std::abs(step - rmsprop(at_start.params().grads()[i])) > 2e-6f;
+    ++checked;
+  }
+  EXPECT_EQ(checked, static_cast<int>(trunk_end + p.size() - actor_begin));
+  // The check can tell the two orders apart: the gradient at the start differs in many places.
+  EXPECT_GT(start_would_differ, checked / 20) << start_would_differ << " of " << checked;
+}
+
 TEST(DdpgTest, ActorTrainsTrunkCheckpointsItsThirdOptimizerAndNamesAMismatch) {
   DdpgOptions o;
   o.actor_trains_trunk = true;

@@ -212,6 +212,14 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",
                                   AuthorsCodeDdpg("actor_trains_trunk: true"),
                                   seeds, {27.37, 11.66}, {24.27, 11.42}));
+  // keras-rl's DDPGAgent.backward, which the authors trained with, steps the critic before
+  // it takes the actor's policy gradient (learner.critic_steps_first); camrl's default takes
+  // both at the same parameters. This row adds that order to the one above.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_keras,
+                         b.Seeded("DDPG hint, the authors' code + keras-rl's order: the critic steps before the actor",
+                                  "ccs-ddpg-hint-keras", "ccs_cont_hint.pbtxt",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true critic_steps_first: true"),
+                                  seeds, {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -219,6 +227,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(ddpg_trunk));
   t.rows.push_back(std::move(ddpg_code));
   t.rows.push_back(std::move(ddpg_code_trunk));
+  t.rows.push_back(std::move(ddpg_keras));
   for (const Improvement& imp : kImprovements) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
     t.rows.push_back(std::move(r));
