@@ -111,7 +111,7 @@ Status Run(const Options& o) {
   // Eight measurements of about o.seconds of CPU each: progress counts them.
   ProgressOptions progress;
   progress.unit = "parts";
-  ProgressBar bar("bench nn", 8, progress);
+  ProgressBar bar("bench nn", 10, progress);
   bar.Update(0, "DDQN updates");
   const Rates ddqn_rate = Rate(o.seconds, [&] { ddqn.Update(db); });
   bar.Update(1, "DDQN dueling");
@@ -147,19 +147,32 @@ Status Run(const Options& o) {
                    batch};
   bar.Update(4, "DDPG updates");
   const Rates ddpg_rate = Rate(o.seconds, [&] { ddpg.Update(pb); });
+  // The authors'-code update, in two steps: the actor also trains the trunk (a policy
+  // gradient back through the conv blocks); then keras-rl's order on top (the critic steps
+  // first, and a second training-mode trunk pass feeds the policy gradient).
+  nn::DdpgOptions trunk_opts = dp;
+  trunk_opts.actor_trains_trunk = true;
+  nn::DdpgLearner ddpg_trunk(trunk_opts);
+  bar.Update(5, "DDPG updates, actor trains trunk");
+  const Rates trunk_rate = Rate(o.seconds, [&] { ddpg_trunk.Update(pb); });
+  nn::DdpgOptions keras = trunk_opts;
+  keras.critic_steps_first = true;
+  nn::DdpgLearner ddpg_keras(keras);
+  bar.Update(6, "DDPG updates, + critic steps first");
+  const Rates keras_rate = Rate(o.seconds, [&] { ddpg_keras.Update(pb); });
 
   std::vector<float> q(batch * 7);
   nn::QNetwork& net = ddqn.online();
-  bar.Update(5, "inferences, batch 1");
+  bar.Update(7, "inferences, batch 1");
   const Rates infer1 =
       Rate(o.seconds, [&] { net.Predict(nn::Observations::Frames(obs.data(), 1), q.data()); });
-  bar.Update(6, "inferences, batch 32");
+  bar.Update(8, "inferences, batch 32");
   const Rates infer32 = Rate(o.seconds, [&] {
     net.Predict(nn::Observations::Frames(obs.data(), batch), q.data());
   }) * batch;
-  bar.Update(7, "GEMM roof");
+  bar.Update(9, "GEMM roof");
   const Rates roof = GemmRoofUpdatesPerSecond(o.seconds);
-  bar.set_done(8);
+  bar.set_done(10);
   bar.Finish();
   double load = -1;
   if (FILE* f = std::fopen("/proc/loadavg", "r")) {
@@ -183,6 +196,11 @@ Status Run(const Options& o) {
   std::printf("  shift of s + s' alone   %10.0f  %10.0f   batches/s\n", shift_rate.wall,
               shift_rate.cpu);
   std::printf("  DDPG updates            %10.1f  %10.1f\n", ddpg_rate.wall, ddpg_rate.cpu);
+  std::printf("  DDPG, actor trains trunk%10.1f  %10.1f   (%+.1f%% vs DDPG per CPU s)\n",
+              trunk_rate.wall, trunk_rate.cpu, 100.0 * (trunk_rate.cpu / ddpg_rate.cpu - 1));
+  std::printf("   + critic steps first   %10.1f  %10.1f   (%+.1f%% vs DDPG per CPU s; the "
+              "authors' update)\n",
+              keras_rate.wall, keras_rate.cpu, 100.0 * (keras_rate.cpu / ddpg_rate.cpu - 1));
   std::printf("  inferences, batch 1     %10.0f  %10.0f\n", infer1.wall, infer1.cpu);
   std::printf("  inferences, batch 32    %10.0f  %10.0f\n", infer32.wall, infer32.cpu);
   std::printf("  baseline: conv GEMMs alone of one DDQN update (plain Eigen, same shapes)\n");
@@ -198,10 +216,11 @@ Status Run(const Options& o) {
                 "\"gemm_roof_ddqn_updates_per_cpu_s\": %.2f, \"load_average\": %.2f, "
                 "\"ddqn_dueling_updates_per_cpu_s\": %.2f, "
                 "\"ddqn_augment_updates_per_cpu_s\": %.2f, \"shift_batches_per_cpu_s\": %.0f, "
-                "\"threads\": %d}\n",
+                "\"ddpg_actor_trunk_updates_per_cpu_s\": %.2f, "
+                "\"ddpg_authors_updates_per_cpu_s\": %.2f, \"threads\": %d}\n",
                 ddqn_rate.wall, ddpg_rate.wall, infer1.wall, infer32.wall, rss_mb, ddqn_rate.cpu,
                 ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, dueling_rate.cpu,
-                augment_rate.cpu, shift_rate.cpu, o.threads);
+                augment_rate.cpu, shift_rate.cpu, trunk_rate.cpu, keras_rate.cpu, o.threads);
   return Status::Ok();
 }
 
