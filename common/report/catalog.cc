@@ -177,7 +177,8 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
           "DDQN on the discrete CCS and DDPG on the continuous CCS, 100,000 updates as the paper "
           "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU, the last "
-          "also with the code's actor training the shared trunk); best "
+          "two also with the code's actor training the shared trunk, the very last in keras-rl's update "
+          "order); best "
           "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
