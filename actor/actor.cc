@@ -165,6 +165,7 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   o.env.reward.e_thres = config.env().e_thres();
   o.env.reward.a_p = config.env().a_p();
   o.env.reward.a_r = config.env().a_r();
+  o.env.max_continuous_action = config.actor().clip_noisy_action() ? 1.f : env::kMaxUnclippedAction;
   CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(o.env.reward));
   o.chunk_length = static_cast<int>(config.replay().chunk_length());
   if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");
@@ -186,6 +187,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
                          env::VecEnv::Create(o.kind, data, o.env, n, env_seed));
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<ActorPolicy> policy,
                          ActorPolicy::Create(o.kind, o.trunk, env_seed + 777));
+  policy->set_noisy_action_bound(o.env.max_continuous_action);
 
   transport::ChunkWriterOptions wo;
   wo.actor_id = o.id;

@@ -105,7 +105,7 @@ void ActorPolicy::Act(const std::uint8_t* frames, int n, double exploration,
     for (int d = 0; d < action_dims_ && d < 3; ++d) {
       float v = out_[std::size_t(i) * action_dims_ + d];
       if (exploration > 0) v += noise(rng_);
-      a[d] = std::clamp(v, -1.f, 1.f);
+      a[d] = std::clamp(v, -noisy_action_bound_, noisy_action_bound_);
     }
     actions[i] = env::Action::Continuous(a[0], a[1], a[2]);
   }

@@ -40,12 +40,16 @@ class ActorPolicy {
   // problem) the previous weights stay in use.
   Status Load(const transport::Weights& weights);
   bool has_weights() const { return version_ > 0; }
+  // 1 (default: the policy's range) or env::kMaxUnclippedAction (actor.clip_noisy_action
+  // false, keras-rl's unclipped noise); must match the env's max_continuous_action.
+  void set_noisy_action_bound(float bound) { noisy_action_bound_ = bound; }
+  float noisy_action_bound() const { return noisy_action_bound_; }
   std::uint64_t version() const { return version_; }
 
   // n actions for n frames (n * kFrameBytes). exploration: epsilon in [0, 1] for discrete
   // kinds (with probability epsilon a uniform action), Gaussian sigma for continuous ones
-  // (a = clip(mu + N(0, sigma^2), -1, 1) per component). Without weights every action is
-  // uniformly random (discrete) or uniform in [-1, 1]^3 (continuous).
+  // (a = clip(mu + N(0, sigma^2), -b, b) per component, b = noisy_action_bound()). Without
+  // weights every action is uniformly random (discrete) or uniform in [-1, 1]^3 (continuous).
   void Act(const std::uint8_t* frames, int n, double exploration, env::Action* actions);
 
  private:
@@ -56,6 +60,7 @@ class ActorPolicy {
   int action_dims_;  // 0 when discrete
   std::unique_ptr<nn::Network> network_;
   std::uint64_t version_ = 0;
+  float noisy_action_bound_ = 1.f;
   std::mt19937_64 rng_;
   std::vector<float> out_;
 };

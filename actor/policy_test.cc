@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "common/nn/checkpoint/checkpoint.h"
@@ -97,6 +98,34 @@ TEST(ActorPolicy, ContinuousNoiseStaysInsideTheActionBox) {
       at_bound += (v == 1.f || v == -1.f);
     }
   }
+  EXPECT_GT(at_bound, 0);
+}
+
+// actor.clip_noisy_action false: the noise may carry a component past the tanh range, up to
+// the env's wider bound and no further.
+TEST(ActorPolicy, UnclippedNoiseLeavesTheUnitBoxButStaysInsideTheWiderBound) {
+  nn::TrunkOptions trunk;
+  nn::ActorCriticOptions ao;
+  ao.trunk = trunk;
+  nn::ActorCritic net(ao, 3);
+  auto policy = ActorPolicy::Create(env::EnvKind::kCcsCont, trunk, 2);
+  ASSERT_TRUE(policy.ok());
+  ASSERT_TRUE((*policy)->Load(WeightsOf(net, 1)).ok());
+  (*policy)->set_noisy_action_bound(env::kMaxUnclippedAction);
+  const int n = 50;
+  auto frames = Frames(n);
+  std::vector<env::Action> actions(n);
+  (*policy)->Act(frames.data(), n, 0.8, actions.data());
+  int beyond_one = 0, at_bound = 0;
+  for (const auto& a : actions) {
+    for (float v : a.continuous) {
+      EXPECT_GE(v, -env::kMaxUnclippedAction);
+      EXPECT_LE(v, env::kMaxUnclippedAction);
+      beyond_one += std::abs(v) > 1.f;
+      at_bound += std::abs(v) == env::kMaxUnclippedAction;
+    }
+  }
+  EXPECT_GT(beyond_one, 10);
   EXPECT_GT(at_bound, 0);
 }
 

@@ -178,6 +178,10 @@ Status ValidateActor(const ExperimentConfig& c) {
   CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_start", a.noise_start(), 0, 10));
   CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_end", a.noise_end(), 0, 10));
   if (a.weights_poll_every() < 1) return Field("actor.weights_poll_every", "must be >= 1");
+  if (!a.clip_noisy_action() && c.env().kind() != "ccs-cont")
+    return Field("actor.clip_noisy_action",
+                 "false is about DDPG's continuous action noise, only for env.kind ccs-cont (got '" +
+                     c.env().kind() + "')");
   return Status::Ok();
 }
 

@@ -166,6 +166,17 @@ TEST(ConfigTest, ActorTrainsTrunkAndCriticStepsFirstAreOffByDefaultAndOnlyForDdp
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, UnclippedNoisyActionIsOnlyForTheContinuousCcs) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_TRUE(c->actor().clip_noisy_action());
+  ExpectInvalid("actor { clip_noisy_action: false }", "actor.clip_noisy_action");
+  auto ddpg = ParseConfig(std::string(kMinimal) +
+                              "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" } "
+                              "actor { clip_noisy_action: false }",
+                          "mem");
+  EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+}
 TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");
   ExpectInvalid("learner { augment: \"shift\" augment_pad: 0 }", "learner.augment_pad");

@@ -75,6 +75,17 @@ TEST(Ccs, ContinuousActionIsClippedToUnitBoxAndClampedLikeDiscrete) {
   ExpectWindow(ApplyCont(CcsAt(200, 200, 70), 0.f, 0.f, -1.f), 200, 200, 64);
 }
 
+// keras-rl's unclipped noisy action (actor.clip_noisy_action false): the env moves by 20 * a
+// up to the wider bound, and clamps there.
+TEST(Ccs, ContinuousActionBeyondTheUnitBoxMovesFurtherOnlyWithTheWiderBound) {
+  const EnvState s = CcsAt(250, 250, 100);
+  const Action a = Action::Continuous(1.5f, -1.25f, 0.f);
+  ExpectWindow(NextState(EnvKind::kCcsCont, s, a), 270, 230, 100);
+  ExpectWindow(NextState(EnvKind::kCcsCont, s, a, kMaxUnclippedAction), 280, 225, 100);
+  ExpectWindow(NextState(EnvKind::kCcsCont, s, Action::Continuous(9.f, 0.f, 0.f), kMaxUnclippedAction),
+               290, 250, 100);
+}
+
 TEST(Ccs, ErrorMatchesHandComputedValues) {
   EXPECT_FLOAT_EQ(CcsError(100, 120, 96, 100.f, 120.f), 0.f);
   EXPECT_FLOAT_EQ(CcsError(196, 256, 160, 100.f, 256.f), (0.25f + 0.140625f) / 3);

@@ -55,7 +55,7 @@ float StateError(EnvKind kind, const EnvState& s) {
   return kind == EnvKind::kDcs ? DcsError(s.tilt, s.pan) : CcsError(s.cx, s.cy, s.z, s.fx, s.fy);
 }
 
-EnvState NextState(EnvKind kind, const EnvState& state, const Action& action) {
+EnvState NextState(EnvKind kind, const EnvState& state, const Action& action, float max_action) {
   EnvState s = state;
   s.step = state.step + 1;
   if (kind == EnvKind::kDcs) {
@@ -86,7 +86,7 @@ EnvState NextState(EnvKind kind, const EnvState& state, const Action& action) {
       default: break;
     }
   } else {
-    auto clip = [](float a) { return std::isnan(a) ? 0.f : std::clamp(a, -1.f, 1.f); };
+    auto clip = [max_action](float a) { return std::isnan(a) ? 0.f : std::clamp(a, -max_action, max_action); };
     // float arithmetic then truncation toward zero, as the authors' int() does.
     s.cx = static_cast<int>(s.cx + 20.f * clip(action.continuous[0]));
     s.cy = static_cast<int>(s.cy + 20.f * clip(action.continuous[1]));
@@ -104,6 +104,10 @@ StatusOr<std::unique_ptr<Env>> MakeEnv(EnvKind kind, std::shared_ptr<const EnvDa
                                        const EnvOptions& options) {
   CAMRL_RETURN_IF_ERROR(ValidateRewardOptions(options.reward));
   if (options.episode_length < 0) return InvalidArgumentError("episode_length must be >= 0");
+  if (options.max_continuous_action != 1.f && options.max_continuous_action != kMaxUnclippedAction) {
+    return InvalidArgumentError("max_continuous_action must be 1 or " +
+                                std::to_string(kMaxUnclippedAction));
+  }
   if (data == nullptr || data->subjects.empty()) {
     return FailedPreconditionError("no subjects to simulate");
   }

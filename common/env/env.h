@@ -43,7 +43,8 @@ enum CcsAction : int {
 };
 
 // One action for any kind: discrete kinds read `discrete` (0 <= discrete < NumDiscreteActions;
-// anything else is a programming error), ccs-cont reads `continuous` (clamped to [-1, 1]).
+// anything else is a programming error), ccs-cont reads `continuous` (clamped to [-1, 1], or
+// to +-kMaxUnclippedAction for an env whose EnvOptions::max_continuous_action says so).
 struct Action {
   int discrete = 0;
   std::array<float, 3> continuous{};
@@ -80,14 +81,26 @@ constexpr int kCcsFrameSide = 512;
 constexpr int kCcsTargetZoom = 96;
 constexpr int kCcsMinZoom = 64, kCcsMaxZoom = 192, kCcsMargin = 20;
 
-// The state an action leads to, without stepping (what the oracle searches over).
-EnvState NextState(EnvKind kind, const EnvState& state, const Action& action);
+// The bound of a continuous action when the noisy action is not clipped to the policy's
+// range (actor.clip_noisy_action false, keras-rl's DDPG): ten times the paper's starting
+// noise sigma (0.1) beyond the tanh range, so a Gaussian draw essentially never reaches it
+// and a corrupt value still cannot move the camera far.
+inline constexpr float kMaxUnclippedAction = 2.f;
+
+// The state an action leads to, without stepping (what the oracle searches over). A
+// continuous component is clamped to [-max_action, max_action] (NaN counts as 0).
+EnvState NextState(EnvKind kind, const EnvState& state, const Action& action,
+                   float max_action = 1.f);
 // The error of a state for the kind.
 float StateError(EnvKind kind, const EnvState& state);
 
 struct EnvOptions {
   RewardOptions reward;    // the paper's hint reward by default
   int episode_length = 0;  // 0: the kind's default (50 DCS, 100 CCS)
+  // ccs-cont: the bound a continuous action component is clamped to, 1 (the policy's tanh
+  // range) or kMaxUnclippedAction (keras-rl's unclipped noisy action); anything else is a
+  // programming error.
+  float max_continuous_action = 1.f;
 };
 
 class Env {

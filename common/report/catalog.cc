@@ -177,8 +177,8 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
           "DDQN on the discrete CCS and DDPG on the continuous CCS, 100,000 updates as the paper "
           "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU, the last "
-          "two also with the code's actor training the shared trunk, the very last in keras-rl's update "
-          "order); best "
+          "three also with the code's actor training the shared trunk, the last two in keras-rl's update "
+          "order, the last with its unclipped noisy action); best "
           "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
@@ -221,6 +221,15 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   "ccs-ddpg-hint-keras", "ccs_cont_hint.pbtxt",
                                   AuthorsCodeDdpg("actor_trains_trunk: true critic_steps_first: true"),
                                   seeds, {27.37, 11.66}, {24.27, 11.42}));
+  // The last difference from keras-rl's DDPGAgent: it sends the noisy action to the env and
+  // the replay unclipped (actor.clip_noisy_action false). With the two rows above, every
+  // setting of the authors' trainer that camrl knows of.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_unclipped,
+                         b.Seeded("DDPG hint, the authors' code, keras-rl's order + the noisy action unclipped",
+                                  "ccs-ddpg-hint-unclipped", "ccs_cont_hint.pbtxt",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true critic_steps_first: true") +
+                                      " actor { clip_noisy_action: false }",
+                                  seeds, {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -229,6 +238,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(ddpg_code));
   t.rows.push_back(std::move(ddpg_code_trunk));
   t.rows.push_back(std::move(ddpg_keras));
+  t.rows.push_back(std::move(ddpg_unclipped));
   for (const Improvement& imp : kImprovements) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
     t.rows.push_back(std::move(r));

@@ -1,6 +1,7 @@
 #include "common/transport/validate.h"
 
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 namespace camrl::transport {
@@ -77,9 +78,12 @@ Status ValidateChunk(const TrajectoryChunk& c, const ChunkLimits& limits,
     }
     for (std::size_t i = 0; i < c.continuous_actions.size(); ++i) {
       const float a = c.continuous_actions[i];
-      if (!std::isfinite(a) || a < -1.f || a > 1.f) {
+      if (!std::isfinite(a) || a < -limits.max_abs_action || a > limits.max_abs_action) {
+        char range[64];
+        std::snprintf(range, sizeof range, ", expected [-%g, %g]", limits.max_abs_action,
+                      limits.max_abs_action);
         return Reject(R::kActionRange, reason,
-                      "continuous_actions[" + Str(i) + "] = " + std::to_string(a) + ", expected [-1, 1]");
+                      "continuous_actions[" + Str(i) + "] = " + std::to_string(a) + range);
       }
     }
   }

@@ -16,11 +16,13 @@ namespace camrl::transport {
 struct ChunkLimits {
   // Discrete envs: number of actions (5 DCS, 7 CCS); actions must be in [0, num_actions).
   // 0 means continuous: then action_dim must equal continuous_dim and every component
-  // must be finite and in [-1, 1].
+  // must be finite and in [-max_abs_action, max_abs_action].
   int num_actions = 5;
   int continuous_dim = 3;
   int max_steps = 64;             // chunk length K: 1 <= num_steps <= max_steps
   float max_abs_reward = 1000.f;  // |reward| above this is rejected (rewards are O(1))
+  // 1: the policy's range; env::kMaxUnclippedAction with actor.clip_noisy_action false.
+  float max_abs_action = 1.f;
 };
 
 // Why a chunk was rejected: one counter per value in the replay's stats.
@@ -30,7 +32,7 @@ enum class ChunkRejectReason {
   kFrameSize,       // frames is not (num_steps + 1) * kFrameBytes
   kFieldSize,       // errors/terminals/actions length disagrees with num_steps
   kActionKind,      // discrete chunk for a continuous env or the reverse, wrong action_dim
-  kActionRange,     // action outside [0, num_actions) or outside [-1, 1], or non-finite
+  kActionRange,     // action outside [0, num_actions) or beyond max_abs_action, or non-finite
   kNonFinite,       // NaN/Inf (or beyond max_abs_reward) reward or error
   kCount
 };

@@ -72,6 +72,15 @@ TEST(ValidateTest, RejectsOutOfRangeActions) {
   EXPECT_EQ(ReasonOf(c, cont), ChunkRejectReason::kActionRange);
   c.continuous_actions = {0.f, std::nanf(""), 0.f};
   EXPECT_EQ(ReasonOf(c, cont), ChunkRejectReason::kActionRange);
+  // actor.clip_noisy_action false: the replay accepts keras-rl's unclipped noisy actions up
+  // to the wider bound, and still names the bound when a value is beyond it.
+  cont.max_abs_action = 2.f;
+  c.continuous_actions = {0.f, 1.5f, -2.f};
+  EXPECT_EQ(ReasonOf(c, cont), ChunkRejectReason::kNone);
+  c.continuous_actions = {0.f, 2.5f, 0.f};
+  Status s = ValidateChunk(c, cont, nullptr);
+  EXPECT_NE(s.message().find("continuous_actions[1] = 2.500000, expected [-2, 2]"), std::string::npos)
+      << s.message();
 }
 
 TEST(ValidateTest, RejectsWrongActionKindAndSizes) {
