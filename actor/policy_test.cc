@@ -78,18 +78,27 @@ TEST(ActorPolicy, ExploresUniformlyAtEpsilonOne) {
   for (int c : counts) EXPECT_NEAR(c, n / 5, 100);
 }
 
-TEST(ActorPolicy, ContinuousNoiseStaysInsideTheActionBox) {
+// 50 actions of a loaded continuous policy with Gaussian noise `sigma` and the given bound.
+std::vector<env::Action> NoisyContinuousActions(float bound, double sigma) {
   nn::TrunkOptions trunk;
   nn::ActorCriticOptions ao;
   ao.trunk = trunk;
   nn::ActorCritic net(ao, 3);
   auto policy = ActorPolicy::Create(env::EnvKind::kCcsCont, trunk, 2);
-  ASSERT_TRUE(policy.ok());
-  ASSERT_TRUE((*policy)->Load(WeightsOf(net, 1)).ok());
+  EXPECT_TRUE(policy.ok());
+  if (!policy.ok()) return {};
+  EXPECT_TRUE((*policy)->Load(WeightsOf(net, 1)).ok());
+  (*policy)->set_noisy_action_bound(bound);
   const int n = 50;
   auto frames = Frames(n);
   std::vector<env::Action> actions(n);
-  (*policy)->Act(frames.data(), n, 5.0, actions.data());  // huge sigma: clipping must hold
+  (*policy)->Act(frames.data(), n, sigma, actions.data());
+  return actions;
+}
+
+TEST(ActorPolicy, ContinuousNoiseStaysInsideTheActionBox) {
+  const auto actions = NoisyContinuousActions(1.f, 5.0);  // huge sigma: clipping must hold
+  ASSERT_EQ(actions.size(), 50u);
   int at_bound = 0;
   for (const auto& a : actions) {
     for (float v : a.continuous) {
@@ -104,18 +113,8 @@ TEST(ActorPolicy, ContinuousNoiseStaysInsideTheActionBox) {
 // actor.clip_noisy_action false: the noise may carry a component past the tanh range, up to
 // the env's wider bound and no further.
 TEST(ActorPolicy, UnclippedNoiseLeavesTheUnitBoxButStaysInsideTheWiderBound) {
-  nn::TrunkOptions trunk;
-  nn::ActorCriticOptions ao;
-  ao.trunk = trunk;
-  nn::ActorCritic net(ao, 3);
-  auto policy = ActorPolicy::Create(env::EnvKind::kCcsCont, trunk, 2);
-  ASSERT_TRUE(policy.ok());
-  ASSERT_TRUE((*policy)->Load(WeightsOf(net, 1)).ok());
-  (*policy)->set_noisy_action_bound(env::kMaxUnclippedAction);
-  const int n = 50;
-  auto frames = Frames(n);
-  std::vector<env::Action> actions(n);
-  (*policy)->Act(frames.data(), n, 0.8, actions.data());
+  const auto actions = NoisyContinuousActions(env::kMaxUnclippedAction, 0.8);
+  ASSERT_EQ(actions.size(), 50u);
   int beyond_one = 0, at_bound = 0;
   for (const auto& a : actions) {
     for (float v : a.continuous) {
