@@ -20,9 +20,9 @@ constexpr int kRequestHistory = 256;  // requests buffered per side
 
 using Clock = std::chrono::steady_clock;
 
-// Writes a keyed sample, retrying while the reader pushes back, then unregisters the
-// instance: every (learner, request) key is used once, so keeping it would grow the
-// instance tables of both sides without bound.
+// Writes a sample, retrying while the reader pushes back. Requests and replies are keyed by
+// the learner alone (camrl.idl), so each side has one instance per learner for the whole
+// run; nothing is unregistered per sample.
 template <typename Wire>
 Status WriteOnce(dds_entity_t writer, const Wire& wire, const std::atomic<bool>* stop, const char* what) {
   for (;;) {
@@ -31,7 +31,6 @@ Status WriteOnce(dds_entity_t writer, const Wire& wire, const std::atomic<bool>*
     if (rc != DDS_RETCODE_TIMEOUT) return DdsStatus(rc, what);
     if (stop && stop->load()) return CancelledError(std::string(what) + ": cancelled");
   }
-  dds_unregister_instance(writer, &wire);
   return Status::Ok();
 }
 
