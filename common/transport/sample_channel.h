@@ -1,5 +1,6 @@
 // Sampling, learner <-> replay: requests on topic "camrl_sample_request", replies on
-// "camrl_sample_reply", both RELIABLE + KEEP_ALL and keyed by (learner id, request id).
+// "camrl_sample_reply", both RELIABLE + KEEP_ALL and keyed by the learner id alone (the
+// request id, which pairs a reply with its request, is a plain field: see camrl.idl).
 // There is no DDS-RPC in Cyclone 0.10, so this is request/reply over two topics; a
 // request written before the replay's reader is matched would be lost, hence
 // SampleClient::WaitForServer.
