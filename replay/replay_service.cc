@@ -13,7 +13,7 @@
 #include <unordered_map>
 
 #include "common/config/config.h"
-#include "common/env/env.h"  // kMaxUnclippedAction (a constant; nothing to link)
+#include "common/env/env.h"  // NoisyActionBound (constexpr; nothing to link)
 #include "common/transport/chunk_channel.h"
 #include "common/transport/control_channel.h"
 #include "common/transport/flow_channel.h"
@@ -351,7 +351,7 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentC
   const ReplayConfig& rc = config.replay();
   impl->limits.num_actions = config::NumActions(config);
   impl->limits.continuous_dim = 3;
-  impl->limits.max_abs_action = config.actor().clip_noisy_action() ? 1.f : env::kMaxUnclippedAction;
+  impl->limits.max_abs_action = env::NoisyActionBound(config.actor().clip_noisy_action());
   impl->limits.max_steps = static_cast<int>(rc.chunk_length());
 
   ReplayTableOptions to;

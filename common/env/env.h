@@ -86,6 +86,11 @@ constexpr int kCcsMinZoom = 64, kCcsMaxZoom = 192, kCcsMargin = 20;
 // noise sigma (0.1) beyond the tanh range, so a Gaussian draw essentially never reaches it
 // and a corrupt value still cannot move the camera far.
 inline constexpr float kMaxUnclippedAction = 2.f;
+// The continuous-action bound that actor.clip_noisy_action gives the actor, its envs and the
+// replay's validation (one function, so the replay accepts exactly what the actor may send).
+inline constexpr float NoisyActionBound(bool clip_noisy_action) {
+  return clip_noisy_action ? 1.f : kMaxUnclippedAction;
+}
 
 // The state an action leads to, without stepping (what the oracle searches over). A
 // continuous component is clamped to [-max_action, max_action] (NaN counts as 0).

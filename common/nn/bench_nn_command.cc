@@ -108,7 +108,7 @@ Status Run(const Options& o) {
   nn::DdqnLearner ddqn(dq);
   nn::DdqnBatch db{obs.data(), actions.data(), rewards.data(), next.data(), discounts.data(),
                    batch};
-  // Eight measurements of about o.seconds of CPU each: progress counts them.
+  // Ten measurements of about o.seconds of CPU each: progress counts them.
   ProgressOptions progress;
   progress.unit = "parts";
   ProgressBar bar("bench nn", 10, progress);
