@@ -169,13 +169,15 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
                                 "' (expected \"\" or shift)");
   }
   core->augment_seed_ = config.learner().seed();
+  core->eval_target_ = config.learner().eval_target();
   if (core->algorithm_ == "ddqn") {
     if (config.learner().td3()) {
       return InvalidArgumentError("learner.td3: TD3 is a DDPG variant; algorithm is ddqn");
     }
     CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
     core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
-    core->agent_ = std::make_unique<QNetworkAgent>(&core->ddqn_->online(), "ddqn");
+    core->agent_ = std::make_unique<QNetworkAgent>(
+        core->eval_target_ ? &core->ddqn_->target() : &core->ddqn_->online(), "ddqn");
     if (o.network.dueling) {
       nn::QNetworkOptions plain = o.network;
       plain.dueling = false;
@@ -184,7 +186,8 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
   } else if (core->algorithm_ == "ddpg") {
     CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
     core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
-    core->agent_ = std::make_unique<ActorCriticAgent>(&core->ddpg_->online(), "ddpg");
+    core->agent_ = std::make_unique<ActorCriticAgent>(
+        core->eval_target_ ? &core->ddpg_->target() : &core->ddpg_->online(), "ddpg");
     if (o.network.twin_critic) {
       nn::ActorCriticOptions plain = o.network;
       plain.twin_critic = false;
@@ -259,7 +262,9 @@ std::uint64_t LearnerCore::architecture_hash() const {
 }
 
 nn::LearnerState LearnerCore::Snapshot() const {
-  return ddqn_ ? ddqn_->Snapshot() : ddpg_->Snapshot();
+  nn::LearnerState state = ddqn_ ? ddqn_->Snapshot() : ddpg_->Snapshot();
+  if (eval_target_) state.extra[kEvalNetworkKey] = "target";
+  return state;
 }
 
 Status LearnerCore::Restore(const nn::LearnerState& state) {

@@ -55,8 +55,8 @@ class LearnerCore {
   // 0 discrete, 3 continuous (the replies' action_dim).
   int action_dim() const;
 
-  // The greedy agent of the online network (borrowed: valid while this core lives; do not
-  // use it during Update).
+  // The greedy agent of the online network, or with learner.eval_target of the target
+  // network (borrowed: valid while this core lives; do not use it during Update).
   env::Agent& greedy_agent() { return *agent_; }
   // Evaluate() of the greedy agent.
   StatusOr<env::EvalResult> Evaluate(std::shared_ptr<const env::EnvData> data,
@@ -69,6 +69,8 @@ class LearnerCore {
   std::string SerializeOnlineWeights(std::int64_t version) const;
   std::uint64_t architecture_hash() const;
 
+  // With learner.eval_target, extra[kEvalNetworkKey] = "target", so whatever evaluates the
+  // checkpoint (the final report, `camrl eval`) evaluates the network selection looked at.
   nn::LearnerState Snapshot() const;
   Status Restore(const nn::LearnerState& state);
 
@@ -81,6 +83,7 @@ class LearnerCore {
   std::unique_ptr<nn::DdqnLearner> ddqn_;
   std::unique_ptr<nn::DdpgLearner> ddpg_;
   std::unique_ptr<env::Agent> agent_;
+  bool eval_target_ = false;  // learner.eval_target: agent_ is on the target network
   std::vector<float> discounts_;  // reused per batch
   // learner.dueling: the plain-head network equal to the dueling online net, refreshed by
   // SerializeOnlineWeights (actors build plain heads; see QNetwork::FoldDuelingInto).

@@ -311,6 +311,107 @@ TEST(Td3Learner, IsRejectedForDdqn) {
   EXPECT_NE(core.status().message().find("td3"), std::string::npos) << core.status().message();
 }
 
+// ---- learner.eval_target ----
+
+// tau 0.5 so that after a few updates the target is neither the online net nor the init.
+const char* kEvalTargetDdpg =
+    "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" tau: 0.5 eval_target: true }";
+const char* kEvalTargetDdqn = "env { kind: \"ccs\" } learner { tau: 0.5 eval_target: true }";
+
+std::vector<float> ActionsOf(const nn::NetworkWeights& w, const transport::SampleBatch& b, int n) {
+  auto net = ActorCriticFromWeights(w);
+  EXPECT_TRUE(net.ok()) << net.status().ToString();
+  std::vector<float> a(std::size_t(n) * 3);
+  (*net)->Act(nn::Observations::Frames(b.obs.data(), n), a.data());
+  return a;
+}
+
+TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
+  auto core = TrainedContinuous(kEvalTargetDdpg, 4, 40);
+  const nn::LearnerState snap = core->Snapshot();
+  ASSERT_EQ(snap.networks.size(), 2u);
+  ASSERT_EQ(snap.networks[1].role, "target");
+  EXPECT_EQ(snap.extra.at(kEvalNetworkKey), "target");
+
+  transport::SampleBatch b = RandomBatch(6, 3, 0, 78);
+  env::AgentInput in;
+  in.kind = env::EnvKind::kCcsCont;
+  in.n = 6;
+  in.frames = b.obs.data();
+  std::vector<env::Action> acts(6);
+  ASSERT_TRUE(core->greedy_agent().Act(in, acts.data()).ok());
+  const std::vector<float> target = ActionsOf(snap.networks[1], b, 6);
+  const std::vector<float> online = ActionsOf(snap.networks[0], b, 6);
+  EXPECT_NE(target, online);
+  for (int i = 0; i < 6; ++i) {
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(acts[i].continuous[d], target[i * 3 + d]) << i << "," << d;
+  }
+
+  // The final report and `camrl eval` load the checkpoint: they must see the same network.
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_evaltarget_" + std::to_string(::getpid()) + ".ckpt")).string();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
+  auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
+  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+  std::vector<env::Action> loaded(6);
+  ASSERT_TRUE((*agent)->Act(in, loaded.data()).ok());
+  for (int i = 0; i < 6; ++i) {
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(loaded[i].continuous[d], acts[i].continuous[d]);
+  }
+  std::filesystem::remove(path);
+
+  // Without the option nothing changes: the online actor, and no key in the checkpoint.
+  auto plain = TrainedContinuous("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" tau: 0.5 }", 4, 40);
+  EXPECT_EQ(plain->Snapshot().extra.count(kEvalNetworkKey), 0u);
+  ASSERT_TRUE(plain->greedy_agent().Act(in, acts.data()).ok());
+  EXPECT_EQ(acts[0].continuous[0], online[0]);  // same seeds and batches: the same online net
+}
+
+TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
+  auto core = Trained(kEvalTargetDdqn, 4, 50, /*action_dim=*/0, /*num_actions=*/7);
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_evaltarget_q_" + std::to_string(::getpid()) + ".ckpt")).string();
+  nn::LearnerState snap = core->Snapshot();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
+  auto agent = LoadDqnAgent(path, env::EnvKind::kCcs);
+  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+  auto data = env::testing::MakeTestEnvData(2);
+  env::EvalOptions o;
+  o.episodes = 20;
+  o.batch = 10;
+  auto mine = core->Evaluate(data, o);
+  auto theirs = env::Evaluate(env::EnvKind::kCcs, data, **agent, o);
+  ASSERT_TRUE(mine.ok() && theirs.ok());
+  EXPECT_EQ(mine->position_error_px, theirs->position_error_px);
+  EXPECT_EQ(mine->zoom_error_px, theirs->zoom_error_px);
+
+  // The Q values the loaded agent acts on are the target network's, not the online one's.
+  transport::SampleBatch b = RandomBatch(4, 0, 7, 79);
+  std::vector<float> q_target(4 * 7), q_online(4 * 7);
+  auto target = QNetworkFromWeights(snap.networks[1]);
+  auto online = QNetworkFromWeights(snap.networks[0]);
+  ASSERT_TRUE(target.ok() && online.ok());
+  (*target)->Predict(nn::Observations::Frames(b.obs.data(), 4), q_target.data());
+  (*online)->Predict(nn::Observations::Frames(b.obs.data(), 4), q_online.data());
+  EXPECT_NE(q_target, q_online);
+
+  // A checkpoint naming a network it does not have, or an unknown one, is refused by name.
+  snap.extra[kEvalNetworkKey] = "average";
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
+  auto bad = LoadDqnAgent(path, env::EnvKind::kCcs);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("eval network 'average'"), std::string::npos)
+      << bad.status().message();
+  snap.extra[kEvalNetworkKey] = "target";
+  snap.networks.pop_back();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
+  auto missing = LoadDqnAgent(path, env::EnvKind::kCcs);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no 'target' network"), std::string::npos)
+      << missing.status().message();
+  std::filesystem::remove(path);
+}
+
 TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {
   env::EvalResult r;
   r.kind = env::EnvKind::kDcs;

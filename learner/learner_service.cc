@@ -389,6 +389,7 @@ Status LearnerService::FinalReport() {
   report.checkpoint = best;
   report.best_update = best_update_;
   report.learned.method = MethodName(core_->algorithm(), config_.env().reward());
+  if (config_.learner().eval_target()) report.learned.method += ", target network";
   report.stay.method = "Stay";
   for (auto [method, a] : {std::pair{&report.learned, agent->get()}, std::pair{&report.stay, stay.get()}}) {
     CAMRL_ASSIGN_OR_RETURN(method->train, env::Evaluate(kind, splits_.train, *a, eval_options_));

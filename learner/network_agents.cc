@@ -76,24 +76,33 @@ Status CheckAndApply(const nn::NetworkWeights& weights, Net* net) {
   return nn::ApplyWeights(weights, net);
 }
 
-StatusOr<nn::LearnerState> LoadOnline(const std::string& path, const char* algorithm) {
-  CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, checkpoint::LoadCheckpointFile(path));
+// The checkpoint and the network in it to evaluate (see kEvalNetworkKey).
+struct EvalState {
+  nn::LearnerState state;
+  std::size_t network = 0;  // index into state.networks
+};
+
+StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorithm) {
+  EvalState out;
+  CAMRL_ASSIGN_OR_RETURN(out.state, checkpoint::LoadCheckpointFile(path));
+  const nn::LearnerState& state = out.state;
   if (state.algorithm != algorithm) {
     return InvalidArgumentError(path + ": checkpoint of algorithm '" + state.algorithm +
                                 "', expected '" + algorithm + "'");
   }
-  bool has_online = false;
-  for (const nn::NetworkWeights& w : state.networks) has_online |= w.role == "online";
-  if (!has_online) return InvalidArgumentError(path + ": checkpoint has no 'online' network");
-  return state;
-}
-
-const nn::NetworkWeights& Online(const nn::LearnerState& state) {
-  for (const nn::NetworkWeights& w : state.networks) {
-    if (w.role == "online") return w;
+  auto it = state.extra.find(kEvalNetworkKey);
+  const std::string role = it == state.extra.end() ? "online" : it->second;
+  if (role != "online" && role != "target") {
+    return InvalidArgumentError(path + ": checkpoint names eval network '" + role +
+                                "' (expected online or target)");
   }
-  CAMRL_CHECK(false);
-  return state.networks.front();
+  for (std::size_t i = 0; i < state.networks.size(); ++i) {
+    if (state.networks[i].role == role) {
+      out.network = i;
+      return out;
+    }
+  }
+  return InvalidArgumentError(path + ": checkpoint has no '" + role + "' network");
 }
 
 }  // namespace
@@ -181,8 +190,8 @@ StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
 }
 
 StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind) {
-  CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, LoadOnline(path, "ddqn"));
-  StatusOr<std::unique_ptr<nn::QNetwork>> net = QNetworkFromWeights(Online(state));
+  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddqn"));
+  StatusOr<std::unique_ptr<nn::QNetwork>> net = QNetworkFromWeights(e.state.networks[e.network]);
   if (!net.ok()) return net.status().WithContext(path);
   if (env::IsContinuous(kind) || (*net)->options().outputs != env::NumDiscreteActions(kind)) {
     return InvalidArgumentError(path + ": network '" + (*net)->signature() + "' does not fit env " +
@@ -193,8 +202,9 @@ StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env:
 }
 
 StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind) {
-  CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, LoadOnline(path, "ddpg"));
-  StatusOr<std::unique_ptr<nn::ActorCritic>> net = ActorCriticFromWeights(Online(state));
+  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddpg"));
+  StatusOr<std::unique_ptr<nn::ActorCritic>> net =
+      ActorCriticFromWeights(e.state.networks[e.network]);
   if (!net.ok()) return net.status().WithContext(path);
   if (!env::IsContinuous(kind) || (*net)->options().action_dims != env::ContinuousActionDims(kind)) {
     return InvalidArgumentError(path + ": network '" + (*net)->signature() + "' does not fit env " +

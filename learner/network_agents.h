@@ -66,9 +66,14 @@ StatusOr<std::unique_ptr<nn::QNetwork>> QNetworkFromWeights(const nn::NetworkWei
 StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
     const nn::NetworkWeights& weights);
 
+// The checkpoint's extra key naming the network to evaluate: "online" (also when absent)
+// or "target" (learner.eval_target).
+inline constexpr char kEvalNetworkKey[] = "eval_network";
+
 // Loads a learner checkpoint file (best.ckpt, ckpt-<step>.pb) and returns the greedy agent
-// of its online network. Errors name the file: unreadable/corrupt, wrong algorithm ("ddqn"
-// for LoadDqnAgent, "ddpg" for LoadDdpgAgent), or a network that does not fit `kind`.
+// of the network its extra[kEvalNetworkKey] names (the online one by default). Errors name
+// the file: unreadable/corrupt, wrong algorithm ("ddqn" for LoadDqnAgent, "ddpg" for
+// LoadDdpgAgent), an unknown or missing eval network, or a network that does not fit `kind`.
 StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind);
 StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind);
 
