@@ -99,6 +99,10 @@ constexpr Improvement kImprovements[] = {
     {"DDQN hint + dueling head", "dueling", true, ""},
     {"DDQN hint + random-shift augmentation (DrQ)", "augment", true, ""},
     {"DDQN hint + Adam", "adam", false, "learner { optimizer: \"adam\" }"},
+    // Evaluates (so selects) the target network, the Polyak average of the online one over
+    // ~1/tau = 1,000 updates; training and the actors' exploration are unchanged.
+    {"DDQN hint, evaluating the Polyak-averaged target network", "polyak", false,
+     "learner { eval_target: true }"},
 };
 
 StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::string& sim) {
@@ -274,6 +278,15 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   AuthorsCodeDdpg("actor_trains_trunk: true augment: \"shift\""),
                                   seeds, {}, {}, true));
   t.rows.push_back(std::move(code_augment));
+  // The authors'-code DDPG's evaluations swing by up to 2x between neighbours 5,000 updates
+  // apart; the target actor-critic averages the online one over ~1/tau = 1,000 updates.
+  // This row evaluates (so selects) the target; training and exploration are unchanged.
+  CAMRL_ASSIGN_OR_RETURN(Row code_polyak,
+                         b.Seeded("DDPG hint, the authors' code, evaluating the Polyak-averaged target actor",
+                                  "ccs-ddpg-hint-code-polyak", "ccs_cont_hint.pbtxt",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true eval_target: true"),
+                                  seeds, {}, {}, true));
+  t.rows.push_back(std::move(code_polyak));
   return t;
 }
 
