@@ -86,6 +86,18 @@ TEST(Ccs, ContinuousActionBeyondTheUnitBoxMovesFurtherOnlyWithTheWiderBound) {
                290, 250, 100);
 }
 
+TEST(Ccs, MakeEnvNamesABoundOtherThanTheTwoItKnows) {
+  EnvOptions o;
+  o.max_continuous_action = 1.5f;
+  auto made = MakeEnv(EnvKind::kCcsCont, testing::MakeTestEnvData(1), o);
+  ASSERT_FALSE(made.ok());
+  EXPECT_NE(made.status().message().find("max_continuous_action is 1.5; it must be 1 or 2"),
+            std::string::npos)
+      << made.status().message();
+  o.max_continuous_action = kMaxUnclippedAction;
+  EXPECT_TRUE(MakeEnv(EnvKind::kCcsCont, testing::MakeTestEnvData(1), o).ok());
+}
+
 TEST(Ccs, ErrorMatchesHandComputedValues) {
   EXPECT_FLOAT_EQ(CcsError(100, 120, 96, 100.f, 120.f), 0.f);
   EXPECT_FLOAT_EQ(CcsError(196, 256, 160, 100.f, 256.f), (0.25f + 0.140625f) / 3);

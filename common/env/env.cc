@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 
 #include "common/env/simulators.h"
 
@@ -105,8 +106,10 @@ StatusOr<std::unique_ptr<Env>> MakeEnv(EnvKind kind, std::shared_ptr<const EnvDa
   CAMRL_RETURN_IF_ERROR(ValidateRewardOptions(options.reward));
   if (options.episode_length < 0) return InvalidArgumentError("episode_length must be >= 0");
   if (options.max_continuous_action != 1.f && options.max_continuous_action != kMaxUnclippedAction) {
-    return InvalidArgumentError("max_continuous_action must be 1 or " +
-                                std::to_string(kMaxUnclippedAction));
+    char msg[96];
+    std::snprintf(msg, sizeof msg, "max_continuous_action is %g; it must be 1 or %g",
+                  options.max_continuous_action, kMaxUnclippedAction);
+    return InvalidArgumentError(msg);
   }
   if (data == nullptr || data->subjects.empty()) {
     return FailedPreconditionError("no subjects to simulate");
