@@ -287,6 +287,14 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   AuthorsCodeDdpg("actor_trains_trunk: true eval_target: true"),
                                   seeds, {}, {}, true));
   t.rows.push_back(std::move(code_polyak));
+  // The same DDPG with the critic's RMSProp at 1e-3 instead of 1e-2: the critic's step also
+  // moves the shared trunk, and the evaluations' swings suggest it moves too far.
+  CAMRL_ASSIGN_OR_RETURN(Row code_critic_lr,
+                         b.Seeded("DDPG hint, the authors' code + critic learning rate 1e-3",
+                                  "ccs-ddpg-hint-code-clr3", "ccs_cont_hint.pbtxt",
+                                  AuthorsCodeDdpg("actor_trains_trunk: true critic_lr: 0.001"),
+                                  seeds, {}, {}, true));
+  t.rows.push_back(std::move(code_critic_lr));
   return t;
 }
 
