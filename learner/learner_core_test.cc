@@ -141,6 +141,31 @@ std::unique_ptr<LearnerCore> Trained(const std::string& text, int updates, std::
   return std::move(core).value();
 }
 
+// What the final report and `camrl eval` do with a checkpoint of `state`: load the agent its
+// algorithm names and evaluate it. Its episodes must end where the core's greedy agent's do.
+void ExpectCheckpointEvaluatesLikeTheCore(LearnerCore& core, const nn::LearnerState& state,
+                                          env::EnvKind kind, const std::string& tag) {
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_" + tag + "_" + std::to_string(::getpid()) + ".ckpt")).string();
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, state).ok());
+  auto agent = core.algorithm() == "ddqn" ? LoadDqnAgent(path, kind) : LoadDdpgAgent(path, kind);
+  std::filesystem::remove(path);
+  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
+  auto data = env::testing::MakeTestEnvData(2);
+  env::EvalOptions o;
+  o.episodes = 20;
+  o.batch = 10;
+  auto mine = core.Evaluate(data, o);
+  auto theirs = env::Evaluate(kind, data, **agent, o);
+  ASSERT_TRUE(mine.ok() && theirs.ok());
+  ASSERT_EQ(mine->final_states.size(), theirs->final_states.size());
+  for (std::size_t i = 0; i < mine->final_states.size(); ++i) {
+    const env::EnvState &a = mine->final_states[i], &b = theirs->final_states[i];
+    EXPECT_TRUE(a.tilt == b.tilt && a.pan == b.pan && a.cx == b.cx && a.cy == b.cy && a.z == b.z)
+        << tag << ": episode " << i << " ends elsewhere";
+  }
+}
+
 const char* kDueling = "env { kind: \"dcs\" } learner { dueling: true }";
 
 TEST(DuelingLearner, BroadcastIsAPlainHeadThatComputesTheOnlineQ) {
@@ -165,24 +190,7 @@ TEST(DuelingLearner, BroadcastIsAPlainHeadThatComputesTheOnlineQ) {
 
 TEST(DuelingLearner, CheckpointEvaluatesThroughTheDqnAgentLikeTheLearner) {
   auto core = Trained(kDueling, 3, 20);
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_dueling_" + std::to_string(::getpid()) + ".ckpt")).string();
-  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, core->Snapshot()).ok());
-  auto agent = LoadDqnAgent(path, env::EnvKind::kDcs);
-  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
-  auto data = env::testing::MakeTestEnvData(2);
-  env::EvalOptions o;
-  o.episodes = 20;
-  o.batch = 10;
-  auto mine = core->Evaluate(data, o);
-  auto theirs = env::Evaluate(env::EnvKind::kDcs, data, **agent, o);
-  ASSERT_TRUE(mine.ok() && theirs.ok());
-  ASSERT_EQ(mine->final_states.size(), theirs->final_states.size());
-  for (std::size_t i = 0; i < mine->final_states.size(); ++i) {
-    EXPECT_EQ(mine->final_states[i].tilt, theirs->final_states[i].tilt) << i;
-    EXPECT_EQ(mine->final_states[i].pan, theirs->final_states[i].pan) << i;
-  }
-  std::filesystem::remove(path);
+  ExpectCheckpointEvaluatesLikeTheCore(*core, core->Snapshot(), env::EnvKind::kDcs, "dueling");
 }
 
 TEST(DuelingLearner, CheckpointOfOneHeadKindDoesNotRestoreIntoTheOther) {
@@ -274,21 +282,7 @@ TEST(Td3Learner, BroadcastIsASingleCriticNetworkThatActsLikeTheOnlineActor) {
 
 TEST(Td3Learner, CheckpointEvaluatesThroughTheDdpgAgentLikeTheLearner) {
   auto core = TrainedContinuous(kTd3, 3, 20);
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_td3_" + std::to_string(::getpid()) + ".ckpt")).string();
-  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, core->Snapshot()).ok());
-  auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
-  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
-  auto data = env::testing::MakeTestEnvData(2);
-  env::EvalOptions o;
-  o.episodes = 20;
-  o.batch = 10;
-  auto mine = core->Evaluate(data, o);
-  auto theirs = env::Evaluate(env::EnvKind::kCcsCont, data, **agent, o);
-  ASSERT_TRUE(mine.ok() && theirs.ok());
-  EXPECT_EQ(mine->position_error_px, theirs->position_error_px);
-  EXPECT_EQ(mine->zoom_error_px, theirs->zoom_error_px);
-  std::filesystem::remove(path);
+  ExpectCheckpointEvaluatesLikeTheCore(*core, core->Snapshot(), env::EnvKind::kCcsCont, "td3");
 }
 
 TEST(Td3Learner, TrainsDifferentlyFromDdpgAndCheckpointsDoNotCross) {
@@ -348,17 +342,18 @@ TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
   }
 
   // The final report and `camrl eval` load the checkpoint: they must see the same network.
+  ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evaltarget");
   const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_evaltarget_" + std::to_string(::getpid()) + ".ckpt")).string();
+                            ("camrl_evaltarget_act_" + std::to_string(::getpid()) + ".ckpt")).string();
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
   auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
+  std::filesystem::remove(path);
   ASSERT_TRUE(agent.ok()) << agent.status().ToString();
   std::vector<env::Action> loaded(6);
   ASSERT_TRUE((*agent)->Act(in, loaded.data()).ok());
   for (int i = 0; i < 6; ++i) {
-    for (int d = 0; d < 3; ++d) EXPECT_EQ(loaded[i].continuous[d], acts[i].continuous[d]);
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(loaded[i].continuous[d], target[i * 3 + d]) << i << "," << d;
   }
-  std::filesystem::remove(path);
 
   // Without the option nothing changes: the online actor, and no key in the checkpoint.
   auto plain = TrainedContinuous("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" tau: 0.5 }", 4, 40);
@@ -369,21 +364,8 @@ TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
 
 TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
   auto core = Trained(kEvalTargetDdqn, 4, 50, /*action_dim=*/0, /*num_actions=*/7);
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_evaltarget_q_" + std::to_string(::getpid()) + ".ckpt")).string();
   nn::LearnerState snap = core->Snapshot();
-  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
-  auto agent = LoadDqnAgent(path, env::EnvKind::kCcs);
-  ASSERT_TRUE(agent.ok()) << agent.status().ToString();
-  auto data = env::testing::MakeTestEnvData(2);
-  env::EvalOptions o;
-  o.episodes = 20;
-  o.batch = 10;
-  auto mine = core->Evaluate(data, o);
-  auto theirs = env::Evaluate(env::EnvKind::kCcs, data, **agent, o);
-  ASSERT_TRUE(mine.ok() && theirs.ok());
-  EXPECT_EQ(mine->position_error_px, theirs->position_error_px);
-  EXPECT_EQ(mine->zoom_error_px, theirs->zoom_error_px);
+  ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcs, "evaltarget_q");
 
   // The Q values the loaded agent acts on are the target network's, not the online one's.
   transport::SampleBatch b = RandomBatch(4, 0, 7, 79);
@@ -396,6 +378,8 @@ TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
   EXPECT_NE(q_target, q_online);
 
   // A checkpoint naming a network it does not have, or an unknown one, is refused by name.
+  const std::string path = (std::filesystem::temp_directory_path() /
+                            ("camrl_evaltarget_bad_" + std::to_string(::getpid()) + ".ckpt")).string();
   snap.extra[kEvalNetworkKey] = "average";
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
   auto bad = LoadDqnAgent(path, env::EnvKind::kCcs);
