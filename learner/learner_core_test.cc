@@ -13,6 +13,7 @@ namespace camrl::learner {
 namespace {
 
 using testing::RandomBatch;
+using testing::TempPath;
 using testing::TestConfig;
 
 TEST(TerminalsToDiscounts, TerminalHasNoBootstrapOthersGetGamma) {
@@ -145,8 +146,7 @@ std::unique_ptr<LearnerCore> Trained(const std::string& text, int updates, std::
 // algorithm names and evaluate it. Its episodes must end where the core's greedy agent's do.
 void ExpectCheckpointEvaluatesLikeTheCore(LearnerCore& core, const nn::LearnerState& state,
                                           env::EnvKind kind, const std::string& tag) {
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_" + tag + "_" + std::to_string(::getpid()) + ".ckpt")).string();
+  const std::string path = TempPath(tag + ".ckpt");
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, state).ok());
   auto agent = core.algorithm() == "ddqn" ? LoadDqnAgent(path, kind) : LoadDdpgAgent(path, kind);
   std::filesystem::remove(path);
@@ -343,8 +343,7 @@ TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
 
   // The final report and `camrl eval` load the checkpoint: they must see the same network.
   ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evaltarget");
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_evaltarget_act_" + std::to_string(::getpid()) + ".ckpt")).string();
+  const std::string path = TempPath("evaltarget_act.ckpt");
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
   auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
   std::filesystem::remove(path);
@@ -378,8 +377,7 @@ TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
   EXPECT_NE(q_target, q_online);
 
   // A checkpoint naming a network it does not have, or an unknown one, is refused by name.
-  const std::string path = (std::filesystem::temp_directory_path() /
-                            ("camrl_evaltarget_bad_" + std::to_string(::getpid()) + ".ckpt")).string();
+  const std::string path = TempPath("evaltarget_bad.ckpt");
   snap.extra[kEvalNetworkKey] = "average";
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
   auto bad = LoadDqnAgent(path, env::EnvKind::kCcs);

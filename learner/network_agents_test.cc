@@ -15,11 +15,8 @@ namespace {
 
 namespace fs = std::filesystem;
 using testing::RandomBatch;
+using testing::TempPath;
 using testing::TestConfig;
-
-std::string TempPath(const std::string& name) {
-  return (fs::temp_directory_path() / ("camrl_agents_" + std::to_string(::getpid()) + "_" + name)).string();
-}
 
 // Trains a few updates so the weights (and BN statistics) differ from any fresh network.
 std::unique_ptr<LearnerCore> TrainedCore(const std::string& config_text, int action_dim, int actions) {

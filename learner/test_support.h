@@ -6,7 +6,10 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdint>
+#include <filesystem>
 #include <memory>
 #include <random>
 #include <string>
@@ -18,6 +21,12 @@
 #include "learner/learner_service.h"
 
 namespace camrl::learner::testing {
+
+// A per-process path in the temp directory: camrl_<pid>_<name>.
+inline std::string TempPath(const std::string& name) {
+  return (std::filesystem::temp_directory_path() /
+          ("camrl_" + std::to_string(::getpid()) + "_" + name)).string();
+}
 
 // `text` plus a data directory (Validate requires one; the tests use in-memory data).
 inline ExperimentConfig TestConfig(const std::string& text) {
