@@ -270,31 +270,33 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                               AuthorsCodeDdpg("actor_preact_penalty: 0.001"),
                                               1, {}, {}, true));
   t.rows.push_back(std::move(preact));
-  // Random-shift augmentation, the best DDQN change on CCS (Tables 4-5), on the DDPG that
-  // follows the authors' code; three seeds, since that row's seeds spread by 6 px.
-  CAMRL_ASSIGN_OR_RETURN(Row code_augment,
-                         b.Seeded("DDPG hint, the authors' code + random-shift augmentation (DrQ)",
-                                  "ccs-ddpg-hint-code-augment", "ccs_cont_hint.pbtxt",
-                                  AuthorsCodeDdpg("actor_trains_trunk: true augment: \"shift\""),
-                                  seeds, {}, {}, true));
-  t.rows.push_back(std::move(code_augment));
-  // The authors'-code DDPG's evaluations swing by up to 2x between neighbours 5,000 updates
-  // apart; the target actor-critic averages the online one over ~1/tau = 1,000 updates.
-  // This row evaluates (so selects) the target; training and exploration are unchanged.
-  CAMRL_ASSIGN_OR_RETURN(Row code_polyak,
-                         b.Seeded("DDPG hint, the authors' code, evaluating the Polyak-averaged target actor",
-                                  "ccs-ddpg-hint-code-polyak", "ccs_cont_hint.pbtxt",
-                                  AuthorsCodeDdpg("actor_trains_trunk: true eval_target: true"),
-                                  seeds, {}, {}, true));
-  t.rows.push_back(std::move(code_polyak));
-  // The same DDPG with the critic's RMSProp at 1e-3 instead of 1e-2: the critic's step also
-  // moves the shared trunk, and the evaluations' swings suggest it moves too far.
-  CAMRL_ASSIGN_OR_RETURN(Row code_critic_lr,
-                         b.Seeded("DDPG hint, the authors' code + critic learning rate 1e-3",
-                                  "ccs-ddpg-hint-code-clr3", "ccs_cont_hint.pbtxt",
-                                  AuthorsCodeDdpg("actor_trains_trunk: true critic_lr: 0.001"),
-                                  seeds, {}, {}, true));
-  t.rows.push_back(std::move(code_critic_lr));
+  // Changes on the DDPG that follows the authors' code (its actor training the trunk too),
+  // three seeds each, since that row's seeds spread by 6 px.
+  struct CodeDdpgVariant {
+    const char* label;
+    const char* id;
+    const char* learner;  // added to the authors'-code learner settings
+  };
+  const CodeDdpgVariant variants[] = {
+      // Random-shift augmentation, the best DDQN change on CCS (Tables 4-5).
+      {"DDPG hint, the authors' code + random-shift augmentation (DrQ)", "ccs-ddpg-hint-code-augment",
+       "augment: \"shift\""},
+      // Its evaluations swing by up to 2x between neighbours 5,000 updates apart; the target
+      // actor-critic averages the online one over ~1/tau = 1,000 updates. This row evaluates
+      // (so selects) the target; training and exploration are unchanged.
+      {"DDPG hint, the authors' code, evaluating the Polyak-averaged target actor",
+       "ccs-ddpg-hint-code-polyak", "eval_target: true"},
+      // The critic's RMSProp at 1e-3 instead of 1e-2: the critic's step also moves the shared
+      // trunk, and the evaluations' swings suggest it moves too far.
+      {"DDPG hint, the authors' code + critic learning rate 1e-3", "ccs-ddpg-hint-code-clr3",
+       "critic_lr: 0.001"},
+  };
+  for (const CodeDdpgVariant& v : variants) {
+    CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(v.label, v.id, "ccs_cont_hint.pbtxt",
+                                           AuthorsCodeDdpg(std::string("actor_trains_trunk: true ") + v.learner),
+                                           seeds, {}, {}, true));
+    t.rows.push_back(std::move(r));
+  }
   return t;
 }
 
