@@ -1,5 +1,6 @@
 #include "learner/learner_core.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "common/config/config.h"
@@ -170,14 +171,24 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
   }
   core->augment_seed_ = config.learner().seed();
   core->eval_target_ = config.learner().eval_target();
+  core->ema_tau_ = config.learner().eval_ema_tau();
+  if (!(core->ema_tau_ >= 0.f && core->ema_tau_ <= 1.f) || (core->ema_tau_ > 0.f && core->eval_target_)) {
+    return InvalidArgumentError("learner.eval_ema_tau: must be in [0, 1] and not set together "
+                                "with learner.eval_target");
+  }
   if (core->algorithm_ == "ddqn") {
     if (config.learner().td3()) {
       return InvalidArgumentError("learner.td3: TD3 is a DDPG variant; algorithm is ddqn");
     }
     CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
     core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
-    core->agent_ = std::make_unique<QNetworkAgent>(
-        core->eval_target_ ? &core->ddqn_->target() : &core->ddqn_->online(), "ddqn");
+    nn::QNetwork* evaluated = core->eval_target_ ? &core->ddqn_->target() : &core->ddqn_->online();
+    if (core->ema_tau_ > 0.f) {
+      core->ema_q_ = std::make_unique<nn::QNetwork>(o.network, o.seed);
+      core->ema_q_->CopyFrom(core->ddqn_->online());
+      evaluated = core->ema_q_.get();
+    }
+    core->agent_ = std::make_unique<QNetworkAgent>(evaluated, "ddqn");
     if (o.network.dueling) {
       nn::QNetworkOptions plain = o.network;
       plain.dueling = false;
@@ -186,8 +197,13 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
   } else if (core->algorithm_ == "ddpg") {
     CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
     core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
-    core->agent_ = std::make_unique<ActorCriticAgent>(
-        core->eval_target_ ? &core->ddpg_->target() : &core->ddpg_->online(), "ddpg");
+    nn::ActorCritic* evaluated = core->eval_target_ ? &core->ddpg_->target() : &core->ddpg_->online();
+    if (core->ema_tau_ > 0.f) {
+      core->ema_ac_ = std::make_unique<nn::ActorCritic>(o.network, o.seed);
+      core->ema_ac_->CopyFrom(core->ddpg_->online());
+      evaluated = core->ema_ac_.get();
+    }
+    core->agent_ = std::make_unique<ActorCriticAgent>(evaluated, "ddpg");
     if (o.network.twin_critic) {
       nn::ActorCriticOptions plain = o.network;
       plain.twin_critic = false;
@@ -201,6 +217,16 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
 }
 
 std::int64_t LearnerCore::step() const { return ddqn_ ? ddqn_->step() : ddpg_->step(); }
+
+nn::Network* LearnerCore::ema() const {
+  if (ema_q_) return ema_q_.get();
+  return ema_ac_.get();
+}
+
+const nn::Network& LearnerCore::online() const {
+  if (ddqn_) return ddqn_->online();
+  return ddpg_->online();
+}
 
 int LearnerCore::action_dim() const { return ddpg_ ? ddpg_->online().options().action_dims : 0; }
 
@@ -234,6 +260,12 @@ StatusOr<UpdateStats> LearnerCore::Update(const transport::SampleBatch& b) {
     out.loss = s.critic_loss;
     out.mean_q = s.mean_q;
   }
+  if (nn::Network* average = ema()) {
+    // Update t (1-based) weighs the online network by max(tau, 1/t): the running mean of
+    // the networks so far, then an exponential average once t passes 1/tau.
+    const float t = static_cast<float>(step());
+    average->SoftUpdateFrom(online(), std::max(ema_tau_, 1.f / t));
+  }
   return out;
 }
 
@@ -264,11 +296,43 @@ std::uint64_t LearnerCore::architecture_hash() const {
 nn::LearnerState LearnerCore::Snapshot() const {
   nn::LearnerState state = ddqn_ ? ddqn_->Snapshot() : ddpg_->Snapshot();
   if (eval_target_) state.extra[kEvalNetworkKey] = "target";
+  if (const nn::Network* average = ema()) {
+    state.networks.push_back(nn::CaptureWeights(*average, kEmaRole));
+    state.extra[kEvalNetworkKey] = kEmaRole;
+  }
   return state;
 }
 
 Status LearnerCore::Restore(const nn::LearnerState& state) {
-  return ddqn_ ? ddqn_->Restore(state) : ddpg_->Restore(state);
+  auto it = std::find_if(state.networks.begin(), state.networks.end(),
+                         [](const nn::NetworkWeights& w) { return w.role == kEmaRole; });
+  nn::Network* average = ema();
+  if (average == nullptr) {
+    if (it != state.networks.end()) {
+      return InvalidArgumentError(
+          "the checkpoint holds an evaluation moving average (learner.eval_ema_tau) but this "
+          "learner keeps none; set learner.eval_ema_tau to resume it");
+    }
+    return ddqn_ ? ddqn_->Restore(state) : ddpg_->Restore(state);
+  }
+  if (it == state.networks.end()) {
+    return InvalidArgumentError(
+        "learner.eval_ema_tau is set but the checkpoint has no '" + std::string(kEmaRole) +
+        "' network (it was written without the option); unset learner.eval_ema_tau to resume it");
+  }
+  // Check the average's tensors first, so a failure anywhere leaves the learner unchanged.
+  std::unique_ptr<nn::Network> loaded;
+  if (ema_q_) {
+    loaded = std::make_unique<nn::QNetwork>(ema_q_->options(), 0);
+  } else {
+    loaded = std::make_unique<nn::ActorCritic>(ema_ac_->options(), 0);
+  }
+  CAMRL_RETURN_IF_ERROR(nn::ApplyWeights(*it, loaded.get()).WithContext(kEmaRole));
+  nn::LearnerState rest = state;
+  rest.networks.erase(rest.networks.begin() + (it - state.networks.begin()));
+  CAMRL_RETURN_IF_ERROR(ddqn_ ? ddqn_->Restore(rest) : ddpg_->Restore(rest));
+  average->CopyFrom(*loaded);
+  return Status::Ok();
 }
 
 }  // namespace camrl::learner

@@ -56,7 +56,8 @@ class LearnerCore {
   int action_dim() const;
 
   // The greedy agent of the online network, or with learner.eval_target of the target
-  // network (borrowed: valid while this core lives; do not use it during Update).
+  // network, or with learner.eval_ema_tau of the evaluation-only moving average (borrowed:
+  // valid while this core lives; do not use it during Update).
   env::Agent& greedy_agent() { return *agent_; }
   // Evaluate() of the greedy agent.
   StatusOr<env::EvalResult> Evaluate(std::shared_ptr<const env::EnvData> data,
@@ -71,6 +72,9 @@ class LearnerCore {
 
   // With learner.eval_target, extra[kEvalNetworkKey] = "target", so whatever evaluates the
   // checkpoint (the final report, `camrl eval`) evaluates the network selection looked at.
+  // With learner.eval_ema_tau the moving average is one more network, role kEmaRole, and
+  // extra[kEvalNetworkKey] = kEmaRole. Restore refuses a checkpoint that has the average
+  // when this learner keeps none, and the other way round, naming the option.
   nn::LearnerState Snapshot() const;
   Status Restore(const nn::LearnerState& state);
 
@@ -84,6 +88,13 @@ class LearnerCore {
   std::unique_ptr<nn::DdpgLearner> ddpg_;
   std::unique_ptr<env::Agent> agent_;
   bool eval_target_ = false;  // learner.eval_target: agent_ is on the target network
+  // learner.eval_ema_tau (0 = off): the evaluation-only moving average of the online
+  // network, one of the two by algorithm; agent_ is on it.
+  float ema_tau_ = 0;
+  std::unique_ptr<nn::QNetwork> ema_q_;
+  std::unique_ptr<nn::ActorCritic> ema_ac_;
+  nn::Network* ema() const;  // nullptr when off
+  const nn::Network& online() const;
   std::vector<float> discounts_;  // reused per batch
   // learner.dueling: the plain-head network equal to the dueling online net, refreshed by
   // SerializeOnlineWeights (actors build plain heads; see QNetwork::FoldDuelingInto).

@@ -394,6 +394,113 @@ TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
   std::filesystem::remove(path);
 }
 
+// ---- learner.eval_ema_tau ----
+
+// Every tensor of `w` (parameters then buffers) flattened, in the checkpoint's order.
+std::vector<double> Flat(const nn::NetworkWeights& w) {
+  std::vector<double> out;
+  for (const auto* group : {&w.params, &w.buffers}) {
+    for (const nn::TensorValue& t : *group) out.insert(out.end(), t.data.begin(), t.data.end());
+  }
+  return out;
+}
+
+const nn::NetworkWeights& Role(const nn::LearnerState& s, const std::string& role) {
+  for (const nn::NetworkWeights& w : s.networks) {
+    if (w.role == role) return w;
+  }
+  ADD_FAILURE() << "no network '" << role << "'";
+  return s.networks.front();
+}
+
+// tau 0.25: updates 1-4 take the running mean (1/t >= tau), from update 5 on the EMA.
+const char* kEmaDdpg =
+    "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" eval_ema_tau: 0.25 }";
+
+TEST(EvalEmaLearner, DdpgAveragesTheOnlineNetworksRunningMeanThenExponential) {
+  auto core = LearnerCore::Create(TestConfig(kEmaDdpg));
+  ASSERT_TRUE(core.ok()) << core.status().ToString();
+  std::vector<double> expected;
+  for (int t = 1; t <= 7; ++t) {
+    ASSERT_TRUE((*core)->Update(RandomBatch(8, 3, 0, 300 + t)).ok());
+    const nn::LearnerState snap = (*core)->Snapshot();
+    ASSERT_EQ(snap.networks.size(), 3u);
+    const std::vector<double> online = Flat(Role(snap, "online"));
+    const double tau = std::max(0.25, 1.0 / t);
+    if (expected.empty()) expected.assign(online.size(), 0.0);
+    for (std::size_t i = 0; i < online.size(); ++i) expected[i] = tau * online[i] + (1 - tau) * expected[i];
+    const std::vector<double> ema = Flat(Role(snap, kEmaRole));
+    ASSERT_EQ(ema.size(), expected.size());
+    double worst = 0;
+    for (std::size_t i = 0; i < ema.size(); ++i) worst = std::max(worst, std::abs(ema[i] - expected[i]));
+    EXPECT_LT(worst, 1e-4) << "update " << t;
+    if (t == 1) {
+      EXPECT_EQ(ema, online);  // tau_1 = 1: the first average is the network itself
+    } else {
+      EXPECT_NE(ema, online) << "update " << t;
+    }
+    EXPECT_EQ(snap.extra.at(kEvalNetworkKey), kEmaRole);
+  }
+}
+
+TEST(EvalEmaLearner, DdpgEvaluatesTheAverageAndItsCheckpointDoesToo) {
+  auto core = TrainedContinuous(kEmaDdpg, 6, 320);
+  const nn::LearnerState snap = core->Snapshot();
+  transport::SampleBatch b = RandomBatch(6, 3, 0, 81);
+  env::AgentInput in;
+  in.kind = env::EnvKind::kCcsCont;
+  in.n = 6;
+  in.frames = b.obs.data();
+  std::vector<env::Action> acts(6);
+  ASSERT_TRUE(core->greedy_agent().Act(in, acts.data()).ok());
+  const std::vector<float> ema = ActionsOf(Role(snap, kEmaRole), b, 6);
+  EXPECT_NE(ema, ActionsOf(Role(snap, "online"), b, 6));
+  EXPECT_NE(ema, ActionsOf(Role(snap, "target"), b, 6));
+  for (int i = 0; i < 6; ++i) {
+    for (int d = 0; d < 3; ++d) EXPECT_EQ(acts[i].continuous[d], ema[i * 3 + d]) << i << "," << d;
+  }
+  ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evalema");
+}
+
+TEST(EvalEmaLearner, RestoreResumesTheAverageExactlyAndRefusesAMismatchedCheckpoint) {
+  auto a = TrainedContinuous(kEmaDdpg, 5, 340);
+  auto b = LearnerCore::Create(TestConfig(kEmaDdpg));
+  ASSERT_TRUE(b.ok());
+  ASSERT_TRUE((*b)->Restore(a->Snapshot()).ok());
+  for (int k = 0; k < 3; ++k) {  // the resumed learner goes on exactly as the first one
+    ASSERT_TRUE(a->Update(RandomBatch(8, 3, 0, 350 + k)).ok());
+    ASSERT_TRUE((*b)->Update(RandomBatch(8, 3, 0, 350 + k)).ok());
+  }
+  EXPECT_EQ(Flat(Role(a->Snapshot(), kEmaRole)), Flat(Role((*b)->Snapshot(), kEmaRole)));
+
+  auto plain = TrainedContinuous("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }", 2, 360);
+  EXPECT_EQ(plain->Snapshot().networks.size(), 2u);
+  EXPECT_EQ(plain->Snapshot().extra.count(kEvalNetworkKey), 0u);
+  Status s = plain->Restore(a->Snapshot());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("set learner.eval_ema_tau"), std::string::npos) << s.message();
+  s = (*b)->Restore(plain->Snapshot());
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("no 'ema' network"), std::string::npos) << s.message();
+  EXPECT_EQ((*b)->step(), 8);  // refused: unchanged
+  EXPECT_EQ(plain->step(), 2);
+}
+
+TEST(EvalEmaLearner, DdqnEvaluatesTheAverageThroughItsCheckpoint) {
+  auto core = Trained("env { kind: \"ccs\" } learner { eval_ema_tau: 0.25 }", 6, 370,
+                      /*action_dim=*/0, /*num_actions=*/7);
+  const nn::LearnerState snap = core->Snapshot();
+  ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcs, "evalema_q");
+  transport::SampleBatch b = RandomBatch(4, 0, 7, 82);
+  std::vector<float> q_ema(4 * 7), q_online(4 * 7);
+  auto ema = QNetworkFromWeights(Role(snap, kEmaRole));
+  auto online = QNetworkFromWeights(Role(snap, "online"));
+  ASSERT_TRUE(ema.ok() && online.ok());
+  (*ema)->Predict(nn::Observations::Frames(b.obs.data(), 4), q_ema.data());
+  (*online)->Predict(nn::Observations::Frames(b.obs.data(), 4), q_online.data());
+  EXPECT_NE(q_ema, q_online);
+}
+
 TEST(EvalScore, SumsTheTwoErrorsOfTheKind) {
   env::EvalResult r;
   r.kind = env::EnvKind::kDcs;

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <limits>
+#include <sstream>
 
 #include "common/config/config.h"
 #include "common/nn/checkpoint/checkpoint.h"
@@ -390,6 +391,11 @@ Status LearnerService::FinalReport() {
   report.best_update = best_update_;
   report.learned.method = MethodName(core_->algorithm(), config_.env().reward());
   if (config_.learner().eval_target()) report.learned.method += ", target network";
+  if (config_.learner().eval_ema_tau() > 0.f) {
+    std::ostringstream label;
+    label << ", moving average (eval_ema_tau " << config_.learner().eval_ema_tau() << ")";
+    report.learned.method += label.str();
+  }
   report.stay.method = "Stay";
   for (auto [method, a] : {std::pair{&report.learned, agent->get()}, std::pair{&report.stay, stay.get()}}) {
     CAMRL_ASSIGN_OR_RETURN(method->train, env::Evaluate(kind, splits_.train, *a, eval_options_));

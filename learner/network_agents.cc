@@ -92,9 +92,9 @@ StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorit
   }
   auto it = state.extra.find(kEvalNetworkKey);
   const std::string role = it == state.extra.end() ? "online" : it->second;
-  if (role != "online" && role != "target") {
+  if (role != "online" && role != "target" && role != kEmaRole) {
     return InvalidArgumentError(path + ": checkpoint names eval network '" + role +
-                                "' (expected online or target)");
+                                "' (expected online, target or " + kEmaRole + ")");
   }
   for (std::size_t i = 0; i < state.networks.size(); ++i) {
     if (state.networks[i].role == role) {

@@ -66,9 +66,11 @@ StatusOr<std::unique_ptr<nn::QNetwork>> QNetworkFromWeights(const nn::NetworkWei
 StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
     const nn::NetworkWeights& weights);
 
-// The checkpoint's extra key naming the network to evaluate: "online" (also when absent)
-// or "target" (learner.eval_target).
+// The checkpoint's extra key naming the network to evaluate: "online" (also when absent),
+// "target" (learner.eval_target) or kEmaRole (learner.eval_ema_tau).
 inline constexpr char kEvalNetworkKey[] = "eval_network";
+// The role of the evaluation-only moving average among a checkpoint's networks.
+inline constexpr char kEmaRole[] = "ema";
 
 // Loads a learner checkpoint file (best.ckpt, ckpt-<step>.pb) and returns the greedy agent
 // of the network its extra[kEvalNetworkKey] names (the online one by default). Errors name

@@ -162,6 +162,10 @@ Status ValidateLearner(const ExperimentConfig& c) {
   if (l.actor_preact_penalty() > 0.f && l.algorithm() != "ddpg")
     return Field("learner.actor_preact_penalty",
                  "acts on the DDPG actor, only for algorithm ddpg (got '" + l.algorithm() + "')");
+  CAMRL_RETURN_IF_ERROR(CheckRange("learner.eval_ema_tau", l.eval_ema_tau(), 0, 1));
+  if (l.eval_ema_tau() > 0.f && l.eval_target())
+    return Field("learner.eval_ema_tau",
+                 "and learner.eval_target both name the network to evaluate; set only one");
   CAMRL_RETURN_IF_ERROR(CheckChoice("learner.augment", l.augment(), {"", "shift"}));
   if (l.augment_pad() < 1 || l.augment_pad() > 16)
     return Field("learner.augment_pad", std::to_string(l.augment_pad()) + " is outside 1..16 pixels");

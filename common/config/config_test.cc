@@ -182,6 +182,16 @@ TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"shift\" augment_pad: 0 }", "learner.augment_pad");
   ExpectInvalid("learner { augment: \"shift\" augment_pad: 17 }", "learner.augment_pad");
 }
+TEST(ConfigTest, EvalEmaTauIsAFractionAndNotWithEvalTarget) {
+  ExpectInvalid("learner { eval_ema_tau: -0.001 }", "learner.eval_ema_tau");
+  ExpectInvalid("learner { eval_ema_tau: 1.5 }", "learner.eval_ema_tau");
+  ExpectInvalid("learner { eval_ema_tau: nan }", "learner.eval_ema_tau");
+  ExpectInvalid("learner { eval_ema_tau: 0.0001 eval_target: true }", "learner.eval_target");
+  auto c = ParseConfig(std::string(kMinimal) + "learner { eval_ema_tau: 0.0001 }", "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FLOAT_EQ(c->learner().eval_ema_tau(), 1e-4f);
+  EXPECT_FLOAT_EQ(ParseConfig(kMinimal, "mem")->learner().eval_ema_tau(), 0.f);
+}
 TEST(ConfigTest, ImprovementConfigsDifferFromTheFaithfulOnesOnlyInTheirOption) {
   struct Pair { const char* base; const char* variant; };
   for (Pair p : {Pair{"dcs_hint", "dcs_hint_dueling"}, Pair{"ccs_hint", "ccs_hint_dueling"},

@@ -290,6 +290,10 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
       // trunk, and the evaluations' swings suggest it moves too far.
       {"DDPG hint, the authors' code + critic learning rate 1e-3", "ccs-ddpg-hint-code-clr3",
        "critic_lr: 0.001"},
+      // The swings outlast the target's ~1,000-update average; an evaluation-only moving
+      // average over ~10,000 updates spans them. Training and exploration are unchanged.
+      {"DDPG hint, the authors' code, evaluating a 10,000-update moving average",
+       "ccs-ddpg-hint-code-ema", "eval_ema_tau: 0.0001"},
   };
   for (const CodeDdpgVariant& v : variants) {
     CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(v.label, v.id, "ccs_cont_hint.pbtxt",
