@@ -103,6 +103,10 @@ constexpr Improvement kImprovements[] = {
     // ~1/tau = 1,000 updates; training and the actors' exploration are unchanged.
     {"DDQN hint, evaluating the Polyak-averaged target network", "polyak", false,
      "learner { eval_target: true }"},
+    // Evaluates (so selects) an evaluation-only moving average of the online network over
+    // ~10,000 updates, longer than the target's; training and exploration are unchanged.
+    {"DDQN hint, evaluating a 10,000-update moving average", "ema", false,
+     "learner { eval_ema_tau: 0.0001 }"},
 };
 
 StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::string& sim) {
