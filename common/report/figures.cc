@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 
 #include "common/cli/run_process.h"
 #include "common/tb/plot.h"
@@ -79,6 +80,31 @@ Status QFigure(const Table& t, const RunnerOptions& o, const std::vector<std::st
   return Status::Ok();
 }
 
+// The PNGs a `camrl render` left in `dir`, sorted, as Markdown image links.
+std::string ImageLinks(const std::string& dir, const std::string& link) {
+  std::vector<std::string> pngs;
+  std::error_code ec;
+  for (const auto& f : fs::directory_iterator(dir, ec)) {
+    if (f.path().extension() == ".png") pngs.push_back(f.path().filename().string());
+  }
+  std::sort(pngs.begin(), pngs.end());
+  std::string md;
+  for (const std::string& p : pngs) md += " ![](" + link + fs::path(dir).filename().string() + "/" + p + ")";
+  return md;
+}
+
+// Names, in `dir`, the run whose checkpoint the PNGs there were drawn from, so that a
+// checkout holding only the archived results keeps linking them and never links another
+// run's drawing.
+constexpr char kSourceFile[] = "source.txt";
+
+std::string DrawnFrom(const std::string& dir) {
+  std::ifstream in(fs::path(dir) / kSourceFile);
+  std::string id;
+  std::getline(in, id);
+  return id;
+}
+
 // Figs. 5-7: `camrl render` of a row's first finished seed.
 Status ControlFigure(const Table& t, const RunnerOptions& o, const std::string& label, const std::string& env,
                      const std::string& dir, const std::string& title, std::string* md, const std::string& link) {
@@ -87,14 +113,22 @@ Status ControlFigure(const Table& t, const RunnerOptions& o, const std::string& 
     *md += "- " + title + ": the run has not finished yet\n";
     return Status::Ok();
   }
-  const std::string ckpt = RunDir(o, row->runs[0]) + "/best.ckpt";
+  const Experiment& e = row->runs[0];
+  const std::string ckpt = RunDir(o, e) + "/best.ckpt";
   if (!fs::exists(ckpt)) {
-    *md += "- " + title + ": " + ckpt + " is not on this machine (only the archived results are); re-run the "
-           "experiment to draw it\n";
+    const std::string images = DrawnFrom(dir) == e.id ? ImageLinks(dir, link) : "";
+    if (!images.empty()) {
+      *md += "- " + title + " (drawn earlier from " + e.id + "'s best.ckpt, which is not on this machine):" + images +
+             "\n";
+    } else {
+      *md += "- " + title + ": " + ckpt + " is not on this machine (only the archived results are); re-run the "
+             "experiment to draw it\n";
+    }
     return Status::Ok();
   }
   std::error_code ec;
   fs::create_directories(dir, ec);
+  fs::remove(fs::path(dir) / kSourceFile, ec);  // what is drawn next is not the old run's
   const std::string log = dir + "/render.log";
   cli::ChildOptions co;
   co.log_path = log;
@@ -108,14 +142,8 @@ Status ControlFigure(const Table& t, const RunnerOptions& o, const std::string& 
     *md += "- " + title + ": `camrl render` " + child->DescribeExit() + " (see " + log + ")\n";
     return Status::Ok();
   }
-  std::vector<std::string> pngs;
-  for (const auto& f : fs::directory_iterator(dir)) {
-    if (f.path().extension() == ".png") pngs.push_back(f.path().filename().string());
-  }
-  std::sort(pngs.begin(), pngs.end());
-  *md += "- " + title + " (`camrl render --checkpoint " + ckpt + " --env " + env + "`):";
-  for (const std::string& p : pngs) *md += " ![](" + link + fs::path(dir).filename().string() + "/" + p + ")";
-  *md += "\n";
+  std::ofstream(fs::path(dir) / kSourceFile, std::ios::trunc) << e.id << "\n";
+  *md += "- " + title + " (`camrl render --checkpoint " + ckpt + " --env " + env + "`):" + ImageLinks(dir, link) + "\n";
   return Status::Ok();
 }
 

@@ -9,6 +9,7 @@
 
 #include "common/config/config.h"
 #include "common/report/catalog.h"
+#include "common/report/figures.h"
 #include "common/report/report.h"
 #include "common/report/runner.h"
 
@@ -350,6 +351,62 @@ TEST(PersonsTest, LabelsAndPresence) {
   EXPECT_EQ(PersonsLabel({1, 2, 3, 4, 5, 6, 7, 8, 9, 10}), "01-10");
   EXPECT_EQ(PersonsLabel({9, 1}), "01,09");
   EXPECT_FALSE(PersonsPresent("/nonexistent", {1}));
+}
+
+}  // namespace
+}  // namespace camrl::report
+
+namespace camrl::report {
+namespace {
+
+// A checkout holds only the archived results (no best.ckpt): the control-sequence figure
+// keeps the PNGs drawn earlier from the same run, and never links another run's.
+TEST_F(ResultsTest, ControlFiguresDrawnEarlierStayLinkedOnlyForTheRunThatDrewThem) {
+  auto t4 = Catalog("table4", Options());
+  ASSERT_TRUE(t4.ok()) << t4.status().message();
+  Table t;
+  t.target = "table4";
+  t.unit_a = "tilt (deg)";
+  t.unit_b = "pan (deg)";
+  t.rows.push_back(FindRow(t4->front(), "DDQN hint"));
+  const Experiment& e = t.rows[0].runs.front();
+  RunnerOptions o;
+  o.runs_dir = (dir_ / "runs").string();
+  o.archive_dir = (dir_ / "archive").string();
+  o.data_dir = "/data/hpid";
+  o.exe = "/nonexistent/camrl";  // must not be started: there is no checkpoint to render
+  const fs::path archived = dir_ / "archive" / e.id;
+  fs::create_directories(archived);
+  RunRecord rec;
+  rec.finished = true;
+  ASSERT_TRUE(WriteRecord(archived.string(), rec).ok());
+  std::ofstream(archived / "eval.json") << "{}";
+  std::ofstream(archived / "experiment.pbtxt") << config::ToText(EffectiveConfig(e, o, 0));
+  std::ofstream(archived / "metrics.csv")
+      << "update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s,"
+         "eval_mean_episode_reward\n"
+         "100,660,1.7,4.0,60.9,,,,,2.5,\n"
+         "5000,5560,0.5,2.3,70.1,9.0,4.0,5.0,0.2,80.0,1.5\n"
+         "10000,10560,0.4,2.1,70.3,3.0,1.0,2.0,0.1,160.0,2.5\n";
+  ASSERT_EQ(CurrentResultDir(o, e), archived.string());
+  const fs::path figures = dir_ / "figures";
+  fs::create_directories(figures / "fig5_dcs");
+  std::ofstream(figures / "fig5_dcs" / "episode_000.png") << "png";
+  std::ofstream(figures / "fig5_dcs" / "source.txt") << e.id << "\n";
+  auto md = WriteFigures(t, o, figures.string(), "figures/");
+  ASSERT_TRUE(md.ok()) << md.status().ToString();
+  EXPECT_NE(md->find("![](figures/fig5_dcs/episode_000.png)"), std::string::npos) << *md;
+  EXPECT_NE(md->find("drawn earlier from " + e.id), std::string::npos) << *md;
+  // Drawn from another run (or with no record of which): not linked, and said so.
+  std::ofstream(figures / "fig5_dcs" / "source.txt", std::ios::trunc) << "dcs-ddqn-hint-s9\n";
+  md = WriteFigures(t, o, figures.string(), "figures/");
+  ASSERT_TRUE(md.ok()) << md.status().ToString();
+  EXPECT_EQ(md->find("fig5_dcs/episode_000.png"), std::string::npos) << *md;
+  EXPECT_NE(md->find("is not on this machine"), std::string::npos) << *md;
+  fs::remove(figures / "fig5_dcs" / "source.txt");
+  md = WriteFigures(t, o, figures.string(), "figures/");
+  ASSERT_TRUE(md.ok());
+  EXPECT_EQ(md->find("fig5_dcs/episode_000.png"), std::string::npos) << *md;
 }
 
 }  // namespace
