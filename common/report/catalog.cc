@@ -94,6 +94,7 @@ struct Improvement {
   const char* id;
   bool own_config;    // deploy/configs/<sim>_hint_<id>.pbtxt
   const char* patch;  // else merged onto <sim>_hint.pbtxt
+  bool seeded = false;  // run the hint rows' seeds (`--seeds`), not one
 };
 constexpr Improvement kImprovements[] = {
     {"DDQN hint + dueling head", "dueling", true, ""},
@@ -105,13 +106,15 @@ constexpr Improvement kImprovements[] = {
      "learner { eval_target: true }"},
     // Evaluates (so selects) an evaluation-only moving average of the online network over
     // ~10,000 updates, longer than the target's; training and exploration are unchanged.
+    // Its first CCS seed beat every faithful seed on both numbers, so it runs the hint rows'
+    // seeds: a claim against a 3-seed spread needs one of its own.
     {"DDQN hint, evaluating a 10,000-update moving average", "ema", false,
-     "learner { eval_ema_tau: 0.0001 }"},
+     "learner { eval_ema_tau: 0.0001 }", true},
 };
 
-StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::string& sim) {
+StatusOr<Row> ImprovementRow(Builder& b, const Improvement& imp, const std::string& sim, int seeds) {
   const std::string base = imp.own_config ? sim + "_hint_" + imp.id + ".pbtxt" : sim + "_hint.pbtxt";
-  return b.Seeded(imp.label, sim + "-ddqn-hint-" + imp.id, base, imp.patch, 1, {}, {}, true);
+  return b.Seeded(imp.label, sim + "-ddqn-hint-" + imp.id, base, imp.patch, imp.seeded ? seeds : 1, {}, {}, true);
 }
 
 StatusOr<Table> Table2(Builder& b, int seeds) {
@@ -175,7 +178,7 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
   for (const Improvement& imp : kImprovements) {
-    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "dcs"));
+    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "dcs", seeds));
     t.rows.push_back(std::move(r));
   }
   return t;
@@ -248,7 +251,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(ddpg_keras));
   t.rows.push_back(std::move(ddpg_unclipped));
   for (const Improvement& imp : kImprovements) {
-    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs"));
+    CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs", seeds));
     t.rows.push_back(std::move(r));
   }
   // DDPG's own improvement: TD3's three changes (twin critics, target-policy smoothing,
