@@ -320,6 +320,20 @@ std::vector<float> ActionsOf(const nn::NetworkWeights& w, const transport::Sampl
   return a;
 }
 
+// An agent's continuous actions on b's first n frames, flattened.
+template <typename Agent>
+std::vector<float> AgentActions(Agent& agent, const transport::SampleBatch& b, int n) {
+  env::AgentInput in;
+  in.kind = env::EnvKind::kCcsCont;
+  in.n = n;
+  in.frames = b.obs.data();
+  std::vector<env::Action> acts(static_cast<std::size_t>(n));
+  EXPECT_TRUE(agent.Act(in, acts.data()).ok());
+  std::vector<float> a;
+  for (const env::Action& act : acts) a.insert(a.end(), act.continuous.begin(), act.continuous.end());
+  return a;
+}
+
 TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
   auto core = TrainedContinuous(kEvalTargetDdpg, 4, 40);
   const nn::LearnerState snap = core->Snapshot();
@@ -328,18 +342,10 @@ TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
   EXPECT_EQ(snap.extra.at(kEvalNetworkKey), "target");
 
   transport::SampleBatch b = RandomBatch(6, 3, 0, 78);
-  env::AgentInput in;
-  in.kind = env::EnvKind::kCcsCont;
-  in.n = 6;
-  in.frames = b.obs.data();
-  std::vector<env::Action> acts(6);
-  ASSERT_TRUE(core->greedy_agent().Act(in, acts.data()).ok());
   const std::vector<float> target = ActionsOf(snap.networks[1], b, 6);
   const std::vector<float> online = ActionsOf(snap.networks[0], b, 6);
   EXPECT_NE(target, online);
-  for (int i = 0; i < 6; ++i) {
-    for (int d = 0; d < 3; ++d) EXPECT_EQ(acts[i].continuous[d], target[i * 3 + d]) << i << "," << d;
-  }
+  EXPECT_EQ(AgentActions(core->greedy_agent(), b, 6), target);
 
   // The final report and `camrl eval` load the checkpoint: they must see the same network.
   ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evaltarget");
@@ -348,17 +354,13 @@ TEST(EvalTargetLearner, DdpgEvaluatesTheTargetActorAndItsCheckpointSaysSo) {
   auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont);
   std::filesystem::remove(path);
   ASSERT_TRUE(agent.ok()) << agent.status().ToString();
-  std::vector<env::Action> loaded(6);
-  ASSERT_TRUE((*agent)->Act(in, loaded.data()).ok());
-  for (int i = 0; i < 6; ++i) {
-    for (int d = 0; d < 3; ++d) EXPECT_EQ(loaded[i].continuous[d], target[i * 3 + d]) << i << "," << d;
-  }
+  EXPECT_EQ(AgentActions(**agent, b, 6), target);
 
   // Without the option nothing changes: the online actor, and no key in the checkpoint.
   auto plain = TrainedContinuous("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" tau: 0.5 }", 4, 40);
   EXPECT_EQ(plain->Snapshot().extra.count(kEvalNetworkKey), 0u);
-  ASSERT_TRUE(plain->greedy_agent().Act(in, acts.data()).ok());
-  EXPECT_EQ(acts[0].continuous[0], online[0]);  // same seeds and batches: the same online net
+  // Same seeds and batches: the same online network.
+  EXPECT_EQ(AgentActions(plain->greedy_agent(), b, 6), online);
 }
 
 TEST(EvalTargetLearner, DdqnEvaluatesTheTargetQNetworkThroughItsCheckpoint) {
@@ -447,18 +449,10 @@ TEST(EvalEmaLearner, DdpgEvaluatesTheAverageAndItsCheckpointDoesToo) {
   auto core = TrainedContinuous(kEmaDdpg, 6, 320);
   const nn::LearnerState snap = core->Snapshot();
   transport::SampleBatch b = RandomBatch(6, 3, 0, 81);
-  env::AgentInput in;
-  in.kind = env::EnvKind::kCcsCont;
-  in.n = 6;
-  in.frames = b.obs.data();
-  std::vector<env::Action> acts(6);
-  ASSERT_TRUE(core->greedy_agent().Act(in, acts.data()).ok());
   const std::vector<float> ema = ActionsOf(Role(snap, kEmaRole), b, 6);
   EXPECT_NE(ema, ActionsOf(Role(snap, "online"), b, 6));
   EXPECT_NE(ema, ActionsOf(Role(snap, "target"), b, 6));
-  for (int i = 0; i < 6; ++i) {
-    for (int d = 0; d < 3; ++d) EXPECT_EQ(acts[i].continuous[d], ema[i * 3 + d]) << i << "," << d;
-  }
+  EXPECT_EQ(AgentActions(core->greedy_agent(), b, 6), ema);
   ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evalema");
 }
 

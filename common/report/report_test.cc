@@ -126,6 +126,17 @@ class ResultsTest : public ::testing::Test {
   void Write(const std::string& name, const std::string& text) {
     std::ofstream(dir_ / name) << text;
   }
+  // A finished run of config c as results/runs archives it (record, eval.json, config).
+  fs::path Archive(const Experiment& e, const ExperimentConfig& c) {
+    const fs::path archived = dir_ / "archive" / e.id;
+    fs::create_directories(archived);
+    RunRecord rec;
+    rec.finished = true;
+    EXPECT_TRUE(WriteRecord(archived.string(), rec).ok());
+    std::ofstream(archived / "eval.json") << "{}";
+    std::ofstream(archived / "experiment.pbtxt", std::ios::trunc) << config::ToText(c);
+    return archived;
+  }
   fs::path dir_;
 };
 
@@ -162,12 +173,9 @@ TEST_F(ResultsTest, AFinishedRunCountsOnlyWhileItsConfigIsTheCatalogs) {
   o.runs_dir = (dir_ / "runs").string();
   o.archive_dir = (dir_ / "archive").string();
   o.data_dir = "/data/hpid";
-  const fs::path archived = dir_ / "archive" / e.id;
-  fs::create_directories(archived);
   RunRecord rec;
   rec.finished = true;
-  ASSERT_TRUE(WriteRecord(archived.string(), rec).ok());
-  std::ofstream(archived / "eval.json") << "{}";
+  const fs::path archived = Archive(e, EffectiveConfig(e, o, 117));
   auto write_config = [&](ExperimentConfig c) {
     std::ofstream(archived / "experiment.pbtxt", std::ios::trunc) << config::ToText(c);
   };
@@ -375,13 +383,7 @@ TEST_F(ResultsTest, ControlFiguresDrawnEarlierStayLinkedOnlyForTheRunThatDrewThe
   o.archive_dir = (dir_ / "archive").string();
   o.data_dir = "/data/hpid";
   o.exe = "/nonexistent/camrl";  // must not be started: there is no checkpoint to render
-  const fs::path archived = dir_ / "archive" / e.id;
-  fs::create_directories(archived);
-  RunRecord rec;
-  rec.finished = true;
-  ASSERT_TRUE(WriteRecord(archived.string(), rec).ok());
-  std::ofstream(archived / "eval.json") << "{}";
-  std::ofstream(archived / "experiment.pbtxt") << config::ToText(EffectiveConfig(e, o, 0));
+  const fs::path archived = Archive(e, EffectiveConfig(e, o, 0));
   std::ofstream(archived / "metrics.csv")
       << "update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s,"
          "eval_mean_episode_reward\n"
