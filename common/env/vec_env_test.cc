@@ -38,9 +38,11 @@ TEST(VecEnv, AutoResetsAtEpisodeEndAndReportsTheFinalState) {
     for (int i = 0; i < n; ++i) {
       ASSERT_EQ(results[i].done, t == 100);
       EXPECT_EQ(final_states[i].step, t);
-      if (t >= 13) EXPECT_EQ(final_states[i].z, 64);  // zoomed in all the way by step 13
-      if (t == 100) EXPECT_EQ(states[i].step, 0);  // observation of the new episode
-      else EXPECT_EQ(states[i].step, t);
+      if (t >= 13) {
+        EXPECT_EQ(final_states[i].z, 64);  // zoomed in all the way by step 13
+      }
+      // At t == 100 the observation is the new episode's.
+      EXPECT_EQ(states[i].step, t == 100 ? 0 : t);
     }
   }
 }

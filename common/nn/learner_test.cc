@@ -336,7 +336,9 @@ TEST(DdpgTest, ActorTrainsTrunkStepsTheTrunkOnThePolicyGradientOnly) {
       ASSERT_NEAR(p.values()[i] - before[i], expected, 2e-6f) << "on " << on << " index " << i;
       moved += p.values()[i] != before[i];
     }
-    if (on) EXPECT_GT(moved, static_cast<int>(end / 2));
+    if (on) {
+      EXPECT_GT(moved, static_cast<int>(end / 2));
+    }
   }
 }
 

@@ -69,7 +69,6 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   const ConvGeometry& g = geometry_;
   const int c = g.cout, oh = g.oh(), ow = g.ow(), opix = oh * ow;
   const int ph = pooled_h(), pw = pooled_w();
-  const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
   mode_ = mode;
   n_ = n;
   CAMRL_CHECK(x != nullptr || frames != nullptr);

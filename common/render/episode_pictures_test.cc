@@ -106,7 +106,9 @@ TEST(CcsOverview, DrawsTheFinalWindowOnTheSimulatorFrame) {
   // Far from every drawing (bottom-right corner region, outside the scene) it is the frame.
   const std::uint8_t* f = &r.ccs_frame[(511 * 512 + 511) * 3];
   const cv::Vec3b corner = overview.at<cv::Vec3b>(511, 511);
-  if (last.cx + last.z < 500 && last.cy + last.z < 500) EXPECT_EQ(corner, cv::Vec3b(f[0], f[1], f[2]));
+  if (last.cx + last.z < 500 && last.cy + last.z < 500) {
+    EXPECT_EQ(corner, cv::Vec3b(f[0], f[1], f[2]));
+  }
 }
 
 TEST(EpisodeVideo, HasOneFramePerStateAndOpensWithVideoCapture) {
