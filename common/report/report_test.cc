@@ -361,12 +361,6 @@ TEST(PersonsTest, LabelsAndPresence) {
   EXPECT_FALSE(PersonsPresent("/nonexistent", {1}));
 }
 
-}  // namespace
-}  // namespace camrl::report
-
-namespace camrl::report {
-namespace {
-
 // A checkout holds only the archived results (no best.ckpt): the control-sequence figure
 // keeps the PNGs drawn earlier from the same run, and never links another run's.
 TEST_F(ResultsTest, ControlFiguresDrawnEarlierStayLinkedOnlyForTheRunThatDrewThem) {
