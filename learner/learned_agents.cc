@@ -21,17 +21,22 @@ void AddLearnedAgents(AgentRegistry* registry) {
   registry->Add("dqn", "greedy Double-DQN network from --checkpoint (dcs, ccs)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "dqn"));
-                  return learner::LoadDqnAgent(path, args.kind);
+                  return learner::LoadDqnAgent(path, args.kind, args.network);
                 });
   registry->Add("ddpg", "deterministic DDPG actor from --checkpoint (ccs-cont)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "ddpg"));
-                  return learner::LoadDdpgAgent(path, args.kind);
+                  return learner::LoadDdpgAgent(path, args.kind, args.network);
                 });
   registry->Add("pose-regression",
                 "pose CNN from --checkpoint (camrl train-pose) + one grid step toward frontal (dcs)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "pose-regression"));
+                  if (!args.network.empty()) {
+                    return InvalidArgumentError(
+                        "--network picks a network of a dqn or ddpg learner checkpoint; a "
+                        "pose-regression checkpoint has one network");
+                  }
                   return learner::LoadPoseRegressionAgent(path, args.kind);
                 });
 }

@@ -456,6 +456,39 @@ TEST(EvalEmaLearner, DdpgEvaluatesTheAverageAndItsCheckpointDoesToo) {
   ExpectCheckpointEvaluatesLikeTheCore(*core, snap, env::EnvKind::kCcsCont, "evalema");
 }
 
+// `camrl eval --network ROLE`: any network of the checkpoint, not only the one it names.
+TEST(EvalEmaLearner, AnyNetworkOfTheCheckpointCanBeEvaluatedByItsRole) {
+  auto core = TrainedContinuous(kEmaDdpg, 6, 330);
+  const nn::LearnerState snap = core->Snapshot();
+  const std::string path = TempPath("evalema_roles.ckpt");
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, snap).ok());
+  transport::SampleBatch b = RandomBatch(6, 3, 0, 82);
+  for (const char* role : {"online", "target", kEmaRole}) {
+    auto agent = LoadDdpgAgent(path, env::EnvKind::kCcsCont, role);
+    ASSERT_TRUE(agent.ok()) << role << ": " << agent.status().ToString();
+    EXPECT_EQ(AgentActions(**agent, b, 6), ActionsOf(Role(snap, role), b, 6)) << role;
+  }
+  auto named = LoadDdpgAgent(path, env::EnvKind::kCcsCont, "");
+  ASSERT_TRUE(named.ok());
+  EXPECT_EQ(AgentActions(**named, b, 6), ActionsOf(Role(snap, kEmaRole), b, 6));
+
+  auto bogus = LoadDdpgAgent(path, env::EnvKind::kCcsCont, "average");
+  ASSERT_FALSE(bogus.ok());
+  EXPECT_NE(bogus.status().message().find("--network 'average'"), std::string::npos)
+      << bogus.status().message();
+  std::filesystem::remove(path);
+
+  // A checkpoint without the average says which networks it has.
+  auto plain = Trained("env { kind: \"ccs\" }", 2, 331, /*action_dim=*/0, /*num_actions=*/7);
+  ASSERT_TRUE(checkpoint::SaveCheckpointFile(path, plain->Snapshot()).ok());
+  auto missing = LoadDqnAgent(path, env::EnvKind::kCcs, kEmaRole);
+  std::filesystem::remove(path);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no 'ema' network (it has: online, target)"),
+            std::string::npos)
+      << missing.status().message();
+}
+
 TEST(EvalEmaLearner, RestoreResumesTheAverageExactlyAndRefusesAMismatchedCheckpoint) {
   auto a = TrainedContinuous(kEmaDdpg, 5, 340);
   auto b = LearnerCore::Create(TestConfig(kEmaDdpg));

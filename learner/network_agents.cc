@@ -82,7 +82,8 @@ struct EvalState {
   std::size_t network = 0;  // index into state.networks
 };
 
-StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorithm) {
+StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorithm,
+                                    const std::string& network) {
   EvalState out;
   CAMRL_ASSIGN_OR_RETURN(out.state, checkpoint::LoadCheckpointFile(path));
   const nn::LearnerState& state = out.state;
@@ -91,18 +92,24 @@ StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorit
                                 "', expected '" + algorithm + "'");
   }
   auto it = state.extra.find(kEvalNetworkKey);
-  const std::string role = it == state.extra.end() ? "online" : it->second;
+  const std::string named = it == state.extra.end() ? "online" : it->second;
+  const std::string role = network.empty() ? named : network;
   if (role != "online" && role != "target" && role != kEmaRole) {
-    return InvalidArgumentError(path + ": checkpoint names eval network '" + role +
-                                "' (expected online, target or " + kEmaRole + ")");
+    return InvalidArgumentError(path + ": " +
+                                (network.empty() ? "checkpoint names eval network '"
+                                                 : "--network '") +
+                                role + "' (expected online, target or " + kEmaRole + ")");
   }
+  std::string roles;
   for (std::size_t i = 0; i < state.networks.size(); ++i) {
     if (state.networks[i].role == role) {
       out.network = i;
       return out;
     }
+    roles += (roles.empty() ? "" : ", ") + state.networks[i].role;
   }
-  return InvalidArgumentError(path + ": checkpoint has no '" + role + "' network");
+  return InvalidArgumentError(path + ": checkpoint has no '" + role + "' network (it has: " +
+                              roles + ")");
 }
 
 }  // namespace
@@ -189,8 +196,9 @@ StatusOr<std::unique_ptr<nn::ActorCritic>> ActorCriticFromWeights(
   return net;
 }
 
-StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind) {
-  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddqn"));
+StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind,
+                                                   const std::string& network) {
+  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddqn", network));
   StatusOr<std::unique_ptr<nn::QNetwork>> net = QNetworkFromWeights(e.state.networks[e.network]);
   if (!net.ok()) return net.status().WithContext(path);
   if (env::IsContinuous(kind) || (*net)->options().outputs != env::NumDiscreteActions(kind)) {
@@ -201,8 +209,9 @@ StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env:
       std::make_unique<QNetworkAgent>(std::move(net).value(), "dqn"));
 }
 
-StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind) {
-  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddpg"));
+StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind,
+                                                    const std::string& network) {
+  CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddpg", network));
   StatusOr<std::unique_ptr<nn::ActorCritic>> net =
       ActorCriticFromWeights(e.state.networks[e.network]);
   if (!net.ok()) return net.status().WithContext(path);

@@ -73,11 +73,16 @@ inline constexpr char kEvalNetworkKey[] = "eval_network";
 inline constexpr char kEmaRole[] = "ema";
 
 // Loads a learner checkpoint file (best.ckpt, ckpt-<step>.pb) and returns the greedy agent
-// of the network its extra[kEvalNetworkKey] names (the online one by default). Errors name
-// the file: unreadable/corrupt, wrong algorithm ("ddqn" for LoadDqnAgent, "ddpg" for
-// LoadDdpgAgent), an unknown or missing eval network, or a network that does not fit `kind`.
-StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind);
-StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind);
+// of the network its extra[kEvalNetworkKey] names (the online one by default), or, when
+// `network` is not empty, of the network with that role ("online", "target" or kEmaRole;
+// `camrl eval --network`), e.g. to look at the online network of a run that selected its
+// moving average. Errors name the file: unreadable/corrupt, wrong algorithm ("ddqn" for
+// LoadDqnAgent, "ddpg" for LoadDdpgAgent), an unknown or missing network (listing the roles
+// the file has), or a network that does not fit `kind`.
+StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env::EnvKind kind,
+                                                   const std::string& network = "");
+StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind,
+                                                    const std::string& network = "");
 
 }  // namespace camrl::learner
 

@@ -44,6 +44,7 @@ std::unique_ptr<Agent> MakeOracleAgent();
 struct AgentArgs {
   EnvKind kind = EnvKind::kDcs;
   std::string checkpoint;  // --checkpoint PATH (empty when not given)
+  std::string network;     // --network ROLE of a learner checkpoint (empty: the one it names)
   std::uint64_t seed = 0;  // --seed
 };
 using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;

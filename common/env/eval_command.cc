@@ -19,6 +19,7 @@ struct EvalArgs {
   std::string persons_train = "01-10";
   std::string persons_test = "11-15";
   std::string checkpoint;
+  std::string network;
   std::string reward = "hint";
   env::EvalOptions options;
   bool json = false;
@@ -35,12 +36,17 @@ Status RunEval(EvalArgs args) {
   auto persons = data::ParsePersonList(list);
   if (!persons.ok()) return persons.status().WithContext("--persons-" + args.split);
 
+  if (!args.network.empty() && args.agent != "dqn" && args.agent != "ddpg") {
+    return InvalidArgumentError("--network picks a network of a dqn or ddpg learner checkpoint; "
+                                "agent '" + args.agent + "' has none to pick");
+  }
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
   env::AgentArgs agent_args;
   agent_args.kind = kind;
   agent_args.checkpoint = args.checkpoint;
+  agent_args.network = args.network;
   agent_args.seed = args.options.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(args.agent, agent_args));
 
@@ -82,6 +88,9 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
   cmd->add_option("--agent", args->agent, "agent name (see below)")->capture_default_str();
   cmd->add_option("--checkpoint", args->checkpoint, "checkpoint file for a learned agent");
+  cmd->add_option("--network", args->network,
+                  "dqn/ddpg: which network of the learner checkpoint to evaluate: online | target | "
+                  "ema (default: the one the checkpoint names, i.e. the one model selection evaluated)");
   cmd->add_option("--split", args->split, "train | test")->capture_default_str();
   cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
       ->required();

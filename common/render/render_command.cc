@@ -25,6 +25,7 @@ struct RenderArgs {
   std::string env = "dcs";
   std::string agent;  // empty: dqn (dcs, ccs) / ddpg (ccs-cont) from --checkpoint
   std::string checkpoint;
+  std::string network;  // --network: a role of the learner checkpoint (empty: the one it names)
   int episodes = 3;
   std::string out;
   std::string data;
@@ -86,9 +87,14 @@ Status RunRender(RenderArgs a) {
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
   CAMRL_ASSIGN_OR_RETURN(std::string agent_name, AgentName(a, kind));
+  if (!a.network.empty() && agent_name != "dqn" && agent_name != "ddpg") {
+    return InvalidArgumentError("--network picks a network of a dqn or ddpg learner checkpoint; "
+                                "agent '" + agent_name + "' has none to pick");
+  }
   env::AgentArgs agent_args;
   agent_args.kind = kind;
   agent_args.checkpoint = a.checkpoint;
+  agent_args.network = a.network;
   agent_args.seed = a.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(agent_name, agent_args));
 
@@ -164,6 +170,9 @@ void AddRenderCommand(CLI::App& app) {
               registry.Help());
   cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
   cmd->add_option("--checkpoint", args->checkpoint, "trained agent: a run's best.ckpt or ckpt-<step>.pb");
+  cmd->add_option("--network", args->network,
+                  "dqn/ddpg: which network of the checkpoint: online | target | ema (default: the "
+                  "one it names, i.e. the one model selection evaluated)");
   cmd->add_option("--agent", args->agent, "agent name instead of the checkpoint's default (see below)");
   cmd->add_option("--episodes", args->episodes, "episodes to draw")->capture_default_str();
   cmd->add_option("--out", args->out, "output directory (created)")->required();
