@@ -57,21 +57,29 @@ class Builder {
     return e;
   }
 
-  // A row of `seeds` experiments "<id>-s<k>".
+  // A row of `seeds` experiments "<id>-s<k>", then `repeats - 1` more rounds of the same
+  // configs, "<id>-s<k>-r<j>" (so runs[0] stays seed 1's first run, the one figures draw).
   StatusOr<Row> Seeded(const std::string& label, const std::string& id, const std::string& base,
-                       const std::string& patch, int seeds, Pair train, Pair test, bool improvement = false) {
+                       const std::string& patch, int seeds, Pair train, Pair test, bool improvement = false,
+                       int repeats = 1) {
     Row r;
     r.label = label;
     r.improvement = improvement;
     r.paper_train = train;
     r.paper_test = test;
-    for (int s = 1; s <= seeds; ++s) {
-      CAMRL_ASSIGN_OR_RETURN(Experiment e, Make(id + "-s" + std::to_string(s), base, Trim(patch + " " + SeedPatch(s))));
-      r.env_kind = e.config.env().kind();
-      r.runs.push_back(std::move(e));
+    r.repeats = repeats;
+    for (int j = 1; j <= repeats; ++j) {
+      for (int s = 1; s <= seeds; ++s) {
+        const std::string run = id + "-s" + std::to_string(s) + (j == 1 ? "" : "-r" + std::to_string(j));
+        CAMRL_ASSIGN_OR_RETURN(Experiment e, Make(run, base, Trim(patch + " " + SeedPatch(s))));
+        r.env_kind = e.config.env().kind();
+        r.runs.push_back(std::move(e));
+      }
     }
     return r;
   }
+
+  const CatalogOptions& options() const { return o_; }
 
  private:
   const CatalogOptions& o_;
@@ -190,7 +198,9 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
           "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU, the last "
           "three also with the code's actor training the shared trunk, the last two in keras-rl's update "
           "order, the last with its unclipped noisy action); best "
-          "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed.",
+          "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed; the "
+          "authors'-code row runs each seed more than once (`--ddpg-code-runs`; the same seed does not "
+          "give the same run) and is the mean of all its runs.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
   CAMRL_ASSIGN_OR_RETURN(Row plain, b.Seeded("DDQN plain", "ccs-ddqn-plain", "ccs_plain.pbtxt", "", 1,
@@ -223,7 +233,8 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                          b.Seeded(kDdpgAuthorsCodeRow,
                                   "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",
                                   AuthorsCodeDdpg("actor_trains_trunk: true"),
-                                  seeds, {27.37, 11.66}, {24.27, 11.42}));
+                                  seeds, {27.37, 11.66}, {24.27, 11.42}, false,
+                                  b.options().ddpg_code_repeats));
   // keras-rl's DDPGAgent.backward, which the authors trained with, steps the critic before
   // it takes the actor's policy gradient (learner.critic_steps_first); camrl's default takes
   // both at the same parameters. This row adds that order to the one above.

@@ -44,7 +44,11 @@ struct Row {
   bool improvement = false;  // an extra row beyond the paper
   Pair paper_train, paper_test;
   std::string env_kind;      // "dcs", "ccs", "ccs-cont" (Stay / pose rows evaluate it)
-  std::vector<Experiment> runs;  // kRun: one per seed
+  // kRun: one per seed ("<id>-s<k>"), then, when repeats > 1, the same seeds' configs run
+  // again ("<id>-s<k>-r<j>", j = 2..repeats): a run is not a function of its seeds, since
+  // the actors and the learner interleave as the machine's load has them.
+  std::vector<Experiment> runs;
+  int repeats = 1;  // runs of each seed
 };
 
 struct Table {
@@ -62,6 +66,10 @@ struct CatalogOptions {
   // findings, and its top rows lie closer together than one seed resolves. Table 3: one.
   int table2_seeds = 3;
   int table3_seeds = 1;
+  // Runs of each seed of the authors'-code DDPG row (kDdpgAuthorsCodeRow), its mean taken
+  // over all of them. The same three seeds run again gave 41.32 / 18.93 px where the first
+  // runs gave 28.44 / 8.34 (docs/RESULTS.md), so one run per seed does not pin that row down.
+  int ddpg_code_repeats = 3;
 };
 
 // "table2" ... "table6", or "all" (the five in order). Loads and validates every base

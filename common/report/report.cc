@@ -443,8 +443,12 @@ std::string TableMarkdown(const Table& t, const std::map<std::string, Result>& r
     const Agg g = agg(label, false);
     if (row == nullptr || g.n == 0) return "- " + label + " vs the paper's train row: not run yet\n";
     const bool ok = g.ma <= row->paper_train.a && g.mb <= row->paper_train.b;
-    return "- " + label + " train " + F2(g.ma) + " / " + F2(g.mb) + " (" + std::to_string(g.n) +
-           " seed" + (g.n == 1 ? "" : "s") + ") vs the paper's " + PairCell(row->paper_train) + ": " +
+    const std::string count =
+        row->repeats > 1 && g.n == static_cast<int>(row->runs.size())
+            ? std::to_string(g.n / row->repeats) + " seeds x " + std::to_string(row->repeats) + " runs"
+            : std::to_string(g.n) + (row->repeats > 1 ? " run" : " seed") + (g.n == 1 ? "" : "s");
+    return "- " + label + " train " + F2(g.ma) + " / " + F2(g.mb) + " (" + count +
+           ") vs the paper's " + PairCell(row->paper_train) + ": " +
            (ok ? "at least as good" : "WORSE") + "\n";
   };
   if (t.target == "table2") {

@@ -77,6 +77,33 @@ TEST(CatalogTest, FaithfulRowsAreTheDeployConfigsUnchanged) {
   EXPECT_GE(improvements, 1);
 }
 
+// The authors'-code DDPG row runs each seed again (--ddpg-code-runs): the same configs under
+// new ids after the first round, so the first round and the figures' run keep their names.
+TEST(CatalogTest, AuthorsCodeDdpgRowRunsEachSeedAgain) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Row& code = FindRow(t5->front(), kDdpgAuthorsCodeRow);
+  EXPECT_EQ(code.repeats, 3);
+  ASSERT_EQ(code.runs.size(), 9u);
+  EXPECT_EQ(code.runs[0].id, "ccs-ddpg-hint-code-s1");
+  EXPECT_EQ(code.runs[2].id, "ccs-ddpg-hint-code-s3");
+  EXPECT_EQ(code.runs[3].id, "ccs-ddpg-hint-code-s1-r2");
+  EXPECT_EQ(code.runs[8].id, "ccs-ddpg-hint-code-s3-r3");
+  for (int i = 3; i < 9; ++i) {  // the first round's configs, renamed
+    ExperimentConfig again = code.runs[i].config;
+    again.set_name(code.runs[i % 3].id);
+    EXPECT_EQ(config::ToText(again), config::ToText(code.runs[i % 3].config)) << code.runs[i].id;
+  }
+  // The other rows, faithful or not, keep one run per seed.
+  EXPECT_EQ(FindRow(t5->front(), "DDQN hint").runs.size(), 3u);
+  EXPECT_EQ(FindRow(t5->front(), "DDPG hint").runs.size(), 3u);
+  CatalogOptions once = Options();
+  once.ddpg_code_repeats = 1;
+  auto t5once = Catalog("table5", once);
+  ASSERT_TRUE(t5once.ok());
+  EXPECT_EQ(FindRow(t5once->front(), kDdpgAuthorsCodeRow).runs.size(), 3u);
+}
+
 TEST(CatalogTest, ShortRunsAndSweepValues) {
   auto t2 = Catalog("table2", Options());
   ASSERT_TRUE(t2.ok()) << t2.status().message();
@@ -279,6 +306,14 @@ TEST(TableMarkdownTest, Table5FindingsCheckEveryFaithfulDdpgRow) {
     results["ccs-ddpg-hint-code" + k] = Finished(25, 8);
   }
   ReportContext ctx{"../shared/hpid", "01-10", "11-15", false, "camrl reproduce table5"};
+  // The authors'-code row's second and third runs of each seed are still to come: the
+  // finding counts runs, not seeds.
+  EXPECT_NE(TableMarkdown(t, results, ctx).find("the shared trunk train 25.00 / 8.00 (3 runs) vs"),
+            std::string::npos);
+  for (int s = 1; s <= 3; ++s) {
+    results["ccs-ddpg-hint-code-s" + std::to_string(s) + "-r2"] = Finished(34, 14);
+    results["ccs-ddpg-hint-code-s" + std::to_string(s) + "-r3"] = Finished(28, 8);
+  }
   const std::string md = TableMarkdown(t, results, ctx);
   EXPECT_NE(md.find("row \"DDPG hint\": does NOT hold"), std::string::npos) << md;
   EXPECT_NE(md.find(std::string("row \"") + kDdpgAuthorsCodeRow + "\": holds"),
@@ -291,8 +326,8 @@ TEST(TableMarkdownTest, Table5FindingsCheckEveryFaithfulDdpgRow) {
   EXPECT_NE(md.find("- DDPG hint train 70.00 / 27.00 (3 seeds) vs the paper's 27.37 / 11.66: WORSE"),
             std::string::npos)
       << md;
-  EXPECT_NE(md.find("the shared trunk train 25.00 / 8.00 (3 seeds) vs the paper's 27.37 / 11.66: at "
-                    "least as good"),
+  EXPECT_NE(md.find("the shared trunk train 29.00 / 10.00 (3 seeds x 3 runs) vs the paper's 27.37 / "
+                    "11.66: WORSE"),
             std::string::npos)
       << md;
   // Improvement rows are not faithful readings.

@@ -177,6 +177,11 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--table3-seeds", a->catalog.table3_seeds, "seeds of every Table 3 (a_p, a_r) row")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
+  cmd->add_option("--ddpg-code-runs", a->catalog.ddpg_code_repeats,
+                  "runs of each seed of Table 5's authors'-code DDPG row (the same seed does not give "
+                  "the same run; the row is the mean of all of them)")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 10));
   cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
       ->capture_default_str()
       ->check(CLI::Range(0, 230));
