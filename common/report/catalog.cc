@@ -265,6 +265,15 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs", seeds));
     t.rows.push_back(std::move(r));
   }
+  // The two DDQN changes that beat every faithful CCS seed on both numbers, together:
+  // random-shift augmentation (training) and the 10,000-update moving average (evaluation
+  // only). CCS only: on DCS the errors are already below one degree. The hint rows' seeds.
+  CAMRL_ASSIGN_OR_RETURN(Row augment_ema,
+                         b.Seeded("DDQN hint + random-shift augmentation (DrQ), evaluating a 10,000-update "
+                                  "moving average",
+                                  "ccs-ddqn-hint-augment-ema", "ccs_hint_augment.pbtxt",
+                                  "learner { eval_ema_tau: 0.0001 }", seeds, {}, {}, true));
+  t.rows.push_back(std::move(augment_ema));
   // DDPG's own improvement: TD3's three changes (twin critics, target-policy smoothing,
   // delayed actor steps) on the faithful DDPG config, same budget and noise schedule.
   CAMRL_ASSIGN_OR_RETURN(Row td3, b.Seeded("DDPG hint + TD3 (twin critics, target smoothing, delayed actor)",

@@ -104,6 +104,26 @@ TEST(CatalogTest, AuthorsCodeDdpgRowRunsEachSeedAgain) {
   EXPECT_EQ(FindRow(t5once->front(), kDdpgAuthorsCodeRow).runs.size(), 3u);
 }
 
+// The CCS-only combination of the two best DDQN changes: the augmentation config plus the
+// moving average, with the hint rows' three seeds.
+TEST(CatalogTest, AugmentationWithTheMovingAverageIsACcsRowOfThreeSeeds) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Row& combined = FindRow(t5->front(),
+                                "DDQN hint + random-shift augmentation (DrQ), evaluating a 10,000-update "
+                                "moving average");
+  EXPECT_TRUE(combined.improvement);
+  ASSERT_EQ(combined.runs.size(), 3u);
+  EXPECT_EQ(combined.runs[2].id, "ccs-ddqn-hint-augment-ema-s3");
+  EXPECT_EQ(combined.runs[0].config.learner().augment(), "shift");
+  EXPECT_FLOAT_EQ(combined.runs[0].config.learner().eval_ema_tau(), 1e-4f);
+  auto t4 = Catalog("table4", Options());
+  ASSERT_TRUE(t4.ok());
+  for (const Row& r : t4->front().rows) {  // not a Table 4 row: DCS is below a degree already
+    EXPECT_EQ(r.label.find("augmentation (DrQ), evaluating"), std::string::npos) << r.label;
+  }
+}
+
 TEST(CatalogTest, ShortRunsAndSweepValues) {
   auto t2 = Catalog("table2", Options());
   ASSERT_TRUE(t2.ok()) << t2.status().message();
