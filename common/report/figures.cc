@@ -62,7 +62,10 @@ Status QFigure(const Table& t, const RunnerOptions& o, const std::vector<std::st
   for (const std::string& label : labels) {
     const Row* row = FindRow(t, label);
     if (row == nullptr) continue;
-    for (const Experiment& e : row->runs) {
+    // One run per seed: a row's further rounds of the same seeds (Row::repeats) are left out.
+    const std::size_t first_round = row->runs.size() / static_cast<std::size_t>(std::max(1, row->repeats));
+    for (std::size_t i = 0; i < first_round; ++i) {
+      const Experiment& e = row->runs[i];
       if (!Finished(o, e)) continue;
       auto s = tb::ReadMetricsCsv(RunDir(o, e) + "/metrics.csv");
       if (!s.ok()) return s.status();

@@ -85,7 +85,23 @@ int TextWidth(const std::string& s, double scale = 0.4) {
 // One panel: frame, ticks with labels, grid, curves, legend. Log y uses log10 values.
 void DrawPanel(cv::Mat* img, cv::Rect area, const std::string& title, double x_lo, double x_hi,
                const std::vector<Curve>& curves, bool allow_log) {
-  const cv::Rect plot(area.x + 70, area.y + 25, area.width - 110, area.height - 55);
+  // Legend entries fill rows as wide as the plot, under the title; the plot starts below them.
+  const int plot_x = area.x + 70, plot_w = area.width - 110, row_h = 15;
+  std::vector<std::vector<const Curve*>> legend(1);
+  int row_w = 0;
+  for (const Curve& c : curves) {
+    if (c.name.empty()) continue;
+    const int entry = TextWidth(c.name) + 30;
+    if (row_w > 0 && row_w + entry > plot_w) {
+      legend.emplace_back();
+      row_w = 0;
+    }
+    legend.back().push_back(&c);
+    row_w += entry;
+  }
+  const int legend_rows = legend.front().empty() ? 0 : static_cast<int>(legend.size());
+  const cv::Rect plot(plot_x, area.y + 25 + legend_rows * row_h, plot_w,
+                      area.height - 55 - legend_rows * row_h);
   Text(img, title, cv::Point(plot.x, area.y + 16), 0.5);
   cv::rectangle(*img, plot, cv::Scalar(0, 0, 0), 1);
   double y_lo = INFINITY, y_hi = -INFINITY;
@@ -141,18 +157,20 @@ void DrawPanel(cv::Mat* img, cv::Rect area, const std::string& title, double x_l
     Text(img, Label(v), {x - TextWidth(Label(v)) / 2, plot.y + plot.height + 17});
   }
   cv::rectangle(*img, plot, cv::Scalar(0, 0, 0), 1);
-  int legend_x = plot.x + plot.width;
   for (const Curve& c : curves) {
     std::vector<cv::Point> pts;
     for (std::size_t i = 0; i < c.x->size(); ++i) pts.emplace_back(px((*c.x)[i]), py((*c.y)[i]));
     if (pts.size() == 1) cv::circle(*img, pts[0], 3, c.color, cv::FILLED, cv::LINE_8);
     if (pts.size() > 1) cv::polylines(*img, pts, false, c.color, 2, cv::LINE_8);
   }
-  for (auto it = curves.rbegin(); it != curves.rend(); ++it) {  // legend, right-aligned
-    if (it->name.empty()) continue;
-    legend_x -= TextWidth(it->name) + 30;
-    cv::line(*img, {legend_x, area.y + 12}, {legend_x + 18, area.y + 12}, it->color, 2);
-    Text(img, it->name, {legend_x + 22, area.y + 16});
+  for (int r = 0; r < legend_rows; ++r) {
+    int x = plot.x;
+    const int y = area.y + 16 + (r + 1) * row_h;
+    for (const Curve* c : legend[r]) {
+      cv::line(*img, {x, y - 4}, {x + 18, y - 4}, c->color, 2);
+      Text(img, c->name, {x + 22, y});
+      x += TextWidth(c->name) + 30;
+    }
   }
 }
 
@@ -236,11 +254,15 @@ StatusOr<MetricsSeries> ReadMetricsCsv(const std::string& path) {
 Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& title,
                       const std::string& path) {
   if (panels.empty()) return InvalidArgumentError(path + ": nothing to plot (no panels)");
-  static const cv::Scalar kColors[] = {{0, 0, 220},   {220, 0, 160}, {200, 80, 0}, {0, 140, 0},
-                                       {0, 140, 200}, {120, 120, 0}, {90, 90, 90}, {0, 90, 160}};
+  static const cv::Scalar kColors[] = {{0, 0, 220},   {220, 0, 160}, {200, 80, 0},   {0, 140, 0},
+                                       {0, 140, 200}, {120, 120, 0}, {90, 90, 90},   {0, 90, 160},
+                                       {160, 0, 0},   {0, 200, 120}, {150, 60, 200}, {40, 40, 130}};
+  constexpr int kNumColors = sizeof(kColors) / sizeof(kColors[0]);
   const int w = 1000, panel_h = 300, top = 36;
   cv::Mat img(top + static_cast<int>(panels.size()) * panel_h, w, CV_8UC3, cv::Scalar(255, 255, 255));
-  Text(&img, title, {12, 24}, 0.6);
+  double title_scale = 0.6;  // smaller, down to 0.35, until the title fits the width
+  while (title_scale > 0.35 && TextWidth(title, title_scale) > w - 24) title_scale -= 0.05;
+  Text(&img, title, {12, 24}, title_scale);
   double x_lo = 0, x_hi = -INFINITY;
   for (const PlotPanel& p : panels) {
     for (const PlotCurve& c : p.curves) {
@@ -260,7 +282,7 @@ Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& t
         if (std::isfinite(c.x[j]) && std::isfinite(c.y[j])) xs.push_back(c.x[j]), ys.push_back(c.y[j]);
       }
       const cv::Scalar color =
-          c.bgr < 0 ? kColors[k % 8]
+          c.bgr < 0 ? kColors[k % kNumColors]
                     : cv::Scalar((c.bgr >> 16) & 0xff, (c.bgr >> 8) & 0xff, c.bgr & 0xff);
       curves.push_back({&xs, &ys, color, c.name});
     }

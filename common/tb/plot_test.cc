@@ -94,6 +94,35 @@ TEST(WritePlotPngTest, DrawsCurvesInTheirColoursIntoAReadablePng) {
   EXPECT_GT(a_px, 60);
 }
 
+// A panel with more legend entries than one line holds wraps them into rows: every entry's
+// swatch is drawn (in its own colour; the palette has 12), none is pushed off the image.
+TEST(WritePanelsPngTest, ACrowdedLegendWrapsAndKeepsEveryEntry) {
+  PlotPanel panel{"twelve runs", {}, false};
+  panel.curves.push_back({"", {0, 1, 2}, {1, 2, 3}, -1});  // the only curve with points
+  for (int k = 1; k < 12; ++k) {
+    panel.curves.push_back({"ccs-ddpg-hint-code-s" + std::to_string(k) + "-r3", {}, {}, -1});
+  }
+  const std::string path =
+      (fs::temp_directory_path() / ("camrl_legend_" + std::to_string(::getpid()) + ".png")).string();
+  ASSERT_TRUE(WritePanelsPng({panel}, "a title long enough to need a smaller font to fit in the "
+                                      "figure's width of one thousand pixels, which it would overrun",
+                             path)
+                  .ok());
+  cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
+  fs::remove(path);
+  ASSERT_FALSE(img.empty());
+  const cv::Vec3b palette[] = {{220, 0, 160}, {200, 80, 0},   {0, 140, 0},    {0, 140, 200},
+                               {120, 120, 0}, {90, 90, 90},   {0, 90, 160},   {160, 0, 0},
+                               {0, 200, 120}, {150, 60, 200}, {40, 40, 130}};  // entries 1-11
+  for (const cv::Vec3b& colour : palette) {
+    int n = 0;
+    for (int y = 0; y < img.rows; ++y) {
+      for (int x = 0; x < img.cols; ++x) n += img.at<cv::Vec3b>(y, x) == colour;
+    }
+    EXPECT_GE(n, 30) << "legend swatch of colour " << colour;
+  }
+}
+
 TEST(ParseMetricsCsvTest, ReadsTheOptionalFinalErrorAndEpisodeRewardColumns) {
   const std::string header =
       "update,loss,mean_q,eval_a,eval_b,eval_mean_final_error,eval_mean_episode_reward\n";
