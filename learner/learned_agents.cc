@@ -32,11 +32,7 @@ void AddLearnedAgents(AgentRegistry* registry) {
                 "pose CNN from --checkpoint (camrl train-pose) + one grid step toward frontal (dcs)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "pose-regression"));
-                  if (!args.network.empty()) {
-                    return InvalidArgumentError(
-                        "--network picks a network of a dqn or ddpg learner checkpoint; a "
-                        "pose-regression checkpoint has one network");
-                  }
+                  CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "pose-regression"));
                   return learner::LoadPoseRegressionAgent(path, args.kind);
                 });
 }

@@ -74,11 +74,23 @@ std::string AgentRegistry::Help() const {
   return out;
 }
 
+Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent) {
+  if (args.network.empty()) return Status::Ok();
+  return InvalidArgumentError("--network picks a network of a dqn or ddpg learner checkpoint; agent '" +
+                              agent + "' has none to pick");
+}
+
 void AddBuiltinAgents(AgentRegistry* registry) {
   registry->Add("stay", "never moves (the paper's Stay baseline)",
-                [](const AgentArgs&) -> StatusOr<std::unique_ptr<Agent>> { return MakeStayAgent(); });
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "stay"));
+                  return MakeStayAgent();
+                });
   registry->Add("oracle", "greedy on the true error (an upper bound; uses the true state)",
-                [](const AgentArgs&) -> StatusOr<std::unique_ptr<Agent>> { return MakeOracleAgent(); });
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "oracle"));
+                  return MakeOracleAgent();
+                });
 }
 
 }  // namespace camrl::env

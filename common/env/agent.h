@@ -47,6 +47,9 @@ struct AgentArgs {
   std::string network;     // --network ROLE of a learner checkpoint (empty: the one it names)
   std::uint64_t seed = 0;  // --seed
 };
+// For the factory of an agent that loads no learner checkpoint: InvalidArgument when
+// args.network (`--network`) is set, since `agent` has no network to pick.
+Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent);
 using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;
 
 // The agents a command offers, by name. Not a global: a command builds its own.

@@ -36,10 +36,6 @@ Status RunEval(EvalArgs args) {
   auto persons = data::ParsePersonList(list);
   if (!persons.ok()) return persons.status().WithContext("--persons-" + args.split);
 
-  if (!args.network.empty() && args.agent != "dqn" && args.agent != "ddpg") {
-    return InvalidArgumentError("--network picks a network of a dqn or ddpg learner checkpoint; "
-                                "agent '" + args.agent + "' has none to pick");
-  }
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);

@@ -87,10 +87,6 @@ Status RunRender(RenderArgs a) {
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
   CAMRL_ASSIGN_OR_RETURN(std::string agent_name, AgentName(a, kind));
-  if (!a.network.empty() && agent_name != "dqn" && agent_name != "ddpg") {
-    return InvalidArgumentError("--network picks a network of a dqn or ddpg learner checkpoint; "
-                                "agent '" + agent_name + "' has none to pick");
-  }
   env::AgentArgs agent_args;
   agent_args.kind = kind;
   agent_args.checkpoint = a.checkpoint;
