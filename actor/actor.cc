@@ -146,6 +146,28 @@ class LedgerFile {
   char state_ = 'r';
 };
 
+// run.lockstep: waits until the policy holds weights newer than `acted_with`, the version
+// the previous step used, taking them with `poll` (which loads and counts rejects). False
+// on timeout or cancel. Adds the time spent to *waited_s.
+template <typename Poll>
+bool WaitForLockstepWeights(const ActorOptions& o, std::uint64_t acted_with, const std::atomic<bool>* cancel,
+                            const Poll& poll, const transport::WeightsSubscriber& weights,
+                            const ActorPolicy& policy, double* waited_s) {
+  const auto start = Clock::now();
+  bool ok = false;
+  for (;;) {
+    poll();
+    if (policy.version() > acted_with) {
+      ok = true;
+      break;
+    }
+    if (cancel->load() || Seconds(Clock::now() - start) >= o.lockstep_timeout_s) break;
+    weights.WaitForNewer(policy.version(), std::chrono::milliseconds(50));
+  }
+  *waited_s += Seconds(Clock::now() - start);
+  return ok;
+}
+
 }  // namespace
 
 StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, std::uint32_t id,
@@ -171,6 +193,9 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");
   CAMRL_ASSIGN_OR_RETURN(o.trunk, TrunkOptionsFromConfig(config.learner()));
   o.exploration = config.actor();
+  o.lockstep = config.run().lockstep();
+  o.lockstep_warmup = config.replay().min_size_to_sample();
+  o.lockstep_timeout_s = config.actor().lockstep_timeout_s();
   return o;
 }
 
@@ -283,6 +308,12 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       std::fflush(stdout);
     }
   }
+  // Lockstep counts its schedule from here on its own steps: the replay's reports arrive
+  // whenever they do, and a schedule read from them would differ between two runs.
+  const std::uint64_t lockstep_offset = o.lockstep ? global.Estimate(0) : 0;
+  bool lockstep = o.lockstep;     // until a wait times out
+  std::uint64_t acted_with = 0;  // weights version of the previous step
+  double lockstep_wait_s = 0;
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
   EpisodeWindow window;
   ActorSummary s;
@@ -320,6 +351,8 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"write_timeouts", double(wc.write_timeouts)},
         {"flow_blocked_s", flow->counters().blocked_ns * 1e-9},
         {"first_weights_s", first_weights_s},
+        {"lockstep_wait_s", lockstep_wait_s},
+        {"lockstep_timeouts", double(s.lockstep_timeouts)},
         {"final", final ? 1.0 : 0.0},
     });
     if (!st.ok() && !o.quiet) std::fprintf(stderr, "actor %u: stats: %s\n", o.id, st.ToString().c_str());
@@ -331,12 +364,25 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       weights->WaitForNewer(0, std::chrono::milliseconds(100));
       continue;
     }
+    if (lockstep && s.env_steps >= o.lockstep_warmup && !WaitForLockstepWeights(o, acted_with, &cancel, poll_weights,
+                                                                                *weights, *policy, &lockstep_wait_s)) {
+      if (cancel.load()) break;
+      // A replay restarted without its snapshot needs min_size_to_sample inserts before the
+      // learner can update again: waiting on every step would stall the run, so this actor
+      // leaves lock-step for the rest of its life (the replay's rate limiter still paces it).
+      ++s.lockstep_timeouts;
+      lockstep = false;
+      std::fprintf(stderr,
+                   "actor %u: warning: no weights newer than v%llu within %.0f s (actor.lockstep_timeout_s); "
+                   "leaving lock-step: this run is no longer a function of its seeds\n",
+                   o.id, (unsigned long long)acted_with, o.lockstep_timeout_s);
+    }
     auto now = Clock::now();
     if (Seconds(now - last_replay_poll) >= 0.25) {
       last_replay_poll = now;
       read_global(s.env_steps);
     }
-    const std::uint64_t g = global.Estimate(s.env_steps);
+    const std::uint64_t g = lockstep ? lockstep_offset + s.env_steps : global.Estimate(s.env_steps);
     if (continuous) {
       exploration = LinearSchedule(x.noise_start(), x.noise_end(), x.noise_steps(), g);
     } else if (x.apex_epsilon()) {
@@ -346,6 +392,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     }
 
     policy->Act(frames.data(), n, exploration, actions.data());
+    acted_with = policy->version();
     vec->Step(actions.data(), {frames.data(), nullptr, nullptr},
               {results.data(), nullptr, final_frames.data()});
     ++batch_steps;
@@ -408,10 +455,13 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   if (ledger) ledger->Finish(fs.ok() && failure.ok());
   publish(true);
   std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
-              "weights_version=%llu weights_rejected=%llu\n",
+              "weights_version=%llu weights_rejected=%llu%s\n",
               o.id, (unsigned long long)s.env_steps, (unsigned long long)s.episodes,
               (unsigned long long)s.chunks_written, (unsigned long long)s.weights_version,
-              (unsigned long long)s.weights_rejected);
+              (unsigned long long)s.weights_rejected,
+              o.lockstep ? (" lockstep_wait_s=" + std::to_string(lockstep_wait_s) +
+                            " lockstep_timeouts=" + std::to_string(s.lockstep_timeouts)).c_str()
+                         : "");
   std::fflush(stdout);
   if (summary != nullptr) *summary = s;
   return failure;

@@ -17,7 +17,9 @@
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
 // global_steps, chunks_written, write_timeouts, flow_blocked_s (time waiting for the
 // replay's credit), first_weights_s (seconds from subscribing
-// to the first weights loaded; -1 before), final (1 in the last publication).
+// to the first weights loaded; -1 before), lockstep_wait_s and lockstep_timeouts (run.lockstep:
+// time spent waiting for the learner's next weights, and waits that gave up), final (1 in
+// the last publication).
 #ifndef CAMRL_ACTOR_ACTOR_H_
 #define CAMRL_ACTOR_ACTOR_H_
 
@@ -57,6 +59,14 @@ struct ActorOptions {
   // At start, wait up to this long for the replay's (or learner's) step count, so that a
   // restarted actor continues the exploration schedule instead of restarting it.
   double wait_for_global_step_s = 3.0;
+  // run.lockstep: once this actor has taken lockstep_warmup steps (the replay's
+  // min_size_to_sample), every step waits, up to lockstep_timeout_s, for weights newer
+  // than the previous step's; the exploration schedule then counts this actor's own steps
+  // (plus the global step found at start) rather than the replay's periodic reports. The
+  // first wait that times out ends lock-step for this actor (counted, and warned once).
+  bool lockstep = false;
+  std::uint64_t lockstep_warmup = 500;
+  double lockstep_timeout_s = 300;
 };
 
 // Reads actor.*, env.*, replay.chunk_length and learner.{activation,regularisation}.
@@ -71,6 +81,7 @@ struct ActorSummary {
   std::uint64_t chunks_written = 0;
   std::uint64_t weights_version = 0;
   std::uint64_t weights_rejected = 0;
+  std::uint64_t lockstep_timeouts = 0;  // lockstep waits that gave up (see ActorOptions)
 };
 
 // Runs until a stop arrives on the control topic or *stop becomes true (e.g. set by a

@@ -14,11 +14,14 @@ camrl_add_test(distributed_test SOURCES distributed_test.cc
 target_compile_definitions(distributed_test PRIVATE
   CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 camrl_add_test(clean_stop_test SOURCES clean_stop_test.cc LIBS camrl_test_harness LABELS multiprocess)
+# run.lockstep (DDS domain 214).
+camrl_add_test(lockstep_test SOURCES lockstep_test.cc LIBS camrl_test_harness LABELS multiprocess)
 
 if(CAMRL_BUILD_TESTS)
   # The processes under test must be built with the tests.
   add_dependencies(distributed_test camrl camrl_test_rogue)
   add_dependencies(clean_stop_test camrl)
+  add_dependencies(lockstep_test camrl)
 endif()
 
 # Unit tests of `camrl run`'s plan and progress line (sources beside the code in common/cli;

@@ -189,6 +189,35 @@ Status ValidateActor(const ExperimentConfig& c) {
   return Status::Ok();
 }
 
+// run.lockstep holds only when every stage hands over one step at a time: one actor with
+// one env, chunks of one step, one update per insert with no slack, every update
+// published and polled. Names each setting that differs, so one edit fixes them all.
+Status ValidateLockstep(const ExperimentConfig& c) {
+  const double batch = c.learner().batch();
+  std::vector<std::string> wrong;
+  auto need = [&](bool ok, const std::string& field, const std::string& want, const std::string& got) {
+    if (!ok) wrong.push_back(field + " " + want + " (it is " + got + ")");
+  };
+  need(c.run().actors() == 1, "run.actors", "1", std::to_string(c.run().actors()));
+  need(c.actor().num_envs() == 1, "actor.num_envs", "1", std::to_string(c.actor().num_envs()));
+  need(c.replay().chunk_length() == 1, "replay.chunk_length", "1", std::to_string(c.replay().chunk_length()));
+  need(c.replay().samples_per_insert() == batch, "replay.samples_per_insert", Num(batch) + " (learner.batch)",
+       Num(c.replay().samples_per_insert()));
+  need(c.replay().error_buffer() == batch, "replay.error_buffer", Num(batch) + " (learner.batch)",
+       Num(c.replay().error_buffer()));
+  need(c.learner().publish_weights_every() == 1, "learner.publish_weights_every", "1",
+       std::to_string(c.learner().publish_weights_every()));
+  need(c.learner().requests_in_flight() == 1, "learner.requests_in_flight", "1",
+       std::to_string(c.learner().requests_in_flight()));
+  need(c.actor().weights_poll_every() == 1, "actor.weights_poll_every", "1",
+       std::to_string(c.actor().weights_poll_every()));
+  need(!c.actor().act_before_weights(), "actor.act_before_weights", "false", "true");
+  if (wrong.empty()) return Status::Ok();
+  std::string list;
+  for (const std::string& w : wrong) list += (list.empty() ? "" : "; ") + w;
+  return Field("run.lockstep", "true needs " + list);
+}
+
 }  // namespace
 
 std::vector<int> TrainPersons(const ExperimentConfig& c) {
@@ -259,6 +288,8 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   CAMRL_RETURN_IF_ERROR(CheckRange("run.restart_backoff_s", r.restart_backoff_s(), 0, 3600));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.stop_timeout_s", r.stop_timeout_s(), 0, 3600, true));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.progress_every_s", r.progress_every_s(), 0, 3600, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("actor.lockstep_timeout_s", c.actor().lockstep_timeout_s(), 0, 86400, true));
+  if (r.lockstep()) CAMRL_RETURN_IF_ERROR(ValidateLockstep(c));
 
   const SecurityConfig& sec = c.security();
   if (sec.enabled()) {

@@ -177,6 +177,31 @@ TEST(ConfigTest, UnclippedNoisyActionIsOnlyForTheContinuousCcs) {
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+// A lockstep config that holds, with `extra` text appended inside each section.
+std::string LockstepConfig(const std::string& replay = "", const std::string& learner = "",
+                           const std::string& actor = "", const std::string& run = "") {
+  return "replay { chunk_length: 1 error_buffer: 32 " + replay + " } learner { requests_in_flight: 1 " + learner +
+         " } actor { act_before_weights: false " + actor + " } run { lockstep: true " + run + " }";
+}
+TEST(ConfigTest, LockstepNamesEverySettingThatWouldLetTheSidesDrift) {
+  EXPECT_FALSE(ParseConfig(kMinimal, "mem")->run().lockstep());
+  auto c = ParseConfig(std::string(kMinimal) + "run { lockstep: true }", "mem");
+  ASSERT_FALSE(c.ok());
+  for (const char* field : {"run.lockstep", "replay.chunk_length 1 (it is 10)", "replay.error_buffer 32",
+                            "learner.requests_in_flight 1 (it is 2)", "actor.act_before_weights false"}) {
+    EXPECT_NE(c.status().message().find(field), std::string::npos) << field << ": " << c.status().message();
+  }
+  auto good = ParseConfig(std::string(kMinimal) + LockstepConfig(), "mem");
+  EXPECT_TRUE(good.ok()) << good.status().ToString();
+  ExpectInvalid(LockstepConfig("", "", "", "actors: 2"), "run.actors 1 (it is 2)");
+  ExpectInvalid(LockstepConfig("", "", "num_envs: 4"), "actor.num_envs 1 (it is 4)");
+  ExpectInvalid(LockstepConfig("samples_per_insert: 16"), "replay.samples_per_insert 32");
+  ExpectInvalid(LockstepConfig("", "publish_weights_every: 5"), "learner.publish_weights_every 1 (it is 5)");
+  ExpectInvalid(LockstepConfig("", "", "weights_poll_every: 3"), "actor.weights_poll_every 1 (it is 3)");
+  ExpectInvalid(LockstepConfig("", "", "lockstep_timeout_s: 0"), "actor.lockstep_timeout_s");
+  // Off, none of it is asked for.
+  EXPECT_TRUE(ParseConfig(std::string(kMinimal) + "run { actors: 2 } replay { chunk_length: 5 }", "mem").ok());
+}
 TEST(ConfigTest, RejectsUnknownAugmentAndBadPad) {
   ExpectInvalid("learner { augment: \"crop\" }", "learner.augment");
   ExpectInvalid("learner { augment: \"shift\" augment_pad: 0 }", "learner.augment_pad");
