@@ -182,6 +182,30 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
                                                {0.90, 3.42}, {10.47, 8.31}));
   CAMRL_ASSIGN_OR_RETURN(Row hint, b.Seeded("DDQN hint", "dcs-ddqn-hint", "dcs_hint.pbtxt", "", seeds,
                                             {0.69, 0.72}, {7.17, 3.69}));
+  // keras-rl's fit() is one loop: an env step, then an update on a replay that holds it,
+  // and the next action from the updated weights. camrl's actor and learner overlap and
+  // drift by up to error_buffer / batch = 64 steps, however the load has them, which is why
+  // the rows above do not repeat. run.lockstep makes them take turns as that loop does
+  // (lockstep_test); a run is then a function of its seeds, so these rows run each seed once.
+  const std::string lockstep =
+      " replay { chunk_length: 1 error_buffer: 32 } actor { act_before_weights: false%s } run { lockstep: true }";
+  auto with_lockstep = [&](const std::string& learner_extra, const std::string& actor_extra) {
+    std::string tail = lockstep;
+    tail.replace(tail.find("%s"), 2, actor_extra);
+    return AuthorsCodeDdpg("actor_trains_trunk: true requests_in_flight: 1" + learner_extra) + tail;
+  };
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_lockstep,
+                         b.Seeded("DDPG hint, the authors' code in keras-rl's lock-step loop: one update per env "
+                                  "step, each action from the newest weights",
+                                  "ccs-ddpg-hint-lockstep", "ccs_cont_hint.pbtxt", with_lockstep("", ""), seeds,
+                                  {27.37, 11.66}, {24.27, 11.42}));
+  // And every setting of keras-rl's DDPGAgent together: its order, its unclipped noise and
+  // its loop.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_keras_lockstep,
+                         b.Seeded("DDPG hint, the authors' code, keras-rl's order, unclipped noise and lock-step loop",
+                                  "ccs-ddpg-hint-keras-lockstep", "ccs_cont_hint.pbtxt",
+                                  with_lockstep(" critic_steps_first: true", " clip_noisy_action: false"), seeds,
+                                  {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -195,12 +219,14 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
 StatusOr<Table> Table5(Builder& b, int seeds) {
   Table t{"table5", "Table 5: CCS (camera control)", "position (px)", "zoom (px)",
           "DDQN on the discrete CCS and DDPG on the continuous CCS, 100,000 updates as the paper "
-          "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU, the last "
-          "three also with the code's actor training the shared trunk, the last two in keras-rl's update "
-          "order, the last with its unclipped noisy action); best "
+          "says (the authors'-code rows: DDPG with the code's gamma 0.1, 50,000 updates and ReLU; all but "
+          "the first of them also with the code's actor training the shared trunk, and some with more of "
+          "keras-rl's DDPGAgent, as their labels say: its update order, its unclipped noisy action, its "
+          "lock-step loop, `run { lockstep: true }`, in which actor and learner take turns and a run is a "
+          "function of its seeds); best "
           "train-split evaluation kept; hint rows are the mean of the seeds, the others one seed; the "
-          "authors'-code row runs each seed more than once (`--ddpg-code-runs`; the same seed does not "
-          "give the same run) and is the mean of all its runs.",
+          "authors'-code row runs each seed more than once (`--ddpg-code-runs`; without lock-step the "
+          "same seed does not give the same run) and is the mean of all its runs.",
           {}};
   t.rows.push_back(Baseline("Stay", RowKind::kStay, "ccs", {170.81, 39.61}, {166.33, 39.46}));
   CAMRL_ASSIGN_OR_RETURN(Row plain, b.Seeded("DDQN plain", "ccs-ddqn-plain", "ccs_plain.pbtxt", "", 1,
@@ -252,6 +278,30 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   AuthorsCodeDdpg("actor_trains_trunk: true critic_steps_first: true") +
                                       " actor { clip_noisy_action: false }",
                                   seeds, {27.37, 11.66}, {24.27, 11.42}));
+  // keras-rl's fit() is one loop: an env step, then an update on a replay that holds it,
+  // and the next action from the updated weights. camrl's actor and learner overlap and
+  // drift by up to error_buffer / batch = 64 steps, however the load has them, which is why
+  // the rows above do not repeat. run.lockstep makes them take turns as that loop does
+  // (lockstep_test); a run is then a function of its seeds, so these rows run each seed once.
+  const std::string lockstep =
+      " replay { chunk_length: 1 error_buffer: 32 } actor { act_before_weights: false%s } run { lockstep: true }";
+  auto with_lockstep = [&](const std::string& learner_extra, const std::string& actor_extra) {
+    std::string tail = lockstep;
+    tail.replace(tail.find("%s"), 2, actor_extra);
+    return AuthorsCodeDdpg("actor_trains_trunk: true requests_in_flight: 1" + learner_extra) + tail;
+  };
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_lockstep,
+                         b.Seeded("DDPG hint, the authors' code in keras-rl's lock-step loop: one update per env "
+                                  "step, each action from the newest weights",
+                                  "ccs-ddpg-hint-lockstep", "ccs_cont_hint.pbtxt", with_lockstep("", ""), seeds,
+                                  {27.37, 11.66}, {24.27, 11.42}));
+  // And every setting of keras-rl's DDPGAgent together: its order, its unclipped noise and
+  // its loop.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_keras_lockstep,
+                         b.Seeded("DDPG hint, the authors' code, keras-rl's order, unclipped noise and lock-step loop",
+                                  "ccs-ddpg-hint-keras-lockstep", "ccs_cont_hint.pbtxt",
+                                  with_lockstep(" critic_steps_first: true", " clip_noisy_action: false"), seeds,
+                                  {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -261,6 +311,8 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(ddpg_code_trunk));
   t.rows.push_back(std::move(ddpg_keras));
   t.rows.push_back(std::move(ddpg_unclipped));
+  t.rows.push_back(std::move(ddpg_lockstep));
+  t.rows.push_back(std::move(ddpg_keras_lockstep));
   for (const Improvement& imp : kImprovements) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs", seeds));
     t.rows.push_back(std::move(r));

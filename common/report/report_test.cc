@@ -104,6 +104,39 @@ TEST(CatalogTest, AuthorsCodeDdpgRowRunsEachSeedAgain) {
   EXPECT_EQ(FindRow(t5once->front(), kDdpgAuthorsCodeRow).runs.size(), 3u);
 }
 
+// The lock-step rows are the authors'-code row's configs (seed for seed) with only what
+// run.lockstep needs changed, and the second adds keras-rl's order and unclipped noise.
+TEST(CatalogTest, LockStepRowsChangeTheAuthorsCodeRowOnlyInTheLoop) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Row& code = FindRow(t5->front(), kDdpgAuthorsCodeRow);
+  const Row& lockstep = FindRow(t5->front(),
+                                "DDPG hint, the authors' code in keras-rl's lock-step loop: one update per env step, "
+                                "each action from the newest weights");
+  const Row& keras = FindRow(t5->front(), "DDPG hint, the authors' code, keras-rl's order, unclipped noise and "
+                                          "lock-step loop");
+  ASSERT_EQ(lockstep.runs.size(), 3u);  // one run per seed: a lock-step run does not need a second
+  ASSERT_EQ(keras.runs.size(), 3u);
+  EXPECT_EQ(lockstep.runs[1].id, "ccs-ddpg-hint-lockstep-s2");
+  EXPECT_EQ(keras.runs[2].id, "ccs-ddpg-hint-keras-lockstep-s3");
+  for (int i = 0; i < 3; ++i) {
+    ExperimentConfig expect = code.runs[i].config;
+    expect.mutable_replay()->set_chunk_length(1);
+    expect.mutable_replay()->set_error_buffer(32);
+    expect.mutable_learner()->set_requests_in_flight(1);
+    expect.mutable_actor()->set_act_before_weights(false);
+    expect.mutable_run()->set_lockstep(true);
+    expect.set_name(lockstep.runs[i].id);
+    EXPECT_EQ(config::ToText(lockstep.runs[i].config), config::ToText(expect));
+    expect.mutable_learner()->set_critic_steps_first(true);
+    expect.mutable_actor()->set_clip_noisy_action(false);
+    expect.set_name(keras.runs[i].id);
+    EXPECT_EQ(config::ToText(keras.runs[i].config), config::ToText(expect));
+  }
+  EXPECT_FALSE(lockstep.improvement);
+  EXPECT_FALSE(code.runs[0].config.run().lockstep());
+}
+
 // The CCS-only combination of the two best DDQN changes: the augmentation config plus the
 // moving average, with the hint rows' three seeds.
 TEST(CatalogTest, AugmentationWithTheMovingAverageIsACcsRowOfThreeSeeds) {
