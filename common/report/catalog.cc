@@ -182,30 +182,6 @@ StatusOr<Table> Table4(Builder& b, int seeds) {
                                                {0.90, 3.42}, {10.47, 8.31}));
   CAMRL_ASSIGN_OR_RETURN(Row hint, b.Seeded("DDQN hint", "dcs-ddqn-hint", "dcs_hint.pbtxt", "", seeds,
                                             {0.69, 0.72}, {7.17, 3.69}));
-  // keras-rl's fit() is one loop: an env step, then an update on a replay that holds it,
-  // and the next action from the updated weights. camrl's actor and learner overlap and
-  // drift by up to error_buffer / batch = 64 steps, however the load has them, which is why
-  // the rows above do not repeat. run.lockstep makes them take turns as that loop does
-  // (lockstep_test); a run is then a function of its seeds, so these rows run each seed once.
-  const std::string lockstep =
-      " replay { chunk_length: 1 error_buffer: 32 } actor { act_before_weights: false%s } run { lockstep: true }";
-  auto with_lockstep = [&](const std::string& learner_extra, const std::string& actor_extra) {
-    std::string tail = lockstep;
-    tail.replace(tail.find("%s"), 2, actor_extra);
-    return AuthorsCodeDdpg("actor_trains_trunk: true requests_in_flight: 1" + learner_extra) + tail;
-  };
-  CAMRL_ASSIGN_OR_RETURN(Row ddpg_lockstep,
-                         b.Seeded("DDPG hint, the authors' code in keras-rl's lock-step loop: one update per env "
-                                  "step, each action from the newest weights",
-                                  "ccs-ddpg-hint-lockstep", "ccs_cont_hint.pbtxt", with_lockstep("", ""), seeds,
-                                  {27.37, 11.66}, {24.27, 11.42}));
-  // And every setting of keras-rl's DDPGAgent together: its order, its unclipped noise and
-  // its loop.
-  CAMRL_ASSIGN_OR_RETURN(Row ddpg_keras_lockstep,
-                         b.Seeded("DDPG hint, the authors' code, keras-rl's order, unclipped noise and lock-step loop",
-                                  "ccs-ddpg-hint-keras-lockstep", "ccs_cont_hint.pbtxt",
-                                  with_lockstep(" critic_steps_first: true", " clip_noisy_action: false"), seeds,
-                                  {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -281,14 +257,13 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // keras-rl's fit() is one loop: an env step, then an update on a replay that holds it,
   // and the next action from the updated weights. camrl's actor and learner overlap and
   // drift by up to error_buffer / batch = 64 steps, however the load has them, which is why
-  // the rows above do not repeat. run.lockstep makes them take turns as that loop does
-  // (lockstep_test); a run is then a function of its seeds, so these rows run each seed once.
-  const std::string lockstep =
-      " replay { chunk_length: 1 error_buffer: 32 } actor { act_before_weights: false%s } run { lockstep: true }";
-  auto with_lockstep = [&](const std::string& learner_extra, const std::string& actor_extra) {
-    std::string tail = lockstep;
-    tail.replace(tail.find("%s"), 2, actor_extra);
-    return AuthorsCodeDdpg("actor_trains_trunk: true requests_in_flight: 1" + learner_extra) + tail;
+  // the authors'-code row above runs each seed more than once. run.lockstep makes them take
+  // turns as that loop does (lockstep_test); a run is then a function of its seeds, so
+  // these rows run each seed once.
+  auto with_lockstep = [](const std::string& learner_extra, const std::string& actor_extra) {
+    return AuthorsCodeDdpg("actor_trains_trunk: true requests_in_flight: 1" + learner_extra) +
+           " replay { chunk_length: 1 error_buffer: 32 } actor { act_before_weights: false" + actor_extra +
+           " } run { lockstep: true }";
   };
   CAMRL_ASSIGN_OR_RETURN(Row ddpg_lockstep,
                          b.Seeded("DDPG hint, the authors' code in keras-rl's lock-step loop: one update per env "
