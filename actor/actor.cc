@@ -352,7 +352,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"flow_blocked_s", flow->counters().blocked_ns * 1e-9},
         {"first_weights_s", first_weights_s},
         {"lockstep_wait_s", lockstep_wait_s},
-        {"lockstep_timeouts", double(s.lockstep_timeouts)},
+        {"lockstep_exits", double(s.lockstep_exits)},
         {"final", final ? 1.0 : 0.0},
     });
     if (!st.ok() && !o.quiet) std::fprintf(stderr, "actor %u: stats: %s\n", o.id, st.ToString().c_str());
@@ -370,12 +370,24 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       // A replay restarted without its snapshot needs min_size_to_sample inserts before the
       // learner can update again: waiting on every step would stall the run, so this actor
       // leaves lock-step for the rest of its life (the replay's rate limiter still paces it).
-      ++s.lockstep_timeouts;
+      ++s.lockstep_exits;
       lockstep = false;
       std::fprintf(stderr,
                    "actor %u: warning: no weights newer than v%llu within %.0f s (actor.lockstep_timeout_s); "
                    "leaving lock-step: this run is no longer a function of its seeds\n",
                    o.id, (unsigned long long)acted_with, o.lockstep_timeout_s);
+    }
+    // Weights from a restarted learner (those the wait above took, or the poll): it has lost
+    // the batch it was waiting for (the replay served it to the dead process), so it needs
+    // one more insert than lock-step would make. Leave lock-step now, not after a timeout.
+    if (lockstep && acted_with != 0 &&
+        (policy->version() >> transport::kWeightsLifeShift) != (acted_with >> transport::kWeightsLifeShift)) {
+      ++s.lockstep_exits;
+      lockstep = false;
+      std::fprintf(stderr,
+                   "actor %u: warning: the learner restarted (weights v%llu after v%llu); leaving lock-step: "
+                   "this run is no longer a function of its seeds\n",
+                   o.id, (unsigned long long)policy->version(), (unsigned long long)acted_with);
     }
     auto now = Clock::now();
     if (Seconds(now - last_replay_poll) >= 0.25) {
@@ -460,7 +472,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
               (unsigned long long)s.chunks_written, (unsigned long long)s.weights_version,
               (unsigned long long)s.weights_rejected,
               o.lockstep ? (" lockstep_wait_s=" + std::to_string(lockstep_wait_s) +
-                            " lockstep_timeouts=" + std::to_string(s.lockstep_timeouts)).c_str()
+                            " lockstep_exits=" + std::to_string(s.lockstep_exits)).c_str()
                          : "");
   std::fflush(stdout);
   if (summary != nullptr) *summary = s;

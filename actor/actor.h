@@ -17,9 +17,9 @@
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
 // global_steps, chunks_written, write_timeouts, flow_blocked_s (time waiting for the
 // replay's credit), first_weights_s (seconds from subscribing
-// to the first weights loaded; -1 before), lockstep_wait_s and lockstep_timeouts (run.lockstep:
-// time spent waiting for the learner's next weights, and waits that gave up), final (1 in
-// the last publication).
+// to the first weights loaded; -1 before), lockstep_wait_s and lockstep_exits (run.lockstep:
+// time spent waiting for the learner's next weights, and 1 once lock-step was left), final
+// (1 in the last publication).
 #ifndef CAMRL_ACTOR_ACTOR_H_
 #define CAMRL_ACTOR_ACTOR_H_
 
@@ -63,7 +63,8 @@ struct ActorOptions {
   // min_size_to_sample), every step waits, up to lockstep_timeout_s, for weights newer
   // than the previous step's; the exploration schedule then counts this actor's own steps
   // (plus the global step found at start) rather than the replay's periodic reports. The
-  // first wait that times out ends lock-step for this actor (counted, and warned once).
+  // first wait that times out, or weights from a restarted learner (a new life in the
+  // version, transport::kWeightsLifeShift), end lock-step for this actor (counted, warned).
   bool lockstep = false;
   std::uint64_t lockstep_warmup = 500;
   double lockstep_timeout_s = 300;
@@ -81,7 +82,7 @@ struct ActorSummary {
   std::uint64_t chunks_written = 0;
   std::uint64_t weights_version = 0;
   std::uint64_t weights_rejected = 0;
-  std::uint64_t lockstep_timeouts = 0;  // lockstep waits that gave up (see ActorOptions)
+  std::uint64_t lockstep_exits = 0;  // 1 once lock-step was left (a wait timed out, the learner restarted)
 };
 
 // Runs until a stop arrives on the control topic or *stop becomes true (e.g. set by a

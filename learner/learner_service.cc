@@ -261,6 +261,14 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
   CAMRL_RETURN_IF_ERROR(
       WriteTextFile(Join(options_.run_dir, "config.pbtxt"), config::ToText(config_)));
   CAMRL_RETURN_IF_ERROR(Resume());
+  // Each start of a learner in this run directory publishes versions above every earlier
+  // start's, 2^32 apart (over a year of updates at 100/s; transport::kWeightsLifeShift), so
+  // actors do not drop a restarted learner's weights as stale, also when it died before its
+  // first checkpoint and so starts over at update 0.
+  std::string life_warning;
+  CAMRL_ASSIGN_OR_RETURN(const std::uint64_t life, CountLearnerLife(options_.run_dir, &life_warning));
+  if (!life_warning.empty()) std::fprintf(options_.err, "camrl learner: warning: %s\n", life_warning.c_str());
+  weights_version_ = std::max(weights_version_, (life - 1) << transport::kWeightsLifeShift);
   CAMRL_ASSIGN_OR_RETURN(MetricsCsv metrics, MetricsCsv::Open(Join(options_.run_dir, "metrics.csv")));
   CAMRL_RETURN_IF_ERROR(Publish(link));
 

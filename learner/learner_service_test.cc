@@ -172,7 +172,42 @@ TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDef
   EXPECT_EQ(*outcome, RunOutcome::kFinished);
   EXPECT_EQ(service->core().step(), 60);
   ASSERT_FALSE(link.versions.empty());
-  EXPECT_LT(link.versions.front(), 1000u);  // not a wrapped-around negative version
+  // Not a wrapped-around negative version: the second life's base (2^32) and a little.
+  EXPECT_LT(link.versions.front(), (1ull << 32) + 1000u);
+}
+
+// A learner that dies before its first checkpoint starts over at update 0, and its versions
+// still exceed everything its earlier life published: actors keep only newer versions.
+TEST_F(LearnerServiceTest, ARestartWithoutACheckpointStillPublishesNewerVersions) {
+  std::atomic<bool> interrupted{false};
+  std::uint64_t last_of_first_life = 0;
+  {
+    auto service = MakeService(kConfig, &interrupted);
+    ASSERT_NE(service, nullptr);
+    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+    source.InterruptAfter(20, &interrupted);
+    RecordingLink link;
+    ASSERT_TRUE(service->Run(&source, &link).ok());
+    ASSERT_FALSE(link.versions.empty());
+    last_of_first_life = link.versions.back();
+  }
+  for (const auto& f : fs::directory_iterator(dir_)) {  // as if it died before saving any
+    if (f.path().filename().string().rfind("ckpt-", 0) == 0) fs::remove(f.path());
+  }
+  interrupted = false;
+  auto service = MakeService(kConfig, &interrupted);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  EXPECT_EQ(source.served(), 60);  // started over
+  ASSERT_FALSE(link.versions.empty());
+  EXPECT_GT(link.versions.front(), last_of_first_life);
+  std::ifstream lives(fs::path(dir_) / "learner.lives");
+  std::string count;
+  std::getline(lives, count);
+  EXPECT_EQ(count, "2");
 }
 
 TEST_F(LearnerServiceTest, ControlStopEndsTheLoopWithoutTheFinalTable) {

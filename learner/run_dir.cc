@@ -1,10 +1,13 @@
 #include "learner/run_dir.h"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include "common/nn/checkpoint/checkpoint.h"
 
@@ -32,6 +35,27 @@ Status WriteTextFile(const std::string& path, const std::string& text) {
   fs::rename(tmp, path, ec);
   if (ec) return InternalError(path + ": rename failed: " + ec.message());
   return Status::Ok();
+}
+
+StatusOr<std::uint64_t> CountLearnerLife(const std::string& dir, std::string* warning) {
+  const std::string path = (fs::path(dir) / "learner.lives").string();
+  std::uint64_t lives = 0;
+  std::ifstream in(path);
+  if (in) {
+    std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    char* end = nullptr;
+    errno = 0;
+    const unsigned long long v = std::strtoull(text.c_str(), &end, 10);
+    const bool digits = !text.empty() && std::isdigit(static_cast<unsigned char>(text[0]));
+    if (!digits || errno != 0 || (*end != '\0' && *end != '\n') || v > (1ull << 20)) {
+      if (warning != nullptr) *warning = path + ": not a count of learner starts; counting from 1 again";
+    } else {
+      lives = v;
+    }
+  }
+  ++lives;
+  CAMRL_RETURN_IF_ERROR(WriteTextFile(path, std::to_string(lives) + "\n"));
+  return lives;
 }
 
 std::string CheckpointFileName(std::int64_t step) { return "ckpt-" + std::to_string(step) + ".pb"; }

@@ -5,6 +5,7 @@
 //   ckpt-<step>.pb    periodic checkpoints, the newest `keep` kept (SaveStepCheckpoint)
 //   best.ckpt         the checkpoint of the best train-split evaluation so far
 //   eval.md, eval.json  the final table (eval_report.h)
+//   learner.lives     how many times a learner started here (CountLearnerLife)
 // Checkpoint files are written atomically (SaveCheckpointFile: temp + fsync + rename), so
 // a crash leaves either the old or the new file, never a torn one; a file corrupted on disk
 // is detected by its checksum when loaded.
@@ -29,6 +30,11 @@ namespace camrl::learner {
 Status EnsureDirectory(const std::string& dir);
 // Writes `text` to `path` atomically (temp file + rename).
 Status WriteTextFile(const std::string& path, const std::string& text);
+
+// learner.lives: how many times a learner has started in `dir`, this start included.
+// Reads the count (a missing file is 0), writes it back plus one and returns that. A file
+// that does not hold a count is replaced, with a warning in *warning.
+StatusOr<std::uint64_t> CountLearnerLife(const std::string& dir, std::string* warning);
 
 struct CheckpointFile {
   std::int64_t step = 0;

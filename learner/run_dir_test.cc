@@ -102,6 +102,19 @@ TEST_F(RunDirTest, CheckpointsThatDoNotApplyAreSkippedAndNoneUsableIsAnError) {
   EXPECT_NE(r.status().message().find("ckpt-10.pb"), std::string::npos);
 }
 
+TEST_F(RunDirTest, CountLearnerLifeCountsStartsAndReplacesAGarbledCount) {
+  std::string warning;
+  EXPECT_EQ(CountLearnerLife(dir_, &warning).value(), 1u);
+  EXPECT_EQ(CountLearnerLife(dir_, &warning).value(), 2u);
+  EXPECT_TRUE(warning.empty());
+  for (const char* bad : {"x7", "", "-3", "99999999999999999999", "5 6"}) {
+    std::ofstream(fs::path(dir_) / "learner.lives") << bad;
+    warning.clear();
+    EXPECT_EQ(CountLearnerLife(dir_, &warning).value(), 1u) << bad;
+    EXPECT_NE(warning.find("learner.lives: not a count"), std::string::npos) << bad;
+  }
+}
+
 TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
   const std::string path = (fs::path(dir_) / "metrics.csv").string();
   {

@@ -14,7 +14,7 @@ camrl_add_test(distributed_test SOURCES distributed_test.cc
 target_compile_definitions(distributed_test PRIVATE
   CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 camrl_add_test(clean_stop_test SOURCES clean_stop_test.cc LIBS camrl_test_harness LABELS multiprocess)
-# run.lockstep (DDS domain 214).
+# run.lockstep (DDS domains 213, 214 and 217).
 camrl_add_test(lockstep_test SOURCES lockstep_test.cc LIBS camrl_test_harness LABELS multiprocess)
 
 if(CAMRL_BUILD_TESTS)

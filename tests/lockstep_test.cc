@@ -4,10 +4,13 @@
 // and two runs of one config differ from the first metrics row on.
 #include <gtest/gtest.h>
 
+#include <signal.h>
+
 #include <algorithm>
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tests/harness.h"
@@ -42,10 +45,23 @@ std::string MetricsWithoutTiming(const std::string& path) {
   return out;
 }
 
-std::string RunOnce(const std::string& dir, const std::string& tag,
+// The test config with each `from` replaced by its `to`, written into `dir`.
+std::string EditedConfig(const std::string& dir, const std::vector<std::pair<std::string, std::string>>& edits) {
+  std::string text = ReadFile(TestConfig("tiny_lockstep.pbtxt"));
+  for (const auto& [from, to] : edits) {
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) text.replace(at, from.size(), to);
+  }
+  const std::string path = dir + "/config.pbtxt";
+  std::ofstream(path) << text;
+  return path;
+}
+
+std::string RunOnce(const std::string& dir, const std::string& tag, int domain,
                     const std::string& config = TestConfig("tiny_lockstep.pbtxt")) {
   const std::string exp = UniqueExperiment(tag);
-  std::vector<std::string> args = {"run", "--config", config, "--domain", "214",
+  std::vector<std::string> args = {"run", "--config", config, "--domain", std::to_string(domain),
                                    "--experiment", exp, "--run-dir", dir + "/" + tag};
   auto run = StartCamrl(args, dir + "/" + tag + ".log");
   EXPECT_TRUE(run->WaitFor(seconds(240))) << cli::TailOfFile(dir + "/" + tag + ".log", 20);
@@ -56,8 +72,8 @@ std::string RunOnce(const std::string& dir, const std::string& tag,
 
 TEST(Lockstep, TheSameConfigTrainsTheSameNetworkTwice) {
   const std::string dir = MakeTempDir("lockstep");
-  const std::string first = RunOnce(dir, "first");
-  const std::string second = RunOnce(dir, "second");
+  const std::string first = RunOnce(dir, "first", 214);
+  const std::string second = RunOnce(dir, "second", 214);
   // 300 updates in rows of 100 plus two evaluations: the losses, mean Qs and evaluation
   // errors of both runs, to every printed digit.
   ASSERT_GE(std::count(first.begin(), first.end(), '\n'), 6) << first;
@@ -65,7 +81,7 @@ TEST(Lockstep, TheSameConfigTrainsTheSameNetworkTwice) {
   // Update k sampled a replay of exactly min_size_to_sample + k - 1 = 99 + k transitions.
   EXPECT_NE(first.find("\n300,399,"), std::string::npos) << first;
   auto actor = ParseKeyValues(dir + "/first/logs/actor-0.log", "actor 0 final:");
-  EXPECT_EQ(actor["lockstep_timeouts"], 0);
+  EXPECT_EQ(actor["lockstep_exits"], 0);
   // One step per update past the 100-step warm-up, and perhaps one more with the last
   // weights while the learner evaluates before it stops the run.
   EXPECT_GE(actor["env_steps"], 399);
@@ -76,17 +92,49 @@ TEST(Lockstep, TheSameConfigTrainsTheSameNetworkTwice) {
 // lock-step for the actor, which says so once; the run still finishes.
 TEST(Lockstep, AWaitThatTimesOutLeavesLockstepAndTheRunFinishes) {
   const std::string dir = MakeTempDir("lockstep_timeout");
-  std::string text = ReadFile(TestConfig("tiny_lockstep.pbtxt"));
-  const std::string seed = "  seed: 3\n";
-  ASSERT_NE(text.find(seed), std::string::npos);
-  text.replace(text.find(seed), seed.size(), seed + "  lockstep_timeout_s: 0.001\n");
-  const std::string config = dir + "/short_timeout.pbtxt";
-  std::ofstream(config) << text;
-  RunOnce(dir, "run", config);
+  RunOnce(dir, "run", 213, EditedConfig(dir, {{"  seed: 3\n", "  seed: 3\n  lockstep_timeout_s: 0.001\n"}}));
   const std::string log = ReadFile(dir + "/run/logs/actor-0.log");
   auto actor = ParseKeyValues(dir + "/run/logs/actor-0.log", "actor 0 final:");
-  EXPECT_EQ(actor["lockstep_timeouts"], 1) << log;
+  EXPECT_EQ(actor["lockstep_exits"], 1) << log;
   EXPECT_NE(log.find("leaving lock-step: this run is no longer a function of its seeds"), std::string::npos) << log;
+}
+
+// A learner killed mid-run dies with the batch the replay served it, so its restarted self
+// needs one more insert than lock-step makes. The actor sees the new life in the weights'
+// version and leaves lock-step at once: the run finishes without waiting out
+// actor.lockstep_timeout_s (300 s here, longer than this test's limit).
+TEST(Lockstep, ARestartedLearnerEndsLockstepAtOnceAndTheRunFinishes) {
+  const std::string dir = MakeTempDir("lockstep_restart");
+  const std::string config = EditedConfig(dir, {{"total_updates: 300\n", "total_updates: 1500\n"},
+                                                {"restart_policy: \"never\"", "restart_policy: \"on-failure\""}});
+  const std::string exp = UniqueExperiment("lockstep_restart");
+  const std::uint32_t domain = 217;
+  StatsWatch w(domain, exp);
+  ASSERT_TRUE(w.ok());
+  auto run = StartCamrl({"run", "--config", config, "--domain", std::to_string(domain), "--experiment", exp,
+                         "--run-dir", dir + "/run"},
+                        dir + "/run.log");
+  ASSERT_TRUE(StatsWatch::WaitUntil([&] {
+    auto l = w.Get("learner", 0);
+    return !run->running() || (l && l->Get("updates") >= 500);
+  }, seconds(120))) << cli::TailOfFile(dir + "/run.log", 20);
+  ASSERT_TRUE(run->running()) << cli::TailOfFile(dir + "/run.log", 20);
+  int learner = -1;
+  for (int pid : ProcessesMentioning(exp)) {
+    std::string cmd = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
+    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
+    if (cmd.find(" learner --config") != std::string::npos) learner = pid;
+  }
+  ASSERT_GT(learner, 0);
+  ASSERT_EQ(::kill(learner, SIGKILL), 0);
+  ASSERT_TRUE(run->WaitFor(seconds(200))) << cli::TailOfFile(dir + "/run.log", 20)
+                                          << cli::TailOfFile(dir + "/run/logs/actor-0.log", 10);
+  EXPECT_EQ(run->exit_code(), 0) << cli::TailOfFile(dir + "/run.log", 30);
+  const std::string log = ReadFile(dir + "/run/logs/actor-0.log");
+  EXPECT_NE(log.find("the learner restarted"), std::string::npos) << log;
+  auto actor = ParseKeyValues(dir + "/run/logs/actor-0.log", "actor 0 final:");
+  EXPECT_EQ(actor["lockstep_exits"], 1) << log;
+  EXPECT_LT(actor["lockstep_wait_s"], 120) << "waited out a timeout";
 }
 
 }  // namespace

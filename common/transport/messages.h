@@ -68,6 +68,12 @@ struct SampleBatch {
 };
 
 // learner -> actors: the newest network weights.
+// A learner's weights versions carry its life in the run directory (its starts there,
+// learner.lives) above this bit: version = (life - 1) << kWeightsLifeShift, plus one per
+// publication. So a restarted learner's versions exceed every earlier life's, and an actor
+// can tell that the learner restarted.
+inline constexpr int kWeightsLifeShift = 32;
+
 struct Weights {
   std::uint64_t version = 0;            // strictly increasing per learner
   std::uint64_t learner_step = 0;       // updates done when published
