@@ -311,12 +311,18 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   // Lockstep counts its schedule from here on its own steps: the replay's reports arrive
   // whenever they do, and a schedule read from them would differ between two runs.
   const std::uint64_t lockstep_offset = o.lockstep ? global.Estimate(0) : 0;
-  bool lockstep = o.lockstep;     // until a wait times out
+  bool lockstep = o.lockstep;     // until leave_lockstep
   std::uint64_t acted_with = 0;  // weights version of the previous step
   double lockstep_wait_s = 0;
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
   EpisodeWindow window;
   ActorSummary s;
+  auto leave_lockstep = [&](const std::string& why) {
+    ++s.lockstep_exits;
+    lockstep = false;
+    std::fprintf(stderr, "actor %u: warning: %s; leaving lock-step: this run is no longer a function of its seeds\n",
+                 o.id, why.c_str());
+  };
   std::uint64_t batch_steps = 0;
   double exploration = continuous ? x.noise_start() : x.epsilon_start();
   const auto start = Clock::now();
@@ -370,24 +376,16 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       // A replay restarted without its snapshot needs min_size_to_sample inserts before the
       // learner can update again: waiting on every step would stall the run, so this actor
       // leaves lock-step for the rest of its life (the replay's rate limiter still paces it).
-      ++s.lockstep_exits;
-      lockstep = false;
-      std::fprintf(stderr,
-                   "actor %u: warning: no weights newer than v%llu within %.0f s (actor.lockstep_timeout_s); "
-                   "leaving lock-step: this run is no longer a function of its seeds\n",
-                   o.id, (unsigned long long)acted_with, o.lockstep_timeout_s);
+      leave_lockstep("no weights newer than v" + std::to_string(acted_with) + " within " +
+                     std::to_string(static_cast<int>(o.lockstep_timeout_s)) + " s (actor.lockstep_timeout_s)");
     }
     // Weights from a restarted learner (those the wait above took, or the poll): it has lost
     // the batch it was waiting for (the replay served it to the dead process), so it needs
     // one more insert than lock-step would make. Leave lock-step now, not after a timeout.
     if (lockstep && acted_with != 0 &&
         (policy->version() >> transport::kWeightsLifeShift) != (acted_with >> transport::kWeightsLifeShift)) {
-      ++s.lockstep_exits;
-      lockstep = false;
-      std::fprintf(stderr,
-                   "actor %u: warning: the learner restarted (weights v%llu after v%llu); leaving lock-step: "
-                   "this run is no longer a function of its seeds\n",
-                   o.id, (unsigned long long)policy->version(), (unsigned long long)acted_with);
+      leave_lockstep("the learner restarted (weights v" + std::to_string(policy->version()) + " after v" +
+                     std::to_string(acted_with) + ")");
     }
     auto now = Clock::now();
     if (Seconds(now - last_replay_poll) >= 0.25) {

@@ -51,6 +51,19 @@ class LearnerServiceTest : public ::testing::Test {
     return s.ok() ? std::move(s).value() : nullptr;
   }
 
+  // A first life of the learner in dir_, interrupted after `updates` updates (it saves a
+  // checkpoint as it stops); returns the weights versions it published.
+  std::vector<std::uint64_t> RunFirstLifeInterruptedAfter(int updates) {
+    std::atomic<bool> interrupted{false};
+    auto service = MakeService(kConfig, &interrupted);
+    if (service == nullptr) return {};
+    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+    source.InterruptAfter(updates, &interrupted);
+    RecordingLink link;
+    EXPECT_TRUE(service->Run(&source, &link).ok());
+    return link.versions;
+  }
+
   int CountLines(const std::string& name) {
     std::ifstream in(fs::path(dir_) / name);
     int n = 0;
@@ -146,15 +159,7 @@ TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
 // A checkpoint whose bookkeeping numbers are NaN, huge or negative (a hostile or corrupt
 // file that still passes the checksum) resumes with the defaults instead of undefined casts.
 TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDefaults) {
-  std::atomic<bool> interrupted{false};
-  {
-    auto service = MakeService(kConfig, &interrupted);
-    ASSERT_NE(service, nullptr);
-    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
-    source.InterruptAfter(20, &interrupted);
-    RecordingLink link;
-    ASSERT_TRUE(service->Run(&source, &link).ok());
-  }
+  RunFirstLifeInterruptedAfter(20);
   const std::string ckpt = (fs::path(dir_) / "ckpt-20.pb").string();
   auto state = checkpoint::LoadCheckpointFile(ckpt);
   ASSERT_TRUE(state.ok()) << state.status().ToString();
@@ -162,7 +167,7 @@ TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDef
   state->extra["last_eval_update"] = "1e300";
   state->extra["weights_version"] = "-5";
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(ckpt, *state).ok());
-  interrupted = false;
+  std::atomic<bool> interrupted{false};
   auto service = MakeService(kConfig, &interrupted);
   ASSERT_NE(service, nullptr);
   LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
@@ -179,22 +184,13 @@ TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDef
 // A learner that dies before its first checkpoint starts over at update 0, and its versions
 // still exceed everything its earlier life published: actors keep only newer versions.
 TEST_F(LearnerServiceTest, ARestartWithoutACheckpointStillPublishesNewerVersions) {
-  std::atomic<bool> interrupted{false};
-  std::uint64_t last_of_first_life = 0;
-  {
-    auto service = MakeService(kConfig, &interrupted);
-    ASSERT_NE(service, nullptr);
-    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
-    source.InterruptAfter(20, &interrupted);
-    RecordingLink link;
-    ASSERT_TRUE(service->Run(&source, &link).ok());
-    ASSERT_FALSE(link.versions.empty());
-    last_of_first_life = link.versions.back();
-  }
+  const std::vector<std::uint64_t> first_life = RunFirstLifeInterruptedAfter(20);
+  ASSERT_FALSE(first_life.empty());
+  const std::uint64_t last_of_first_life = first_life.back();
   for (const auto& f : fs::directory_iterator(dir_)) {  // as if it died before saving any
     if (f.path().filename().string().rfind("ckpt-", 0) == 0) fs::remove(f.path());
   }
-  interrupted = false;
+  std::atomic<bool> interrupted{false};
   auto service = MakeService(kConfig, &interrupted);
   ASSERT_NE(service, nullptr);
   LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);

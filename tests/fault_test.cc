@@ -68,21 +68,6 @@ FaultRun StartRun(const std::string& tag, std::uint32_t domain) {
   return f;
 }
 
-// The pid of the child of this run whose command line has `role_args` (e.g. "learner").
-int ChildPid(const FaultRun& f, const std::string& role, const std::string& extra = "") {
-  for (int pid : ProcessesMentioning(f.exp)) {
-    std::string cmd = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
-    for (char& c : cmd) {
-      if (c == '\0') c = ' ';
-    }
-    if (cmd.find(" " + role + " --config") != std::string::npos &&
-        (extra.empty() || cmd.find(extra) != std::string::npos)) {
-      return pid;
-    }
-  }
-  return -1;
-}
-
 std::string Diagnostics(const FaultRun& f) {
   return "\n--- run.log\n" + cli::TailOfFile(f.dir + "/run.log", 25) + "--- learner.log\n" +
          cli::TailOfFile(f.log("learner"), 15) + "--- replay.log\n" + cli::TailOfFile(f.log("replay"), 10);
@@ -152,7 +137,7 @@ TEST(FaultInjection, AnActorKilledMidRunIsRestartedAndNothingGoesUnaccounted) {
     return l && l->Get("updates") >= 350 && a1 && a1->Get("weights_version") > 0;
   }, seconds(90))) << Diagnostics(f);
   ASSERT_TRUE(f.run->running()) << Diagnostics(f);
-  const int pid = ChildPid(f, "actor", "--id 1 ");
+  const int pid = ChildPid(f.exp, "actor", "--id 1 ");
   ASSERT_GT(pid, 0);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   ASSERT_TRUE(StatsWatch::WaitUntil([&] {
@@ -192,7 +177,7 @@ TEST(FaultInjection, ALearnerKilledMidRunResumesFromItsCheckpoint) {
     return at_kill >= 2 * kCheckpointEvery + 50;
   }, seconds(90))) << Diagnostics(f);
   ASSERT_TRUE(f.run->running()) << Diagnostics(f);
-  const int pid = ChildPid(f, "learner");
+  const int pid = ChildPid(f.exp, "learner");
   ASSERT_GT(pid, 0);
   ASSERT_EQ(::kill(pid, SIGKILL), 0);
   ExpectCompletes(f);
@@ -229,7 +214,7 @@ TEST(FaultInjection, AReplayKilledMidRunRestoresItsSnapshotAndCountsWhatItLost) 
     return l && l->Get("updates") >= 350 && r && r->Get("snapshots_written") >= 1;
   }, seconds(90))) << Diagnostics(f);
   ASSERT_TRUE(f.run->running()) << Diagnostics(f);
-  const int pid = ChildPid(f, "replay");
+  const int pid = ChildPid(f.exp, "replay");
   ASSERT_GT(pid, 0);
   numbered_at_kill = w.Get("replay", 0)->Get("ledger_numbered");
   ASSERT_EQ(::kill(pid, SIGKILL), 0);

@@ -145,6 +145,20 @@ std::vector<int> ProcessesMentioning(const std::string& needle) {
   return pids;
 }
 
+int ChildPid(const std::string& experiment, const std::string& role, const std::string& extra) {
+  for (int pid : ProcessesMentioning(experiment)) {
+    std::string cmd = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
+    for (char& c : cmd) {
+      if (c == '\0') c = ' ';
+    }
+    if (cmd.find(" " + role + " --config") != std::string::npos &&
+        (extra.empty() || cmd.find(extra) != std::string::npos)) {
+      return pid;
+    }
+  }
+  return -1;
+}
+
 StatsWatch::StatsWatch(std::uint32_t domain, const std::string& experiment) {
   auto p = transport::Participant::Create(domain, experiment);
   if (!p.ok()) {

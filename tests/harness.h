@@ -46,6 +46,9 @@ std::string ReadFile(const std::string& path);
 
 // Pids of live processes whose command line contains `needle` (excluding this one).
 std::vector<int> ProcessesMentioning(const std::string& needle);
+// The pid of the `camrl <role>` child of experiment `experiment` whose command line also
+// has `extra` (e.g. "--id 1 "); -1 when there is none.
+int ChildPid(const std::string& experiment, const std::string& role, const std::string& extra = "");
 
 // Watches the stats topic of one experiment.
 class StatsWatch {

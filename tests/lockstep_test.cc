@@ -119,12 +119,7 @@ TEST(Lockstep, ARestartedLearnerEndsLockstepAtOnceAndTheRunFinishes) {
     return !run->running() || (l && l->Get("updates") >= 500);
   }, seconds(120))) << cli::TailOfFile(dir + "/run.log", 20);
   ASSERT_TRUE(run->running()) << cli::TailOfFile(dir + "/run.log", 20);
-  int learner = -1;
-  for (int pid : ProcessesMentioning(exp)) {
-    std::string cmd = ReadFile("/proc/" + std::to_string(pid) + "/cmdline");
-    std::replace(cmd.begin(), cmd.end(), '\0', ' ');
-    if (cmd.find(" learner --config") != std::string::npos) learner = pid;
-  }
+  const int learner = ChildPid(exp, "learner");
   ASSERT_GT(learner, 0);
   ASSERT_EQ(::kill(learner, SIGKILL), 0);
   ASSERT_TRUE(run->WaitFor(seconds(200))) << cli::TailOfFile(dir + "/run.log", 20)
