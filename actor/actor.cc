@@ -315,6 +315,14 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   std::uint64_t acted_with = 0;  // weights version of the previous step
   double lockstep_wait_s = 0;
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
+  const double apex_sigma =
+      continuous && x.apex_noise()
+          ? ApexNoise(x.apex_noise_max(), x.noise_end(), static_cast<int>(o.id), o.num_actors)
+          : 0.0;
+  if (continuous && x.apex_noise() && !o.quiet) {
+    std::printf("actor %u: Ape-X noise sigma %.4g (actor %u of %u)\n", o.id, apex_sigma, o.id, o.num_actors);
+    std::fflush(stdout);
+  }
   EpisodeWindow window;
   ActorSummary s;
   auto leave_lockstep = [&](const std::string& why) {
@@ -324,7 +332,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
                  o.id, why.c_str());
   };
   std::uint64_t batch_steps = 0;
-  double exploration = continuous ? x.noise_start() : x.epsilon_start();
+  double exploration = continuous ? (x.apex_noise() ? apex_sigma : x.noise_start()) : x.epsilon_start();
   const auto start = Clock::now();
   auto last_stats = start, last_print = start, last_replay_poll = start;
   std::uint64_t steps_at_last_stats = 0;
@@ -393,7 +401,9 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       read_global(s.env_steps);
     }
     const std::uint64_t g = lockstep ? lockstep_offset + s.env_steps : global.Estimate(s.env_steps);
-    if (continuous) {
+    if (continuous && x.apex_noise()) {
+      exploration = apex_sigma;
+    } else if (continuous) {
       exploration = LinearSchedule(x.noise_start(), x.noise_end(), x.noise_steps(), g);
     } else if (x.apex_epsilon()) {
       exploration = apex_eps;

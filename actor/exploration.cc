@@ -19,6 +19,12 @@ double ApexEpsilon(double base, double alpha, int i, int n) {
   return std::pow(base, 1.0 + alpha * static_cast<double>(i) / static_cast<double>(n - 1));
 }
 
+double ApexNoise(double max, double min, int i, int n) {
+  CAMRL_CHECK(n >= 1 && i >= 0 && i < n && max > 0 && min >= 0);
+  if (n == 1 || i == 0) return max;
+  return max * std::pow(min / max, static_cast<double>(i) / static_cast<double>(n - 1));
+}
+
 void GlobalStepEstimator::OnReplayInserted(std::uint64_t inserted, std::uint64_t own_steps) {
   if (has_report_ && inserted <= replay_inserted_) return;
   has_report_ = true;

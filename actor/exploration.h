@@ -20,6 +20,11 @@ double LinearSchedule(double start, double end, std::uint64_t steps, std::uint64
 // REQUIRES: 0 <= i < n.
 double ApexEpsilon(double base, double alpha, int i, int n);
 
+// Ape-X-style fixed action-noise sigma of actor i of n (DDPG): log-spaced from `max`
+// (i = 0) to `min` (i = n - 1); `max` when n == 1. min == 0 gives 0 for every i > 0.
+// REQUIRES: 0 <= i < n, max > 0, 0 <= min.
+double ApexNoise(double max, double min, int i, int n);
+
 // The global step estimate. Not thread-safe (one per actor loop).
 class GlobalStepEstimator {
  public:

@@ -1,5 +1,7 @@
 #include "actor/exploration.h"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 namespace camrl::actor {
@@ -21,6 +23,17 @@ TEST(ApexEpsilon, SpansBaseToBaseToThe1PlusAlpha) {
   EXPECT_DOUBLE_EQ(ApexEpsilon(0.4, 7.0, 0, 8), 0.4);
   EXPECT_NEAR(ApexEpsilon(0.4, 7.0, 7, 8), 0.00065536, 1e-10);
   EXPECT_GT(ApexEpsilon(0.4, 7.0, 3, 8), ApexEpsilon(0.4, 7.0, 4, 8));
+}
+
+TEST(ApexNoise, LogSpacesTheActorsFromMaxDownToMin) {
+  EXPECT_DOUBLE_EQ(ApexNoise(0.5, 0.01, 0, 1), 0.5);
+  EXPECT_DOUBLE_EQ(ApexNoise(0.5, 0.01, 0, 4), 0.5);
+  EXPECT_NEAR(ApexNoise(0.5, 0.01, 3, 4), 0.01, 1e-12);
+  // Equal ratios between neighbours: 0.5, 0.1357, 0.0368, 0.01.
+  EXPECT_NEAR(ApexNoise(0.5, 0.01, 1, 4), 0.5 * std::pow(0.02, 1.0 / 3.0), 1e-12);
+  EXPECT_NEAR(ApexNoise(0.5, 0.01, 1, 4) / ApexNoise(0.5, 0.01, 0, 4),
+              ApexNoise(0.5, 0.01, 2, 4) / ApexNoise(0.5, 0.01, 1, 4), 1e-12);
+  EXPECT_DOUBLE_EQ(ApexNoise(0.5, 0.0, 2, 4), 0.0);
 }
 
 TEST(GlobalStepEstimator, FallsBackToOwnStepsTimesActors) {

@@ -182,6 +182,17 @@ Status ValidateActor(const ExperimentConfig& c) {
   CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_start", a.noise_start(), 0, 10));
   CAMRL_RETURN_IF_ERROR(CheckRange("actor.noise_end", a.noise_end(), 0, 10));
   if (a.weights_poll_every() < 1) return Field("actor.weights_poll_every", "must be >= 1");
+  if (a.apex_noise()) {
+    if (c.env().kind() != "ccs-cont")
+      return Field("actor.apex_noise",
+                   "is DDPG's per-actor action noise, only for env.kind ccs-cont (got '" + c.env().kind() +
+                       "'); DDQN's is actor.apex_epsilon");
+    CAMRL_RETURN_IF_ERROR(CheckRange("actor.apex_noise_max", a.apex_noise_max(), 0, 2, true));
+    if (a.apex_noise_max() < a.noise_end())
+      return Field("actor.apex_noise_max", Num(a.apex_noise_max()) + " is below actor.noise_end " +
+                                               Num(a.noise_end()) +
+                                               ", the sigma of the last actor");
+  }
   if (!a.clip_noisy_action() && c.env().kind() != "ccs-cont")
     return Field("actor.clip_noisy_action",
                  "false is about DDPG's continuous action noise, only for env.kind ccs-cont (got '" +

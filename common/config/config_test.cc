@@ -177,6 +177,20 @@ TEST(ConfigTest, UnclippedNoisyActionIsOnlyForTheContinuousCcs) {
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, ApexNoiseIsOnlyForTheContinuousCcsAndSpansDownToNoiseEnd) {
+  ExpectInvalid("actor { apex_noise: true }", "actor.apex_noise");
+  const std::string ddpg = std::string(kMinimal) + "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" } ";
+  auto ok = ParseConfig(ddpg + "actor { apex_noise: true } run { actors: 4 }", "mem");
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  EXPECT_FLOAT_EQ(ok->actor().apex_noise_max(), 0.5f);
+  auto zero = ParseConfig(ddpg + "actor { apex_noise: true apex_noise_max: 0 }", "mem");
+  ASSERT_FALSE(zero.ok());
+  EXPECT_NE(zero.status().message().find("actor.apex_noise_max"), std::string::npos) << zero.status().ToString();
+  auto below = ParseConfig(ddpg + "actor { apex_noise: true apex_noise_max: 0.005 noise_end: 0.01 }", "mem");
+  ASSERT_FALSE(below.ok());
+  EXPECT_NE(below.status().message().find("is below actor.noise_end"), std::string::npos)
+      << below.status().ToString();
+}
 // A lockstep config that holds, with `extra` text appended inside each section.
 std::string LockstepConfig(const std::string& replay = "", const std::string& learner = "",
                            const std::string& actor = "", const std::string& run = "") {

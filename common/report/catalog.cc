@@ -329,7 +329,8 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   struct CodeDdpgVariant {
     const char* label;
     const char* id;
-    const char* learner;  // added to the authors'-code learner settings
+    const char* learner;     // added to the authors'-code learner settings
+    const char* other = "";  // other sections' changes
   };
   const CodeDdpgVariant variants[] = {
       // Random-shift augmentation, the best DDQN change on CCS (Tables 4-5).
@@ -348,10 +349,20 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
       // average over ~10,000 updates spans them. Training and exploration are unchanged.
       {"DDPG hint, the authors' code, evaluating a 10,000-update moving average",
        "ccs-ddpg-hint-code-ema", "eval_ema_tau: 0.0001"},
+      // A third of its seeds pin the zoom at z = 64: every a_z < 0 gives the same next state
+      // there, and the noise around a pinned a_z (sigma 0.1 -> 0.01) never reaches a_z > 0,
+      // so the critic never sees a zoom-out at the clamp (docs/RESULTS.md). Ape-X-style
+      // fixed per-actor noise, log-spaced over 4 actors from 0.5 down to the schedule's
+      // final 0.01, keeps one actor exploring that far. Same updates and env steps in all
+      // (one update per env step, summed over the actors); the default loop, since lock-step
+      // has one actor.
+      {"DDPG hint, the authors' code + Ape-X-style per-actor noise (4 actors, sigma 0.5 to 0.01)",
+       "ccs-ddpg-hint-code-apex", "", " actor { apex_noise: true apex_noise_max: 0.5 } run { actors: 4 }"},
   };
   for (const CodeDdpgVariant& v : variants) {
     CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(v.label, v.id, "ccs_cont_hint.pbtxt",
-                                           AuthorsCodeDdpg(std::string("actor_trains_trunk: true ") + v.learner),
+                                           AuthorsCodeDdpg(std::string("actor_trains_trunk: true ") + v.learner) +
+                                               v.other,
                                            seeds, {}, {}, true));
     t.rows.push_back(std::move(r));
   }

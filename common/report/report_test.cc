@@ -137,6 +137,29 @@ TEST(CatalogTest, LockStepRowsChangeTheAuthorsCodeRowOnlyInTheLoop) {
   EXPECT_FALSE(code.runs[0].config.run().lockstep());
 }
 
+// The Ape-X noise row is the authors'-code row with four actors and the per-actor noise,
+// nothing else: the same updates, and so the same env steps over all actors.
+TEST(CatalogTest, ApexNoiseRowChangesTheAuthorsCodeRowOnlyInItsActors) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Row& code = FindRow(t5->front(), kDdpgAuthorsCodeRow);
+  const Row& apex = FindRow(t5->front(), "DDPG hint, the authors' code + Ape-X-style per-actor noise (4 actors, "
+                                         "sigma 0.5 to 0.01)");
+  EXPECT_TRUE(apex.improvement);
+  ASSERT_EQ(apex.runs.size(), 3u);
+  EXPECT_EQ(apex.runs[2].id, "ccs-ddpg-hint-code-apex-s3");
+  for (int i = 0; i < 3; ++i) {
+    ExperimentConfig expect = code.runs[i].config;
+    expect.mutable_actor()->set_apex_noise(true);
+    expect.mutable_actor()->set_apex_noise_max(0.5f);
+    expect.mutable_run()->set_actors(4);
+    expect.set_name(apex.runs[i].id);
+    EXPECT_EQ(config::ToText(apex.runs[i].config), config::ToText(expect));
+  }
+  EXPECT_EQ(apex.runs[0].config.learner().total_updates(), 50000u);
+  EXPECT_FLOAT_EQ(apex.runs[0].config.actor().noise_end(), 0.01f);
+}
+
 // The CCS-only combination of the two best DDQN changes: the augmentation config plus the
 // moving average, with the hint rows' three seeds.
 TEST(CatalogTest, AugmentationWithTheMovingAverageIsACcsRowOfThreeSeeds) {
