@@ -64,6 +64,33 @@ class LearnerServiceTest : public ::testing::Test {
     return link.versions;
   }
 
+  // The next life of the learner in dir_ (resuming from its newest checkpoint, if any),
+  // run to total_updates on a fresh source.
+  struct Life {
+    bool ok = false;
+    RunOutcome outcome = RunOutcome::kStopped;
+    std::int64_t step = 0;
+    std::int64_t served = 0;
+    std::vector<std::uint64_t> versions;
+  };
+  Life RunNextLife() {
+    Life life;
+    std::atomic<bool> interrupted{false};
+    auto service = MakeService(kConfig, &interrupted);
+    if (service == nullptr) return life;
+    LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
+    RecordingLink link;
+    auto outcome = service->Run(&source, &link);
+    EXPECT_TRUE(outcome.ok()) << outcome.status().ToString();
+    if (!outcome.ok()) return life;
+    life.ok = true;
+    life.outcome = *outcome;
+    life.step = service->core().step();
+    life.served = source.served();
+    life.versions = link.versions;
+    return life;
+  }
+
   int CountLines(const std::string& name) {
     std::ifstream in(fs::path(dir_) / name);
     int n = 0;
@@ -140,19 +167,14 @@ TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
     EXPECT_TRUE(fs::exists(fs::path(dir_) / "ckpt-33.pb"));
     EXPECT_FALSE(fs::exists(fs::path(dir_) / "eval.md"));
   }
-  interrupted = false;
-  auto service = MakeService(kConfig, &interrupted);
-  ASSERT_NE(service, nullptr);
-  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
-  RecordingLink link;
-  auto outcome = service->Run(&source, &link);
-  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
-  EXPECT_EQ(*outcome, RunOutcome::kFinished);
-  EXPECT_EQ(service->core().step(), 60);
-  EXPECT_EQ(source.served(), 60 - 33);  // continued from update 33, not from 0
+  const Life life = RunNextLife();
+  ASSERT_TRUE(life.ok);
+  EXPECT_EQ(life.outcome, RunOutcome::kFinished);
+  EXPECT_EQ(life.step, 60);
+  EXPECT_EQ(life.served, 60 - 33);  // continued from update 33, not from 0
   // The first version after a restart exceeds anything the first life could have sent.
-  ASSERT_FALSE(link.versions.empty());
-  EXPECT_GT(link.versions.front(), 34u);
+  ASSERT_FALSE(life.versions.empty());
+  EXPECT_GT(life.versions.front(), 34u);
   EXPECT_TRUE(fs::exists(fs::path(dir_) / "eval.json"));
 }
 
@@ -167,18 +189,13 @@ TEST_F(LearnerServiceTest, NonFiniteOrHugeBookkeepingInACheckpointFallsBackToDef
   state->extra["last_eval_update"] = "1e300";
   state->extra["weights_version"] = "-5";
   ASSERT_TRUE(checkpoint::SaveCheckpointFile(ckpt, *state).ok());
-  std::atomic<bool> interrupted{false};
-  auto service = MakeService(kConfig, &interrupted);
-  ASSERT_NE(service, nullptr);
-  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
-  RecordingLink link;
-  auto outcome = service->Run(&source, &link);
-  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
-  EXPECT_EQ(*outcome, RunOutcome::kFinished);
-  EXPECT_EQ(service->core().step(), 60);
-  ASSERT_FALSE(link.versions.empty());
+  const Life life = RunNextLife();
+  ASSERT_TRUE(life.ok);
+  EXPECT_EQ(life.outcome, RunOutcome::kFinished);
+  EXPECT_EQ(life.step, 60);
+  ASSERT_FALSE(life.versions.empty());
   // Not a wrapped-around negative version: the second life's base (2^32) and a little.
-  EXPECT_LT(link.versions.front(), (1ull << 32) + 1000u);
+  EXPECT_LT(life.versions.front(), (1ull << 32) + 1000u);
 }
 
 // A learner that dies before its first checkpoint starts over at update 0, and its versions
@@ -190,16 +207,11 @@ TEST_F(LearnerServiceTest, ARestartWithoutACheckpointStillPublishesNewerVersions
   for (const auto& f : fs::directory_iterator(dir_)) {  // as if it died before saving any
     if (f.path().filename().string().rfind("ckpt-", 0) == 0) fs::remove(f.path());
   }
-  std::atomic<bool> interrupted{false};
-  auto service = MakeService(kConfig, &interrupted);
-  ASSERT_NE(service, nullptr);
-  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 6);
-  RecordingLink link;
-  auto outcome = service->Run(&source, &link);
-  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
-  EXPECT_EQ(source.served(), 60);  // started over
-  ASSERT_FALSE(link.versions.empty());
-  EXPECT_GT(link.versions.front(), last_of_first_life);
+  const Life life = RunNextLife();
+  ASSERT_TRUE(life.ok);
+  EXPECT_EQ(life.served, 60);  // started over
+  ASSERT_FALSE(life.versions.empty());
+  EXPECT_GT(life.versions.front(), last_of_first_life);
   std::ifstream lives(fs::path(dir_) / "learner.lives");
   std::string count;
   std::getline(lives, count);
