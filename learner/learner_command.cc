@@ -61,9 +61,8 @@ Status RunLearner(const LearnerArgs& args) {
   sample.batch_size = config.learner().batch();
   sample.in_flight = static_cast<int>(std::max<std::uint32_t>(1, config.learner().requests_in_flight()));
   // In lockstep the replay answers a request only after the actor's next step, so a slow
-  // warm-up may hold the first one for seconds; a resend would be served too and take a
-  // second batch's worth of the limiter's budget, leaving the learner one insert behind.
-  if (config.run().lockstep()) sample.resend_after = std::chrono::seconds(120);
+  // warm-up may hold the first one past resend_after; the replay skips the resend of a
+  // request it has answered, so it costs no second batch of the limiter's budget.
   sample.expected_action_dim = config::ActionDim(config);
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::DdsBatchSource> source,
                          learner::DdsBatchSource::Create(participant, sample));

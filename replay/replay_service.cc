@@ -456,6 +456,7 @@ std::vector<std::pair<std::string, double>> ReplayService::Stats() const {
     const auto sc = s.server->counters();
     v.push_back({"sample_requests", double(sc.requests)});
     v.push_back({"sample_requests_rejected", double(sc.rejected)});
+    v.push_back({"sample_requests_duplicate", double(sc.duplicates)});
     v.push_back({"sample_replies", double(sc.replies)});
   }
   for (int r = 1; r < static_cast<int>(ChunkRejectReason::kCount); ++r) {

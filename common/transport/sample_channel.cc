@@ -4,6 +4,9 @@
 #include <deque>
 #include <map>
 #include <mutex>
+#include <random>
+#include <set>
+#include <utility>
 
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
@@ -34,6 +37,15 @@ Status WriteOnce(dds_entity_t writer, const Wire& wire, const std::atomic<bool>*
   return Status::Ok();
 }
 
+// In [2^32, 2^62): far from the ids of any earlier life of the same learner (2^32 requests
+// is years of updates), and 2^62 leaves room to count up without wrapping.
+std::uint64_t RandomFirstRequestId() {
+  std::random_device device;
+  std::uint64_t bits = (std::uint64_t{device()} << 32) ^ device() ^
+                       static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
+  return (std::uint64_t{1} << 32) + bits % ((std::uint64_t{1} << 62) - (std::uint64_t{1} << 32));
+}
+
 }  // namespace
 
 // ---- SampleClient ----
@@ -44,7 +56,7 @@ struct SampleClient::Impl {
   Entity request_writer;
   Entity reply_reader;
   ReaderLoop loop;
-  std::uint64_t next_request_id = 1;  // Next() caller only
+  std::uint64_t next_request_id = 1;  // Next() caller only; set by Create
 
   std::mutex mu;
   std::condition_variable cv;
@@ -90,6 +102,7 @@ StatusOr<std::unique_ptr<SampleClient>> SampleClient::Create(const Participant& 
   auto impl = std::make_unique<Impl>();
   impl->participant = participant.impl();
   impl->options = options;
+  impl->next_request_id = options.first_request_id != 0 ? options.first_request_id : RandomFirstRequestId();
   Qos wq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kRequestHistory);
   CAMRL_ASSIGN_OR_RETURN(impl->request_writer, impl->participant->CreateWriter(&camrl_wire_SampleRequest_desc,
                                                                                kRequestTopic, wq.get()));
@@ -174,9 +187,23 @@ struct SampleServer::Impl {
   Entity request_reader;
   Entity reply_writer;
   ReaderLoop loop;
-  std::atomic<std::uint64_t> requests{0}, rejected{0}, replies{0}, failures{0};
+  std::atomic<std::uint64_t> requests{0}, rejected{0}, replies{0}, failures{0}, duplicates{0};
   std::vector<SampleRequest> taken;  // reader thread only
   SampleBatch reply;                 // reader thread only: buffers reused across replies
+  // Answered (learner_id, request_id) pairs, oldest first; reader thread only.
+  std::set<std::pair<std::uint32_t, std::uint64_t>> answered;
+  std::deque<std::pair<std::uint32_t, std::uint64_t>> answered_order;
+
+  void RememberAnswered(const SampleRequest& r) {
+    if (options.answered_memory == 0) return;
+    const auto key = std::make_pair(r.learner_id, r.request_id);
+    if (!answered.insert(key).second) return;
+    answered_order.push_back(key);
+    if (answered_order.size() > options.answered_memory) {
+      answered.erase(answered_order.front());
+      answered_order.pop_front();
+    }
+  }
 
   void OnData() {
     taken.clear();
@@ -190,6 +217,10 @@ struct SampleServer::Impl {
         rejected.fetch_add(1);
         continue;
       }
+      if (answered.count({r.learner_id, r.request_id}) != 0) {
+        duplicates.fetch_add(1);
+        continue;
+      }
       if (!handler(r, &reply).ok()) {
         failures.fetch_add(1);
         continue;
@@ -200,6 +231,7 @@ struct SampleServer::Impl {
       ToWire(reply, &wire);
       if (WriteOnce(reply_writer.get(), wire, loop.stop_flag(), "send sample reply").ok()) {
         replies.fetch_add(1);
+        RememberAnswered(r);
       } else {
         failures.fetch_add(1);
       }
@@ -235,6 +267,7 @@ SampleServer::Counters SampleServer::counters() const {
   c.rejected = impl_->rejected.load();
   c.replies = impl_->replies.load();
   c.handler_failures = impl_->failures.load();
+  c.duplicates = impl_->duplicates.load();
   return c;
 }
 

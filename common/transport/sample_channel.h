@@ -25,8 +25,12 @@ struct SampleClientOptions {
   // Requests kept outstanding so the learner never idles on the network (>= 1; 2 means
   // one batch is on the wire while the learner trains on the previous one).
   int in_flight = 2;
-  // A request unanswered for this long is sent again (the replay may have restarted).
+  // A request unanswered for this long is sent again (the replay may have restarted). A
+  // replay that is still holding the first copy answers it once: it skips the resend.
   std::chrono::milliseconds resend_after{10000};
+  // The first request id; 0 picks a random one in [2^32, 2^62), so the ids of a restarted
+  // learner (same learner_id) never repeat those the replay has already answered.
+  std::uint64_t first_request_id = 0;
   // Expected action_dim of replies (0 discrete, 3 continuous; -1 = accept any).
   int expected_action_dim = -1;
 };
@@ -68,13 +72,17 @@ class SampleClient {
 
 struct SampleServerOptions {
   std::uint32_t max_batch = 4096;  // larger requests are rejected (ValidateSampleRequest)
+  // (learner_id, request_id) pairs remembered as answered; a request already answered is a
+  // resend (its reply is on the wire or was taken) and is skipped, not sampled again.
+  std::size_t answered_memory = 4096;
 };
 
 // Replay side. Owns a thread that takes requests and, for each valid one, calls
 // `handler(request, &reply)`; when the handler returns OK, the reply (learner_id and
 // request_id already filled in) is written back. The handler may block (awaiting the rate
 // limiter); requests queue meanwhile. A failing handler means no reply for that request
-// (the client resends later).
+// (the client resends later). A request whose (learner_id, request_id) was already
+// answered is skipped and counted as a duplicate, so a resend never costs a second batch.
 class SampleServer {
  public:
   using Handler = std::function<Status(const SampleRequest& request, SampleBatch* reply)>;
@@ -83,6 +91,7 @@ class SampleServer {
     std::uint64_t rejected = 0;     // invalid requests
     std::uint64_t replies = 0;
     std::uint64_t handler_failures = 0;
+    std::uint64_t duplicates = 0;   // resends of requests already answered, skipped
   };
 
   static StatusOr<std::unique_ptr<SampleServer>> Create(const Participant& participant,

@@ -175,6 +175,67 @@ TEST(TransportTest, SampleRequestReplyRoundTrip) {
   EXPECT_EQ(c.replies_rejected, 0u);
 }
 
+// A replay held up past the learner's resend_after (here by its rate limiter) gets the same
+// request twice; it must sample it once, or a second batch of its budget goes to a reply the
+// learner throws away.
+TEST(TransportTest, ResentRequestIsAnsweredOnce) {
+  Participant replay = Join(Experiment("a")), learner = Join(Experiment("a"));
+  std::atomic<int> handled{0};
+  auto server = Must(SampleServer::Create(replay, {}, [&](const SampleRequest& r, SampleBatch* out) {
+    if (handled++ == 0) std::this_thread::sleep_for(milliseconds(600));  // several resend periods
+    out->Resize(r.batch_size, 0);
+    out->replay_size = 500;
+    return Status::Ok();
+  }));
+  SampleClientOptions o;
+  o.batch_size = 4;
+  o.in_flight = 1;
+  o.resend_after = milliseconds(100);
+  auto client = Must(SampleClient::Create(learner, o));
+  ASSERT_TRUE(client->WaitForServer(milliseconds(5000)).ok());
+  SampleBatch b;
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(client->Next(&b, milliseconds(5000)).ok());
+  ASSERT_GE(client->counters().requests_resent, 1u);
+  // Each resend reaches the server after the first copy's reply, while the pipeline's next
+  // request (sent with that reply's arrival) may still be on the wire.
+  ASSERT_TRUE(WaitFor([&] { return server->counters().duplicates == client->counters().requests_resent; }));
+  std::this_thread::sleep_for(milliseconds(200));
+  const auto sc = server->counters();
+  const auto cc = client->counters();
+  EXPECT_EQ(sc.duplicates, cc.requests_resent);
+  EXPECT_EQ(static_cast<std::uint64_t>(handled.load()), cc.requests_sent);  // once per distinct request
+  EXPECT_EQ(sc.replies, cc.requests_sent);
+  EXPECT_EQ(cc.replies_rejected, 0u);
+}
+
+// A learner restarted with the same id must not reuse request ids the replay has answered
+// for its previous life, or the replay would skip them as resends and the learner would wait.
+TEST(TransportTest, RestartedClientIsServedDespiteTheAnsweredIds) {
+  Participant replay = Join(Experiment("a"));
+  auto server = Must(SampleServer::Create(replay, {}, [&](const SampleRequest& r, SampleBatch* out) {
+    out->Resize(r.batch_size, 0);
+    out->replay_size = 500;
+    return Status::Ok();
+  }));
+  SampleClientOptions o;
+  o.batch_size = 4;
+  o.in_flight = 2;
+  std::uint64_t first_life_id = 0;
+  for (int life = 0; life < 2; ++life) {
+    Participant learner = Join(Experiment("a"));
+    auto client = Must(SampleClient::Create(learner, o));
+    ASSERT_TRUE(client->WaitForServer(milliseconds(5000)).ok());
+    SampleBatch b;
+    for (int i = 0; i < 5; ++i) {
+      Status s = client->Next(&b, milliseconds(5000));
+      ASSERT_TRUE(s.ok()) << "life " << life << ": " << s.ToString();
+    }
+    if (life == 0) first_life_id = b.request_id;
+    if (life == 1) EXPECT_NE(b.request_id, first_life_id);
+  }
+  EXPECT_EQ(server->counters().duplicates, 0u);
+}
+
 TEST(TransportTest, SampleClientTimesOutWithoutServer) {
   Participant learner = Join(Experiment("a"));
   auto client = Must(SampleClient::Create(learner, {}));
