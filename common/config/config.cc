@@ -147,7 +147,14 @@ Status ValidateLearner(const ExperimentConfig& c) {
     return Field("learner.critic_steps_first",
                  "is the order of the DDPG critic and actor steps, only for algorithm ddpg (got '" +
                      l.algorithm() + "')");
-  // Improvements beyond the paper (fields 30-39).
+  // Improvements beyond the paper (fields 30-40).
+  if (l.actor_warmup_updates() > 0 && l.algorithm() != "ddpg")
+    return Field("learner.actor_warmup_updates",
+                 "delays the DDPG actor's steps, only for algorithm ddpg (got '" + l.algorithm() + "')");
+  if (l.actor_warmup_updates() >= l.total_updates())
+    return Field("learner.actor_warmup_updates",
+                 std::to_string(l.actor_warmup_updates()) + " leaves the actor no update: it must be below "
+                 "learner.total_updates (" + std::to_string(l.total_updates()) + ")");
   if (l.dueling() && l.algorithm() != "ddqn")
     return Field("learner.dueling", "is a Q-network head, only for algorithm ddqn (got '" + l.algorithm() + "')");
   if (l.td3() && l.algorithm() != "ddpg")

@@ -166,6 +166,20 @@ TEST(ConfigTest, ActorTrainsTrunkAndCriticStepsFirstAreOffByDefaultAndOnlyForDdp
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, ActorWarmupIsOnlyForDdpgAndLeavesTheActorSomeUpdates) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->learner().actor_warmup_updates(), 0u);
+  ExpectInvalid("learner { actor_warmup_updates: 10 }", "learner.actor_warmup_updates");
+  ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" total_updates: 100 "
+                "actor_warmup_updates: 100 }",
+                "below learner.total_updates (100)");
+  auto ddpg = ParseConfig(std::string(kMinimal) +
+                              "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" total_updates: 100 "
+                              "actor_warmup_updates: 99 }",
+                          "mem");
+  EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+}
 TEST(ConfigTest, UnclippedNoisyActionIsOnlyForTheContinuousCcs) {
   auto c = ParseConfig(kMinimal, "mem");
   ASSERT_TRUE(c.ok()) << c.status().ToString();

@@ -47,7 +47,7 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
     for (int i = 0; i < n; ++i) y_(0, i) = batch.rewards[i] + batch.discounts[i] * y_(0, i);
   }
 
-  const bool actor_step = !options_.td3 || step_ % options_.policy_delay == 0;
+  const bool actor_step = (!options_.td3 || step_ % options_.policy_delay == 0) && step_ >= options_.actor_warmup;
   const bool trunk_step = actor_step && options_.actor_trains_trunk;
   online_->params().ZeroGrad();
   ForwardOnlineTrunk(batch);

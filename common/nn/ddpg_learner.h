@@ -58,6 +58,10 @@ struct DdpgOptions {
   // of the trunk (which moves the batch-norm averages a second time, as Keras's actor
   // updates do). false: one trunk pass, both gradients at the same parameters.
   bool critic_steps_first = false;
+  // Beyond the paper, 0 by default: updates 0 .. actor_warmup - 1 step the critic (and the
+  // trunk, from the critic's loss) but neither the actor nor, with actor_trains_trunk, the
+  // trunk from the policy gradient; keras-rl's nb_steps_warmup_actor past the critic's.
+  std::int64_t actor_warmup = 0;
   std::uint64_t seed = 1;
 };
 

@@ -342,6 +342,42 @@ TEST(DdpgTest, ActorTrainsTrunkStepsTheTrunkOnThePolicyGradientOnly) {
   }
 }
 
+// ---- learner.actor_warmup_updates ----
+
+// During the actor's warm-up an update is the critic's alone: the learner matches, bit for
+// bit, a twin whose actor optimizers have lr 0. The first update past it moves the actor.
+TEST(DdpgTest, ActorWarmupStepsOnlyTheCriticUntilItEnds) {
+  DdpgOptions o;
+  o.actor_optimizer.learning_rate = 1e-4f;
+  o.network.output_init_stddev = 0.3f;
+  o.actor_trains_trunk = true;
+  o.actor_warmup = 2;
+  DdpgOptions frozen = o;
+  frozen.actor_optimizer.learning_rate = 0.f;
+  frozen.actor_warmup = 0;
+  DdpgLearner learner(o), critic_only(frozen);
+  const int n = 4;
+  auto s = RandomFrames(n, 71), s2 = RandomFrames(n, 72);
+  std::vector<float> actions(n * 3, 0.5f), rewards(n, 3.f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  const std::size_t actor_begin = learner.online().actor_begin();
+  for (int u = 0; u < 3; ++u) {
+    const std::vector<float> actor_before(learner.online().params().values().begin() + actor_begin,
+                                          learner.online().params().values().end());
+    learner.Update(batch);
+    critic_only.Update(batch);
+    const auto& p = learner.online().params().values();
+    const std::vector<float> actor_after(p.begin() + actor_begin, p.end());
+    if (u < 2) {
+      ASSERT_EQ(p, critic_only.online().params().values()) << "update " << u;
+      EXPECT_EQ(actor_after, actor_before) << "update " << u;
+    } else {
+      EXPECT_NE(actor_after, actor_before) << "the first update past the warm-up steps the actor";
+      EXPECT_NE(p, critic_only.online().params().values());
+    }
+  }
+}
+
 // keras-rl's order (critic_steps_first): the actor's step is one RMSProp step on the
 // policy gradient taken at the parameters the critic's step left, not at those the update
 // started from. The reference is a twin learner whose actor (and actor-on-trunk) optimizer

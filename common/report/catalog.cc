@@ -358,6 +358,13 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
       // has one actor.
       {"DDPG hint, the authors' code + Ape-X-style per-actor noise (4 actors, sigma 0.5 to 0.01)",
        "ccs-ddpg-hint-code-apex", "", " actor { apex_noise: true apex_noise_max: 0.5 } run { actors: 4 }"},
+      // A lock-step run's zoom pins within its first 250 updates (docs/RESULTS.md), while the
+      // critic has seen little more than the warm-up's near-zero actions: the actor follows
+      // the sign of dQ/da_z before the critic knows where that sign depends on the zoom. Here
+      // the first 5,000 of the 50,000 updates step the critic only (keras-rl's
+      // nb_steps_warmup_actor, past its critic warm-up); the budget is the same.
+      {"DDPG hint, the authors' code + critic-only first 5,000 updates (actor warm-up)",
+       "ccs-ddpg-hint-code-actorwarmup", "actor_warmup_updates: 5000"},
   };
   for (const CodeDdpgVariant& v : variants) {
     CAMRL_ASSIGN_OR_RETURN(Row r, b.Seeded(v.label, v.id, "ccs_cont_hint.pbtxt",

@@ -160,6 +160,23 @@ TEST(CatalogTest, ApexNoiseRowChangesTheAuthorsCodeRowOnlyInItsActors) {
   EXPECT_FLOAT_EQ(apex.runs[0].config.actor().noise_end(), 0.01f);
 }
 
+TEST(CatalogTest, ActorWarmupRowChangesTheAuthorsCodeRowOnlyInItsLearner) {
+  auto t5 = Catalog("table5", Options());
+  ASSERT_TRUE(t5.ok()) << t5.status().message();
+  const Row& code = FindRow(t5->front(), kDdpgAuthorsCodeRow);
+  const Row& warm = FindRow(t5->front(), "DDPG hint, the authors' code + critic-only first 5,000 updates (actor warm-up)");
+  EXPECT_TRUE(warm.improvement);
+  ASSERT_EQ(warm.runs.size(), 3u);
+  EXPECT_EQ(warm.runs[1].id, "ccs-ddpg-hint-code-actorwarmup-s2");
+  for (int i = 0; i < 3; ++i) {
+    ExperimentConfig expect = code.runs[i].config;
+    expect.mutable_learner()->set_actor_warmup_updates(5000);
+    expect.set_name(warm.runs[i].id);
+    EXPECT_EQ(config::ToText(warm.runs[i].config), config::ToText(expect));
+  }
+  EXPECT_EQ(warm.runs[0].config.learner().total_updates(), 50000u);
+}
+
 // The CCS-only combination of the two best DDQN changes: the augmentation config plus the
 // moving average, with the hint rows' three seeds.
 TEST(CatalogTest, AugmentationWithTheMovingAverageIsACcsRowOfThreeSeeds) {
