@@ -102,7 +102,7 @@ StatusOr<std::unique_ptr<SampleClient>> SampleClient::Create(const Participant& 
   auto impl = std::make_unique<Impl>();
   impl->participant = participant.impl();
   impl->options = options;
-  impl->next_request_id = options.first_request_id != 0 ? options.first_request_id : RandomFirstRequestId();
+  impl->next_request_id = RandomFirstRequestId();
   Qos wq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kRequestHistory);
   CAMRL_ASSIGN_OR_RETURN(impl->request_writer, impl->participant->CreateWriter(&camrl_wire_SampleRequest_desc,
                                                                                kRequestTopic, wq.get()));

@@ -28,14 +28,13 @@ struct SampleClientOptions {
   // A request unanswered for this long is sent again (the replay may have restarted). A
   // replay that is still holding the first copy answers it once: it skips the resend.
   std::chrono::milliseconds resend_after{10000};
-  // The first request id; 0 picks a random one in [2^32, 2^62), so the ids of a restarted
-  // learner (same learner_id) never repeat those the replay has already answered.
-  std::uint64_t first_request_id = 0;
   // Expected action_dim of replies (0 discrete, 3 continuous; -1 = accept any).
   int expected_action_dim = -1;
 };
 
 // Learner side. Owns a thread that takes replies. Next() may be called from one thread.
+// Request ids start at a random value in [2^32, 2^62), so the ids of a restarted learner
+// (same learner_id) never repeat those the replay has already answered.
 class SampleClient {
  public:
   struct Counters {

@@ -175,6 +175,13 @@ TEST(TransportTest, SampleRequestReplyRoundTrip) {
   EXPECT_EQ(c.replies_rejected, 0u);
 }
 
+// A sample server's handler: an all-zero batch of the requested size.
+Status ServeEmptyBatch(const SampleRequest& r, SampleBatch* out) {
+  out->Resize(r.batch_size, 0);
+  out->replay_size = 500;
+  return Status::Ok();
+}
+
 // A replay held up past the learner's resend_after (here by its rate limiter) gets the same
 // request twice; it must sample it once, or a second batch of its budget goes to a reply the
 // learner throws away.
@@ -183,9 +190,7 @@ TEST(TransportTest, ResentRequestIsAnsweredOnce) {
   std::atomic<int> handled{0};
   auto server = Must(SampleServer::Create(replay, {}, [&](const SampleRequest& r, SampleBatch* out) {
     if (handled++ == 0) std::this_thread::sleep_for(milliseconds(600));  // several resend periods
-    out->Resize(r.batch_size, 0);
-    out->replay_size = 500;
-    return Status::Ok();
+    return ServeEmptyBatch(r, out);
   }));
   SampleClientOptions o;
   o.batch_size = 4;
@@ -212,11 +217,7 @@ TEST(TransportTest, ResentRequestIsAnsweredOnce) {
 // for its previous life, or the replay would skip them as resends and the learner would wait.
 TEST(TransportTest, RestartedClientIsServedDespiteTheAnsweredIds) {
   Participant replay = Join(Experiment("a"));
-  auto server = Must(SampleServer::Create(replay, {}, [&](const SampleRequest& r, SampleBatch* out) {
-    out->Resize(r.batch_size, 0);
-    out->replay_size = 500;
-    return Status::Ok();
-  }));
+  auto server = Must(SampleServer::Create(replay, {}, ServeEmptyBatch));
   SampleClientOptions o;
   o.batch_size = 4;
   o.in_flight = 2;
