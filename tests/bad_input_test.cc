@@ -115,6 +115,14 @@ TEST_F(BadInputTest, MissingConfigFileIsNamed) {
   EXPECT_NE(o.stderr_lines[0].find(cfg), std::string::npos) << Joined(o);
 }
 
+// A mistyped command is named, with the commands there are, not "A subcommand is required".
+TEST_F(BadInputTest, UnknownCommandIsNamedWithTheCommandsThereAre) {
+  ExpectOneClearLine(RunCamrl({"trian", "--config", "x.pbtxt"}), {"unknown command 'trian'", "run, replay"});
+  ExpectOneClearLine(RunCamrl({"bench", "speed"}), {"camrl bench: unknown command 'speed'", "nn"});
+  ExpectOneClearLine(RunCamrl({"dataset", "synthetic", "--out", dir_ + "/d"}),
+                     {"unknown command 'synthetic'", "synth, sheet"});
+}
+
 TEST_F(BadInputTest, MissingDataDirectoryIsNamedByEveryCommandThatReadsImages) {
   const std::string none = dir_ + "/no-such-data";
   const std::string cfg = TestConfig("tiny_dcs.pbtxt");

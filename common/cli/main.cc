@@ -2,8 +2,43 @@
 #include <malloc.h>
 
 #include <cstdio>
+#include <string>
 
 #include "common/cli/commands.h"
+
+namespace {
+
+// CLI11 answers `camrl frobnicate` with "A subcommand is required", which hides the typo.
+// Walks the leading words of argv down the subcommand tree and names the first one that is
+// not a command where a command is required. Returns the exit code, or -1 if all is well.
+int RejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
+  const CLI::App* level = &app;
+  std::string path = "camrl";
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word.empty() || word[0] == '-') return -1;
+    const auto subs = level->get_subcommands([](const CLI::App*) { return true; });
+    if (subs.empty()) return -1;  // a leaf: the rest are its own arguments
+    const CLI::App* next = nullptr;
+    for (const CLI::App* sub : subs) {
+      if (sub->check_name(word)) next = sub;
+    }
+    if (next == nullptr) {
+      std::string names;
+      for (const CLI::App* sub : subs) {
+        if (!sub->get_group().empty()) names += (names.empty() ? "" : ", ") + sub->get_name();  // "" = hidden
+      }
+      std::fprintf(stderr, "%s: unknown command '%s' (commands: %s); see %s --help\n", path.c_str(),
+                   word.c_str(), names.c_str(), path.c_str());
+      return 2;
+    }
+    level = next;
+    path += " " + word;
+  }
+  return -1;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   // Every role moves 100-300 KB messages (trajectory chunks, sample batches, weights). With
@@ -35,6 +70,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddBenchNnCommand(*bench);
   camrl::cli::AddBenchTransportCommand(*bench);
 
+  if (const int code = RejectUnknownCommand(app, argc, argv); code >= 0) return code;
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
