@@ -42,7 +42,9 @@ RateLimiter::RateLimiter(const RateLimiterOptions& o)
 
 bool RateLimiter::CanInsertLocked(int n) const {
   if (options_.samples_per_insert <= 0) return true;
-  if (counters_.inserted < options_.min_size_to_sample) return true;  // still filling up
+  // Still filling up, even after these n. (An insert that crosses min_size_to_sample is
+  // left to the ratio check below, which admits it: error_buffer >= spi * max_insert.)
+  if (counters_.inserted + static_cast<std::uint64_t>(std::max(0, n)) <= options_.min_size_to_sample) return true;
   const double diff = static_cast<double>(counters_.inserted) * options_.samples_per_insert -
                       static_cast<double>(counters_.sampled);
   return diff + n * options_.samples_per_insert <= max_diff_;

@@ -39,11 +39,20 @@ std::uint64_t NanosSince(Clock::time_point t0) {
 }
 }  // namespace
 
+bool FlowAdmits(const RateLimiter& limiter, std::size_t staged, std::size_t low_watermark, int max_steps,
+                bool counts_staged) {
+  if (staged >= low_watermark) return false;
+  // Staged chunks are counted at their longest; a shorter one only makes this cautious.
+  const int chunks = counts_staged ? static_cast<int>(staged) + 1 : 1;
+  return limiter.CanInsert(max_steps * chunks);
+}
+
 struct ReplayService::Impl {
   ExperimentConfig config;
   ReplayServiceOptions options;
   std::size_t staging_capacity = 0;
   std::size_t low_watermark = 0;
+  bool counts_staged = false;  // replay.flow_counts_staged
   transport::ChunkLimits limits;
   std::unique_ptr<ReplayTable> table;
   std::unique_ptr<RateLimiter> limiter;
@@ -222,7 +231,8 @@ struct ReplayService::Impl {
     f.staged_chunks = static_cast<std::uint32_t>(staged.load());
     f.staging_capacity = static_cast<std::uint32_t>(staging_capacity);
     f.inserted_total = limiter->counters().inserted;
-    f.accepting = !stopping.load() && !draining.load() && f.staged_chunks < low_watermark && limiter->CanInsert(limits.max_steps);
+    f.accepting = !stopping.load() && !draining.load() &&
+                  FlowAdmits(*limiter, f.staged_chunks, low_watermark, limits.max_steps, counts_staged);
     return f;
   }
 
@@ -353,6 +363,7 @@ StatusOr<std::unique_ptr<ReplayService>> ReplayService::Create(const ExperimentC
   impl->limits.continuous_dim = 3;
   impl->limits.max_abs_action = env::NoisyActionBound(config.actor().clip_noisy_action());
   impl->limits.max_steps = static_cast<int>(rc.chunk_length());
+  impl->counts_staged = rc.flow_counts_staged();
 
   ReplayTableOptions to;
   to.capacity = rc.capacity();

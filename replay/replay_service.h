@@ -59,6 +59,15 @@ struct ReplayServiceOptions {
   std::chrono::milliseconds drain_timeout{3000};
 };
 
+class RateLimiter;
+
+// The admission rule of the flow state, besides "not stopping": fewer than low_watermark
+// chunks staged, and the limiter admits one more chunk of max_steps transitions or, with
+// counts_staged (replay.flow_counts_staged), every staged chunk and one more. Exposed for
+// tests.
+bool FlowAdmits(const RateLimiter& limiter, std::size_t staged, std::size_t low_watermark, int max_steps,
+                bool counts_staged);
+
 class ReplayService {
  public:
   // Joins DDS domain config.domain_id() in partition config.name() and starts the reader,

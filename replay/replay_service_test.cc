@@ -25,6 +25,7 @@
 #include "common/transport/control_channel.h"
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
+#include "replay/rate_limiter.h"
 
 namespace camrl::replay {
 namespace {
@@ -370,6 +371,109 @@ TEST(ReplayServiceTest, FlowControlPacesActorsToTheLearner) {
   // The last flow state says "not accepting" (the replay takes nothing more).
   for (int i = 0; i < 100 && (*flow)->Latest()->accepting; ++i) std::this_thread::sleep_for(milliseconds(10));
   EXPECT_FALSE((*flow)->Latest()->accepting);
+}
+
+// An actor with 4 envs, against a learner that takes 300 batches, one every 2 ms (32 samples,
+// one transition's worth): every 5 ms its 4 envs end a chunk of 10 steps at once, and it writes
+// each when the flow says it may, as camrl actor does. Returns the replay's max_staged.
+// Low watermark 64 chunks.
+double MaxStagedWithAFastActor(bool counts_staged) {
+  ExperimentConfig cfg = PaperProtocolConfig(counts_staged ? "fresh" : "backlog");
+  cfg.mutable_replay()->set_flow_counts_staged(counts_staged);
+  ReplayServiceOptions options;
+  options.staging_chunks = 256;
+  auto service = ReplayService::Create(cfg, options);
+  EXPECT_TRUE(service.ok()) << service.status().ToString();
+  if (!service.ok()) return -1;
+  std::atomic<bool> stop{false};
+  Status run_status;
+  std::thread runner([&] { run_status = (*service)->Run(&stop); });
+  auto p = Participant::Create(cfg.domain_id(), cfg.name());
+  auto flow = FlowSubscriber::Create(*p);
+  ChunkWriterOptions wo;
+  wo.actor_id = 2;
+  auto writer = ChunkWriter::Create(*p, wo);
+  EXPECT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
+  for (int i = 0; i < 250 && !(*flow)->Latest(); ++i) std::this_thread::sleep_for(milliseconds(20));
+  EXPECT_TRUE((*flow)->Latest().has_value()) << "no flow state from the replay";
+  std::atomic<bool> actor_done{false};
+  std::thread actor([&] {
+    for (int i = 0; !actor_done.load(); ++i) {
+      std::this_thread::sleep_for(milliseconds(5));  // 10 steps of the 4 envs (camrl: 10-50 ms)
+      for (int e = 0; e < 4 && !actor_done.load(); ++e) {
+        while (!actor_done.load() && !(*flow)->WaitUntilAccepting(milliseconds(50))) {
+        }
+        TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(4 * i + e));
+        if (!(*writer)->Write(&c, &actor_done).ok()) return;
+      }
+    }
+  });
+  SampleClientOptions so;
+  so.batch_size = 32;
+  auto client = SampleClient::Create(*p, so);
+  EXPECT_TRUE((*client)->WaitForServer(milliseconds(5000)).ok());
+  SampleBatch b;
+  for (int i = 0; i < 300; ++i) {
+    Status st = (*client)->Next(&b, milliseconds(5000));
+    EXPECT_TRUE(st.ok()) << "batch " << i << ": " << st.ToString();
+    if (!st.ok()) break;
+    std::this_thread::sleep_for(milliseconds(2));  // an update: the learner sets the pace
+  }
+  actor_done = true;
+  actor.join();
+  const double max_staged = Get((*service)->Stats(), "max_staged");
+  stop = true;
+  runner.join();
+  EXPECT_TRUE(run_status.ok()) << run_status.ToString();
+  return max_staged;
+}
+
+// The flow's rule at the moment that builds a backlog: a sample has made room for one
+// chunk, and chunks are staged that the inserter has not yet moved into the table. By
+// default the flow then admits one more (an actor with several envs writes several), so the
+// staging queue creeps up to its watermark; with replay.flow_counts_staged it does not.
+TEST(FlowAdmitsTest, CountingStagedChunksAdmitsOnlyWhatTheLimiterWouldTakeWithThem) {
+  RateLimiterOptions o;
+  o.min_size_to_sample = 40;
+  o.samples_per_insert = 32;
+  o.error_buffer = 960;  // diff may be 320..2240
+  auto limiter = RateLimiter::Create(o);
+  ASSERT_TRUE(limiter.ok()) << limiter.status().ToString();
+  RateLimiter& l = **limiter;
+  l.RecordInsert(40);
+  // Filled to the minimum, nothing sampled: diff = 1280, so 30 transitions fit, 3 chunks.
+  ASSERT_TRUE(l.CanInsert(30));
+  ASSERT_FALSE(l.CanInsert(31));
+  EXPECT_TRUE(FlowAdmits(l, 0, 64, 10, false));
+  EXPECT_TRUE(FlowAdmits(l, 0, 64, 10, true));   // nothing staged: the same rule
+  EXPECT_TRUE(FlowAdmits(l, 2, 64, 10, true));   // 2 staged + 1 = 30
+  EXPECT_FALSE(FlowAdmits(l, 3, 64, 10, true));  // 40 do not fit
+  EXPECT_TRUE(FlowAdmits(l, 3, 64, 10, false));  // the default ignores what is staged
+  EXPECT_TRUE(FlowAdmits(l, 40, 64, 10, false));
+  // Sampling 10 transitions' worth makes room for one chunk more.
+  ASSERT_TRUE(l.AwaitSample(320, std::chrono::milliseconds(0)).ok());
+  EXPECT_TRUE(FlowAdmits(l, 3, 64, 10, true));
+  EXPECT_FALSE(FlowAdmits(l, 4, 64, 10, true));
+  // The watermark holds in both modes.
+  EXPECT_FALSE(FlowAdmits(l, 64, 64, 10, false));
+  EXPECT_FALSE(FlowAdmits(l, 64, 64, 10, true));
+  // While filling up, staged chunks count too: 6 staged + 1 = 70 transitions is the most the
+  // ratio allows before the first sample (2240 / 32).
+  auto filling = RateLimiter::Create(o);
+  ASSERT_TRUE(filling.ok());
+  EXPECT_TRUE(FlowAdmits(**filling, 6, 64, 10, true));
+  EXPECT_FALSE(FlowAdmits(**filling, 7, 64, 10, true));
+  EXPECT_TRUE(FlowAdmits(**filling, 7, 64, 10, false));
+}
+
+// End to end with an actor of 4 envs: with flow_counts_staged, at most about one burst of
+// its chunks waits in the replay. (How far the default's backlog grows depends on how often
+// the flow thread wins the race above; the run prints it.)
+TEST(ReplayServiceTest, FlowCountingStagedChunksKeepsNoBacklog) {
+  const double backlog = MaxStagedWithAFastActor(false);
+  const double fresh = MaxStagedWithAFastActor(true);
+  std::printf("max_staged: %.0f by default, %.0f with flow_counts_staged\n", backlog, fresh);
+  EXPECT_LE(fresh, 8) << "with flow_counts_staged only about one burst should wait in the replay";
 }
 
 }  // namespace
