@@ -194,6 +194,7 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   CAMRL_ASSIGN_OR_RETURN(o.trunk, TrunkOptionsFromConfig(config.learner()));
   o.exploration = config.actor();
   o.lockstep = config.run().lockstep();
+  o.flow_counts_staged = config.replay().flow_counts_staged();
   o.lockstep_warmup = config.replay().min_size_to_sample();
   o.lockstep_timeout_s = config.actor().lockstep_timeout_s();
   return o;
@@ -312,6 +313,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   // whenever they do, and a schedule read from them would differ between two runs.
   const std::uint64_t lockstep_offset = o.lockstep ? global.Estimate(0) : 0;
   bool lockstep = o.lockstep;     // until leave_lockstep
+  const bool counts_staged = o.flow_counts_staged;
   std::uint64_t acted_with = 0;  // weights version of the previous step
   double lockstep_wait_s = 0;
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
@@ -364,6 +366,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"chunks_written", double(wc.chunks_written)},
         {"write_timeouts", double(wc.write_timeouts)},
         {"flow_blocked_s", flow->counters().blocked_ns * 1e-9},
+        {"flow_bypassed", static_cast<double>(flow->counters().bypassed)},
         {"first_weights_s", first_weights_s},
         {"lockstep_wait_s", lockstep_wait_s},
         {"lockstep_exits", double(s.lockstep_exits)},
@@ -431,6 +434,10 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
       episode_reward[i] += r.reward;
       if (builders[i].ready()) {
         builders[i].TakeChunk(&chunk);
+        // replay.flow_counts_staged: the flow state counts what the replay has staged, not
+        // what is still on the wire, so first wait until the previous chunk is acknowledged.
+        while (counts_staged && !cancel.load() && !writer->Flush(std::chrono::milliseconds(50)).ok()) {
+        }
         // Credit from the replay (flow_channel.h); short waits so a stop is honoured.
         while (!cancel.load() && !flow->WaitUntilAccepting(std::chrono::milliseconds(50))) {
         }

@@ -66,6 +66,9 @@ struct ActorOptions {
   // first wait that times out, or weights from a restarted learner (a new life in the
   // version, transport::kWeightsLifeShift), end lock-step for this actor (counted, warned).
   bool lockstep = false;
+  // replay.flow_counts_staged: before asking the flow for the next chunk, wait until the
+  // replay has acknowledged the previous one, so the flow state sees every chunk sent.
+  bool flow_counts_staged = false;
   std::uint64_t lockstep_warmup = 500;
   double lockstep_timeout_s = 300;
 };

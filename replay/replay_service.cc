@@ -96,6 +96,9 @@ struct ReplayService::Impl {
   std::condition_variable flow_cv;
   bool flow_dirty = false;  // guarded by flow_mu
   std::atomic<bool> flow_accepting{false};
+  // Longest interval between two flow publications (heartbeat flow_heartbeat): past the
+  // actors' stale_after (3 s) they stop trusting "not accepting" and write anyway.
+  std::atomic<std::uint64_t> flow_max_gap_ms{0};
 
   std::thread inserter_thread, flow_thread;
   // Threads last: destroyed (joined) first.
@@ -254,6 +257,11 @@ struct ReplayService::Impl {
         Status ps = flow->Publish(f);
         if (!ps.ok() && ps.message() != last_error) std::fprintf(stderr, "camrl replay: %s\n", ps.ToString().c_str());
         last_error = ps.ok() ? "" : ps.message();
+        if (published_any) {
+          const auto gap = static_cast<std::uint64_t>(
+              std::chrono::duration_cast<std::chrono::milliseconds>(now - last_publish).count());
+          if (gap > flow_max_gap_ms.load()) flow_max_gap_ms = gap;
+        }
         flow_accepting = f.accepting;
         published_any = true;
         last_publish = now;
@@ -311,6 +319,7 @@ struct ReplayService::Impl {
     std::snprintf(head, sizeof head,
                   "{\"insert_waits\": %llu, \"insert_blocked_s\": %.3f, \"sample_waits\": %llu, "
                   "\"sample_blocked_s\": %.3f, \"max_staged\": %llu, \"staging_capacity\": %llu, "
+                  "\"flow_max_gap_ms\": %llu, "
                   "\"table_size\": %llu, \"table_capacity\": %u, \"frame_capacity\": %llu, "
                   "\"transitions_inserted\": %llu, \"transitions_sampled\": %llu, "
                   "\"chunks_received\": %llu, \"chunks_staged\": %llu, \"numbered\": %llu, \"stored\": %llu, "
@@ -319,7 +328,7 @@ struct ReplayService::Impl {
                   (unsigned long long)lc.insert_waits, lc.insert_blocked_ns * 1e-9,
                   (unsigned long long)lc.sample_waits, lc.sample_blocked_ns * 1e-9,
                   (unsigned long long)max_staged.load(), (unsigned long long)staging_capacity,
-                  (unsigned long long)table->size(), table->capacity(),
+                  (unsigned long long)flow_max_gap_ms.load(), (unsigned long long)table->size(), table->capacity(),
                   (unsigned long long)table->frame_capacity(), (unsigned long long)lc.inserted,
                   (unsigned long long)lc.sampled,
                   (unsigned long long)chunks_received.load(), (unsigned long long)staged.load(),
@@ -450,6 +459,7 @@ std::vector<std::pair<std::string, double>> ReplayService::Stats() const {
       {"chunks_discarded_at_stop", double(s.chunks_discarded.load())},
       {"flow_accepting", s.flow_accepting.load() ? 1.0 : 0.0},
       {"flow_published", double(s.flow ? s.flow->published() : 0)},
+      {"flow_max_gap_ms", double(s.flow_max_gap_ms.load())},
       {"snapshots_written", double(s.snapshots_written.load())},
       {"snapshot_failures", double(s.snapshot_failures.load())},
   };

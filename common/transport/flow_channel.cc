@@ -92,11 +92,14 @@ struct FlowSubscriber::Impl {
     cv.notify_all();
   }
 
-  // True when the actor may write now. Caller holds mu.
-  bool AcceptingLocked() const {
+  // True when the actor may write now; counts a pass that overrides a "not accepting"
+  // state. Caller holds mu.
+  bool AcceptingLocked() {
     if (!latest || latest->accepting) return true;
-    if (options.stale_after.count() > 0 && Clock::now() - received_at > options.stale_after) return true;
-    return MatchedWriters(reader.get()) == 0;
+    const bool bypass = (options.stale_after.count() > 0 && Clock::now() - received_at > options.stale_after) ||
+                        MatchedWriters(reader.get()) == 0;
+    if (bypass) ++counters.bypassed;
+    return bypass;
   }
 };
 

@@ -73,6 +73,9 @@ class FlowSubscriber {
     std::uint64_t waits = 0;       // WaitUntilAccepting calls that had to block
     std::uint64_t timeouts = 0;    // ... and returned false
     std::uint64_t blocked_ns = 0;  // total time spent blocked in WaitUntilAccepting
+    // ... returned true although the newest state said "not accepting", because it was
+    // stale or no replay writer was matched (the replay's flow thread stalled, or it died).
+    std::uint64_t bypassed = 0;
   };
 
   static StatusOr<std::unique_ptr<FlowSubscriber>> Create(const Participant& participant,

@@ -153,6 +153,7 @@ TEST(FlowChannelTest, StaleStateIsIgnored) {
   EXPECT_TRUE(sub->WaitUntilAccepting(milliseconds(5000)));  // no heartbeat: stale after 200 ms
   EXPECT_GE(Clock::now() - t0, milliseconds(100));
   EXPECT_LT(Clock::now() - t0, milliseconds(2000));
+  EXPECT_EQ(sub->counters().bypassed, 1u);  // a write past "not accepting", counted
 }
 
 TEST(FlowChannelTest, VanishedReplayDoesNotBlockActors) {
@@ -165,8 +166,10 @@ TEST(FlowChannelTest, VanishedReplayDoesNotBlockActors) {
   ASSERT_TRUE(pub->Publish(State(false)).ok());
   ASSERT_TRUE(WaitFor([&] { return sub->Latest().has_value(); }));
   EXPECT_FALSE(sub->WaitUntilAccepting(milliseconds(30)));
+  EXPECT_EQ(sub->counters().bypassed, 0u);
   pub.reset();
   EXPECT_TRUE(sub->WaitUntilAccepting(milliseconds(5000)));
+  EXPECT_GE(sub->counters().bypassed, 1u);
 }
 
 TEST(FlowChannelTest, RejectsNegativeStaleness) {
