@@ -313,7 +313,6 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   // whenever they do, and a schedule read from them would differ between two runs.
   const std::uint64_t lockstep_offset = o.lockstep ? global.Estimate(0) : 0;
   bool lockstep = o.lockstep;     // until leave_lockstep
-  const bool counts_staged = o.flow_counts_staged;
   std::uint64_t acted_with = 0;  // weights version of the previous step
   double lockstep_wait_s = 0;
   const double apex_eps = ApexEpsilon(x.apex_base(), x.apex_alpha(), static_cast<int>(o.id), o.num_actors);
@@ -436,7 +435,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         builders[i].TakeChunk(&chunk);
         // replay.flow_counts_staged: the flow state counts what the replay has staged, not
         // what is still on the wire, so first wait until the previous chunk is acknowledged.
-        while (counts_staged && !cancel.load() && !writer->Flush(std::chrono::milliseconds(50)).ok()) {
+        while (o.flow_counts_staged && !cancel.load() && !writer->Flush(std::chrono::milliseconds(50)).ok()) {
         }
         // Credit from the replay (flow_channel.h); short waits so a stop is honoured.
         while (!cancel.load() && !flow->WaitUntilAccepting(std::chrono::milliseconds(50))) {

@@ -373,13 +373,13 @@ TEST(ReplayServiceTest, FlowControlPacesActorsToTheLearner) {
   EXPECT_FALSE((*flow)->Latest()->accepting);
 }
 
-// An actor with 4 envs, against a learner that takes 300 batches, one every 2 ms (32 samples,
-// one transition's worth): every 5 ms its 4 envs end a chunk of 10 steps at once, and it writes
-// each when the flow says it may, as camrl actor does. Returns the replay's max_staged.
-// Low watermark 64 chunks.
-double MaxStagedWithAFastActor(bool counts_staged) {
-  ExperimentConfig cfg = PaperProtocolConfig(counts_staged ? "fresh" : "backlog");
-  cfg.mutable_replay()->set_flow_counts_staged(counts_staged);
+// With replay.flow_counts_staged, an actor with 4 envs, against a learner that takes 300
+// batches, one every 2 ms (32 samples, one transition's worth): every 5 ms its 4 envs end a
+// chunk of 10 steps at once, and it writes each when the flow says it may, as camrl actor
+// does. Returns the replay's max_staged. Low watermark 64 chunks.
+double MaxStagedWithAFastActorCountingStaged() {
+  ExperimentConfig cfg = PaperProtocolConfig("fresh");
+  cfg.mutable_replay()->set_flow_counts_staged(true);
   ReplayServiceOptions options;
   options.staging_chunks = 256;
   auto service = ReplayService::Create(cfg, options);
@@ -468,11 +468,9 @@ TEST(FlowAdmitsTest, CountingStagedChunksAdmitsOnlyWhatTheLimiterWouldTakeWithTh
 
 // End to end with an actor of 4 envs: with flow_counts_staged, at most about one burst of
 // its chunks waits in the replay. (How far the default's backlog grows depends on how often
-// the flow thread wins the race above; the run prints it.)
+// the flow thread wins the race above, so the contrast is FlowAdmitsTest's.)
 TEST(ReplayServiceTest, FlowCountingStagedChunksKeepsNoBacklog) {
-  const double backlog = MaxStagedWithAFastActor(false);
-  const double fresh = MaxStagedWithAFastActor(true);
-  std::printf("max_staged: %.0f by default, %.0f with flow_counts_staged\n", backlog, fresh);
+  const double fresh = MaxStagedWithAFastActorCountingStaged();
   EXPECT_LE(fresh, 8) << "with flow_counts_staged only about one burst should wait in the replay";
 }
 

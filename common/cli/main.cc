@@ -21,7 +21,10 @@ int RejectUnknownCommand(const CLI::App& app, int argc, char** argv) {
     if (subs.empty()) return -1;  // a leaf: the rest are its own arguments
     const CLI::App* next = nullptr;
     for (const CLI::App* sub : subs) {
-      if (sub->check_name(word)) next = sub;
+      if (sub->check_name(word)) {
+        next = sub;
+        break;
+      }
     }
     if (next == nullptr) {
       std::string names;
