@@ -134,8 +134,11 @@ std::string FinishChild(Child& c) {
 
 // ---- ingest ----
 
+// acked: each writer waits for its chunk's acknowledgement before it writes the next, as
+// actors do with replay.flow_counts_staged (there they wait before asking the flow state, so
+// the ack overlaps the next chunk's env steps; here nothing overlaps it: the ceiling).
 Status BenchIngest(std::uint32_t domain, const std::string& experiment, const BenchTransportOptions& o,
-                   BenchTransportResult* r) {
+                   bool acked, BenchTransportResult* r) {
   CAMRL_ASSIGN_OR_RETURN(Participant replay, Participant::Create(domain, experiment));
   // The replay-like reader: validate, then copy every frame into a ring, as the table does.
   const ChunkLimits limits{5, 3, o.chunk_length, 1000.f};
@@ -162,16 +165,22 @@ Status BenchIngest(std::uint32_t domain, const std::string& experiment, const Be
   std::vector<Child> children;
   for (int w = 0; w < o.writers; ++w) {
     children.push_back(StartChild(o, "writer", {std::to_string(domain), experiment, std::to_string(w),
-                                             std::to_string(o.ingest_seconds), std::to_string(o.chunk_length)}));
+                                             std::to_string(o.ingest_seconds), std::to_string(o.chunk_length),
+                                             acked ? "acked" : "free"}));
   }
   std::uint64_t written = 0;
   for (auto& c : children) {
     std::istringstream out(FinishChild(c));
     std::string word;
     std::uint64_t n = 0, t = 0;
-    if (!(out >> word >> n >> word >> t)) return InternalError("bench: a writer process failed");
+    double p50 = 0, p99 = 0;
+    if (!(out >> word >> n >> word >> t >> word >> p50 >> word >> p99)) {
+      return InternalError("bench: a writer process failed");
+    }
     written += n;
     r->write_timeouts += t;
+    r->ack_p50_ms = std::max(r->ack_p50_ms, p50);  // the slowest writer's
+    r->ack_p99_ms = std::max(r->ack_p99_ms, p99);
   }
   const auto deadline = Clock::now() + std::chrono::seconds(10);
   while (received.load() < written && Clock::now() < deadline) std::this_thread::sleep_for(milliseconds(10));
@@ -186,7 +195,8 @@ Status BenchIngest(std::uint32_t domain, const std::string& experiment, const Be
 }
 
 Status IngestWriterChild(const std::vector<std::string>& a) {
-  if (a.size() != 5) return InvalidArgumentError("writer child: expected 5 arguments");
+  if (a.size() != 6) return InvalidArgumentError("writer child: expected 6 arguments");
+  const bool acked = a[5] == "acked";
   CAMRL_ASSIGN_OR_RETURN(Participant p, Participant::Create(std::stoul(a[0]), a[1]));
   ChunkWriterOptions wo;
   wo.actor_id = static_cast<std::uint32_t>(std::stoul(a[2]));
@@ -197,13 +207,20 @@ Status IngestWriterChild(const std::vector<std::string>& a) {
   TrajectoryChunk c = MakeChunk(std::stoi(a[4]));
   std::uint64_t n = 0;
   const auto end = Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(std::stod(a[3])));
+  std::vector<double> ack_ms;  // write call to acknowledgement, acked mode
   while (Clock::now() < end) {
+    const std::int64_t t0 = NowNs();
     CAMRL_RETURN_IF_ERROR(writer->Write(&c));
     ++n;
+    if (acked) {
+      CAMRL_RETURN_IF_ERROR(writer->Flush(milliseconds(10000)));
+      ack_ms.push_back(static_cast<double>(NowNs() - t0) * 1e-6);
+    }
   }
   CAMRL_RETURN_IF_ERROR(writer->Flush(milliseconds(10000)));
-  std::printf("written %llu timeouts %llu\n", static_cast<unsigned long long>(n),
-              static_cast<unsigned long long>(writer->counters().write_timeouts));
+  std::printf("written %llu timeouts %llu ack_p50_ms %.4f ack_p99_ms %.4f\n", static_cast<unsigned long long>(n),
+              static_cast<unsigned long long>(writer->counters().write_timeouts), Percentile(ack_ms, 0.5),
+              Percentile(ack_ms, 0.99));
   return Status::Ok();
 }
 
@@ -401,12 +418,20 @@ StatusOr<BenchTransportResult> RunBenchTransport(const BenchTransportOptions& o)
   if (o.run_ingest) {
     // Alternate our run and ddsperf's so that load from other processes on the host hits
     // both alike; report the median of each.
-    std::vector<double> ours, theirs;
+    std::vector<double> ours, theirs, acked, ack_p50, ack_p99;
     std::uint64_t written = 0, lost = 0, timeouts = 0;
     for (int round = 0; round < std::max(1, o.ingest_rounds); ++round) {
       BenchTransportResult one;
-      CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment + "-i" + std::to_string(round), o, &one));
+      CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment + "-i" + std::to_string(round), o, /*acked=*/false, &one));
       ours.push_back(one.chunks_per_s);
+      if (o.run_acked) {
+        BenchTransportResult a;
+        CAMRL_RETURN_IF_ERROR(BenchIngest(domain, experiment + "-a" + std::to_string(round), o, /*acked=*/true, &a));
+        acked.push_back(a.chunks_per_s);
+        ack_p50.push_back(a.ack_p50_ms);
+        ack_p99.push_back(a.ack_p99_ms);
+        lost += a.lost;
+      }
       written += one.chunks_written;
       lost += one.lost;
       timeouts += one.write_timeouts;
@@ -423,6 +448,9 @@ StatusOr<BenchTransportResult> RunBenchTransport(const BenchTransportOptions& o)
     r.lost = lost;
     r.write_timeouts = timeouts;
     r.ddsperf_msgs_per_s = Percentile(theirs, 0.5);
+    r.acked_chunks_per_s = Percentile(acked, 0.5);
+    r.ack_p50_ms = Percentile(ack_p50, 0.5);
+    r.ack_p99_ms = Percentile(ack_p99, 0.5);
   }
   if (o.run_weights) {
     for (int subs : {1, 4, 8}) CAMRL_RETURN_IF_ERROR(BenchWeights(domain, experiment, o, subs, &r));

@@ -3,6 +3,9 @@
 //    them into a replay-like reader (validate + copy every frame into a ring), zero loss
 //    checked by count and sequence; ddsperf (cyclonedds-tools) is run as a child process
 //    pair for the same message size in the same run to give the ceiling;
+//    and, in the same rounds, the same writers waiting for each chunk's acknowledgement before
+//    the next (what replay.flow_counts_staged makes actors do): acked chunks/s and the
+//    write-to-ack time (p50/p99), the cost of that option;
 //  - weights: a weights payload (the CLI uses the real serialised DDQN network) broadcast to
 //    1, 4 and 8 subscriber processes, publish -> validated
 //    and available in each subscriber (p50/p99);
@@ -27,6 +30,7 @@ struct BenchTransportOptions {
   int writers = 1;             // writer processes (1 = the same one stream ddsperf measures)
   int chunk_length = 10;       // K steps per chunk -> K + 1 frames per message
   bool run_ddsperf = true;
+  bool run_acked = true;       // with the ingest: the acknowledged-write rounds
   bool run_ingest = true, run_weights = true, run_sampling = true;  // which parts to run
   std::size_t weights_bytes = 1200000;
   int weights_rounds = 40;     // publications per subscriber count
@@ -48,6 +52,8 @@ struct BenchTransportResult {
   std::uint64_t write_timeouts = 0;   // back-pressure events
   double ddsperf_msgs_per_s = 0;      // 0 when ddsperf was not run or failed
   std::string ddsperf_note;           // why ddsperf gave no figure
+  double acked_chunks_per_s = 0;      // each writer waits for an ack per chunk (0: not run)
+  double ack_p50_ms = 0, ack_p99_ms = 0;  // write call to acknowledgement, slowest writer
   std::map<int, double> weights_p50_ms, weights_p99_ms;  // by subscriber count
   std::map<int, double> weights_publish_p50_ms;          // time inside Publish (sender side)
   double sample_rtt_p50_ms = 0, sample_rtt_p99_ms = 0;

@@ -32,6 +32,7 @@ struct Flags {
   std::size_t weights_bytes = 0;  // 0: RealWeightsPayloadBytes()
   bool json = false;
   bool no_ddsperf = false;
+  bool no_acked = false;
   std::vector<std::string> parts;
   std::string child_netns;             // helpers in this network namespace
   std::string child_role;              // internal: run as a helper process
@@ -43,6 +44,7 @@ Status Run(const Flags& f) {
   transport::BenchTransportOptions o = f.options;
   o.weights_bytes = f.weights_bytes > 0 ? f.weights_bytes : RealWeightsPayloadBytes();
   o.run_ddsperf = !f.no_ddsperf;
+  o.run_acked = !f.no_acked;
   if (!f.child_netns.empty()) o.child_prefix = {"/usr/sbin/ip", "netns", "exec", f.child_netns};
   if (!f.parts.empty()) {
     o.run_ingest = o.run_weights = o.run_sampling = false;
@@ -57,7 +59,9 @@ Status Run(const Flags& f) {
   // ddsperf for ingest_seconds plus about 2 s of process start-up and discovery; weights and
   // sampling take a few seconds per part. Drawn from a side thread while the benchmark runs.
   double expected_s = 0;
-  if (o.run_ingest) expected_s += o.ingest_rounds * (o.ingest_seconds + 2) * (o.run_ddsperf ? 2 : 1);
+  if (o.run_ingest) {
+    expected_s += o.ingest_rounds * (o.ingest_seconds + 2) * (1 + (o.run_ddsperf ? 1 : 0) + (o.run_acked ? 1 : 0));
+  }
   if (o.run_weights) expected_s += 3 * 3.0;
   if (o.run_sampling) expected_s += 4;
   std::atomic<bool> done{false};
@@ -94,6 +98,11 @@ Status Run(const Flags& f) {
   } else {
     std::printf("  ddsperf ceiling: %s\n", r.ddsperf_note.empty() ? "not run" : r.ddsperf_note.c_str());
   }
+  if (o.run_ingest && o.run_acked) {
+    std::printf("  acked ingest    %10.0f frames/s  %8.0f chunks/s  (each writer waits for the ack of every chunk, as "
+                "with replay.flow_counts_staged): write to ack p50 %.3f ms  p99 %.3f ms\n",
+                r.acked_chunks_per_s * (o.chunk_length + 1), r.acked_chunks_per_s, r.ack_p50_ms, r.ack_p99_ms);
+  }
   for (const auto& [n, p50] : r.weights_p50_ms) {
     std::printf("  weights %.1f MB to %d subscriber(s): p50 %.2f ms  p99 %.2f ms  (publish call p50 %.2f ms)\n",
                 o.weights_bytes / 1e6, n, p50, r.weights_p99_ms.at(n), r.weights_publish_p50_ms.at(n));
@@ -113,6 +122,9 @@ Status Run(const Flags& f) {
     j["write_timeouts"] = r.write_timeouts;
     j["ddsperf_msgs_per_s"] = r.ddsperf_msgs_per_s;
     j["ingest_fraction_of_ddsperf"] = fraction;
+    j["acked_chunks_per_s"] = r.acked_chunks_per_s;
+    j["ack_p50_ms"] = r.ack_p50_ms;
+    j["ack_p99_ms"] = r.ack_p99_ms;
     nlohmann::json p50, p99;
     for (const auto& [n, v] : r.weights_p50_ms) p50[std::to_string(n)] = v;
     for (const auto& [n, v] : r.weights_p99_ms) p99[std::to_string(n)] = v;
@@ -206,6 +218,8 @@ void AddBenchTransportCommand(CLI::App& app) {
                   "Weights payload size in bytes (default: the serialised 7-action DDQN network, ~265 KB)");
   cmd->add_option("--parts", f->parts, "Parts to run: ingest weights sampling (default all)")->delimiter(',');
   cmd->add_flag("--no-ddsperf", f->no_ddsperf, "Skip the ddsperf ceiling");
+  cmd->add_flag("--no-acked", f->no_acked,
+                "Skip the acknowledged-write ingest rounds (the cost of replay.flow_counts_staged)");
   cmd->add_option("--child-netns", f->child_netns,
                   "Run the helper processes (writers, weight subscribers, sample server, ddsperf pub) in this "
                   "network namespace, i.e. across a link (root; see deploy/bench_netns.sh)");
