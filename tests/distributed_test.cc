@@ -181,5 +181,38 @@ TEST(Distributed, HostileMessagesAreRejectedAndCountedWhileTrainingGoesOn) {
   EXPECT_TRUE(c.actor(0)->running());
 }
 
+// (e) replay.flow_counts_staged across processes: two actors of two envs each outrun the
+// learner that the samples-per-insert limit ties to them, and each waits for its previous
+// chunk's acknowledgement before it asks the flow, so the replay's staging queue stays a
+// few chunks long: 3 at most in 4 runs here. Without the option it reached 13-22 chunks in
+// 4 runs of this test, and 15-17 with only the replay's half (the actors not waiting for
+// acks): both fail it. (In full-length runs it creeps toward the low watermark, 128.)
+TEST(Distributed, FlowCountingStagedKeepsTheReplaysStagingShortAcrossProcesses) {
+  Cluster c(226, "dist_flow", TestConfig("tiny_flow.pbtxt"));
+  StatsWatch w(c.domain(), c.experiment());
+  ASSERT_TRUE(w.ok());
+  c.StartReplay();
+  c.StartLearner(1200);
+  c.StartActor(0, 2);
+  c.StartActor(1, 2);
+  const std::vector<std::string> roles = {"replay", "learner", "actor-0", "actor-1"};
+  ASSERT_TRUE(StatsWatch::WaitUntil([&] { return Stat(w, "learner", 0, "updates", 0) >= 1100; }, seconds(150)))
+      << "the learner is too slow\n" << Logs(c, roles);
+  const double max_staged = Stat(w, "replay", 0, "max_staged");
+  const double blocked = Stat(w, "actor", 0, "flow_blocked_s", 0) + Stat(w, "actor", 1, "flow_blocked_s", 0);
+  const double bypassed = Stat(w, "actor", 0, "flow_bypassed", 0) + Stat(w, "actor", 1, "flow_bypassed", 0);
+  std::printf("max staged %g chunks, flow blocked %.1f s, bypassed %g\n", max_staged, blocked, bypassed);
+  // The actors were held back (else the test shows nothing), and yet the queue stayed short.
+  EXPECT_GT(blocked, 0.5) << "the actors never waited for the flow";
+  EXPECT_GE(max_staged, 1);
+  EXPECT_LE(max_staged, 8) << "flow bypassed " << bypassed << " times\n" << Logs(c, roles);
+  const double inserted = Stat(w, "replay", 0, "transitions_inserted", 0);
+  const double updates = Stat(w, "learner", 0, "updates", 0);
+  // min size 300 + one transition per update + the error buffer's 20, with room for stats
+  // sampled up to a second apart.
+  EXPECT_LT(inserted, 300 + updates + 20 + 200)
+      << "inserted " << inserted << " for " << updates << " updates: the limiter did not hold the actors";
+}
+
 }  // namespace
 }  // namespace camrl::tests
