@@ -480,11 +480,12 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   if (!fs.ok()) std::fprintf(stderr, "actor %u: flushing chunks: %s\n", o.id, fs.ToString().c_str());
   if (ledger) ledger->Finish(fs.ok() && failure.ok());
   publish(true);
+  const transport::FlowSubscriber::Counters fc = flow->counters();
   std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
-              "weights_version=%llu weights_rejected=%llu%s\n",
+              "weights_version=%llu weights_rejected=%llu flow_blocked_s=%.1f flow_bypassed=%llu%s\n",
               o.id, (unsigned long long)s.env_steps, (unsigned long long)s.episodes,
               (unsigned long long)s.chunks_written, (unsigned long long)s.weights_version,
-              (unsigned long long)s.weights_rejected,
+              (unsigned long long)s.weights_rejected, fc.blocked_ns * 1e-9, (unsigned long long)fc.bypassed,
               o.lockstep ? (" lockstep_wait_s=" + std::to_string(lockstep_wait_s) +
                             " lockstep_exits=" + std::to_string(s.lockstep_exits)).c_str()
                          : "");
