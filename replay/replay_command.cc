@@ -1,4 +1,5 @@
-// `camrl replay --config FILE [--domain N] [--experiment NAME] [--accounting FILE]`: the
+// `camrl replay --config FILE [--domain N] [--experiment NAME] [--accounting FILE]
+// [--status-every S]`: the
 // replay-buffer service.
 #include "common/cli/commands.h"
 #include "common/cli/experiment_flags.h"
@@ -12,6 +13,7 @@ struct ReplayFlags {
   ExperimentFlags experiment;
   std::string accounting;
   std::string snapshot;
+  double status_every_s = 30;
 };
 
 Status RunReplay(const ReplayFlags& f) {
@@ -22,6 +24,7 @@ Status RunReplay(const ReplayFlags& f) {
   const std::atomic<bool>* stop = InstallStopSignalHandlers();
   replay::ReplayServiceOptions options;
   options.accounting_path = f.accounting;
+  options.status_every = std::chrono::milliseconds(static_cast<long long>(f.status_every_s * 1000));
   CAMRL_ASSIGN_OR_RETURN(auto service, replay::ReplayService::Create(config, options));
   return service->Run(stop);
 }
@@ -41,6 +44,10 @@ void AddReplayCommand(CLI::App& app) {
   cmd->add_option("--accounting", flags->accounting,
                   "JSON file of the per-actor chunk accounting (stored/rejected/discarded/lost), "
                   "rewritten every stats period and at stop");
+  cmd->add_option("--status-every", flags->status_every_s,
+                  "Seconds between status lines on stdout: table size, inserted, sampled, and the staging "
+                  "queue now and at most since the previous line (default 30; 0 = none)")
+      ->check(CLI::Range(0.0, 86400.0));
   cmd->callback([flags] { ExitOnError("replay", RunReplay(*flags)); });
 }
 

@@ -89,6 +89,7 @@ struct ReplayService::Impl {
   };
   std::deque<Staged> staging;  // guarded by staging_mu
   std::atomic<std::uint64_t> staged{0}, max_staged{0};
+  std::atomic<std::uint64_t> window_max_staged{0};  // largest since the last status line
   std::atomic<std::uint64_t> staging_full_waits{0}, staging_full_blocked_ns{0}, chunks_discarded{0};
 
   // Flow thread wake-ups.
@@ -183,6 +184,7 @@ struct ReplayService::Impl {
       staging.push_back({std::move(chunk), rejected});
       staged = staging.size();
       if (staging.size() > max_staged.load()) max_staged = staging.size();
+      if (staging.size() > window_max_staged.load()) window_max_staged = staging.size();
     }
     chunk_cv.notify_one();
     PokeFlow();
@@ -501,6 +503,8 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
   const auto snapshot_period = std::chrono::seconds(s.config.replay().snapshot_every_s());
   auto next_snapshot = next + snapshot_period;
   auto next_accounting = next;
+  const auto started = next;
+  auto next_status = next + s.options.status_every;
   std::string why = "signal";
   for (;;) {
     if (stop && stop->load()) break;
@@ -522,6 +526,20 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
     if (now >= next_accounting) {
       s.WriteAccounting();
       next_accounting = now + std::max(period, milliseconds(250));
+    }
+    if (s.options.status_every.count() > 0 && now >= next_status) {
+      const ReplayTable::Counters tc = s.table->counters();
+      std::printf("camrl replay: %.0f s: table %llu/%u, inserted %llu, sampled %llu, staged %llu "
+                  "(at most %llu since the last line, %llu in the run), longest flow gap %llu ms\n",
+                  std::chrono::duration<double>(now - started).count(),
+                  static_cast<unsigned long long>(s.table->size()), s.table->capacity(),
+                  static_cast<unsigned long long>(tc.inserted), static_cast<unsigned long long>(tc.sampled),
+                  static_cast<unsigned long long>(s.staged.load()),
+                  static_cast<unsigned long long>(s.window_max_staged.exchange(s.staged.load())),
+                  static_cast<unsigned long long>(s.max_staged.load()),
+                  static_cast<unsigned long long>(s.flow_max_gap_ms.load()));
+      std::fflush(stdout);
+      next_status = now + s.options.status_every;
     }
     std::this_thread::sleep_for(milliseconds(20));
   }

@@ -57,6 +57,10 @@ struct ReplayServiceOptions {
   // or this much time has passed; everything staged is then inserted without waiting for
   // the rate limiter (it is in the final snapshot).
   std::chrono::milliseconds drain_timeout{3000};
+  // A status line on stdout this often (table size, inserted, sampled, the staging queue now
+  // and its largest since the previous line), so a run's log keeps the queue's history;
+  // 0 = none.
+  std::chrono::milliseconds status_every{30000};
 };
 
 class RateLimiter;

@@ -199,6 +199,45 @@ bool WaitForStats(const ReplayService& service,
   return false;
 }
 
+// The periodic status line keeps the staging queue's history in the log: what is in the
+// table, and the largest queue since the previous line.
+TEST(ReplayServiceTest, StatusLinesReportTheTableAndTheStagingQueue) {
+  auto cfg = config::ParseConfig(
+      "name: \"status-" + std::to_string(getpid()) + "\"\ndomain_id: " +
+          std::to_string(100 + (getpid() + 17) % 120) +
+          "\ndata { synthetic: true }\n"
+          "replay { capacity: 1000 min_size_to_sample: 100 samples_per_insert: 0 chunk_length: 10 "
+          "stats_every_s: 0.1 }\n",
+      "test");
+  ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
+  ReplayServiceOptions options;
+  options.status_every = milliseconds(100);
+  auto service = ReplayService::Create(*cfg, options);
+  ASSERT_TRUE(service.ok()) << service.status().ToString();
+  std::atomic<bool> stop{false};
+  testing::internal::CaptureStdout();
+  std::thread runner([&] { EXPECT_TRUE((*service)->Run(&stop).ok()); });
+  auto p = Participant::Create(cfg->domain_id(), cfg->name());
+  ASSERT_TRUE(p.ok());
+  auto writer = ChunkWriter::Create(*p, ChunkWriterOptions{});
+  ASSERT_TRUE(writer.ok());
+  ASSERT_TRUE((*writer)->WaitForReader(milliseconds(5000)));
+  for (int i = 0; i < 5; ++i) {
+    TrajectoryChunk c = Valid(10, static_cast<std::uint8_t>(i));
+    ASSERT_TRUE((*writer)->Write(&c).ok());
+  }
+  ASSERT_TRUE(WaitForStats(**service, [](const auto& v) { return Get(v, "transitions_inserted") == 50; }));
+  std::this_thread::sleep_for(milliseconds(350));  // at least two status lines after that
+  writer->reset();  // no writer matched: the stop does not wait out the drain timeout
+  stop = true;
+  runner.join();
+  const std::string out = testing::internal::GetCapturedStdout();
+  EXPECT_NE(out.find("table 50/1000, inserted 50, sampled 0, staged 0 (at most "), std::string::npos) << out;
+  EXPECT_NE(out.find(" in the run), longest flow gap "), std::string::npos) << out;
+  // A later window saw no chunk at all, and says so, while the run's largest stays.
+  EXPECT_NE(out.find("staged 0 (at most 0 since the last line, "), std::string::npos) << out;
+}
+
 // The peer process of the next test (skipped unless started by it): an actor that ignores
 // flow control and writes 150 chunks at once, far more than the chunk reader's 64-chunk
 // history plus the 5 chunks the limiter admits before sampling, and a learner that needs
