@@ -1,6 +1,5 @@
 // `camrl replay --config FILE [--domain N] [--experiment NAME] [--accounting FILE]
-// [--status-every S]`: the
-// replay-buffer service.
+// [--status-every S]`: the replay-buffer service.
 #include "common/cli/commands.h"
 #include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
