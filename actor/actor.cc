@@ -348,6 +348,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     last_stats = now;
     const auto wc = writer->counters();
     const auto rc = weights->counters();
+    const auto fc = flow->counters();
     s.chunks_written = wc.chunks_written;
     s.weights_version = policy->version();
     s.weights_rejected = rc.rejected + rejected_loads;
@@ -364,8 +365,8 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
         {"global_steps", double(global.Estimate(s.env_steps))},
         {"chunks_written", double(wc.chunks_written)},
         {"write_timeouts", double(wc.write_timeouts)},
-        {"flow_blocked_s", flow->counters().blocked_ns * 1e-9},
-        {"flow_bypassed", static_cast<double>(flow->counters().bypassed)},
+        {"flow_blocked_s", fc.blocked_ns * 1e-9},
+        {"flow_bypassed", static_cast<double>(fc.bypassed)},
         {"first_weights_s", first_weights_s},
         {"lockstep_wait_s", lockstep_wait_s},
         {"lockstep_exits", double(s.lockstep_exits)},

@@ -529,13 +529,14 @@ Status ReplayService::Run(const std::atomic<bool>* stop) {
     }
     if (s.options.status_every.count() > 0 && now >= next_status) {
       const ReplayTable::Counters tc = s.table->counters();
+      const std::uint64_t staged_now = s.staged.load();
       std::printf("camrl replay: %.0f s: table %llu/%u, inserted %llu, sampled %llu, staged %llu "
                   "(at most %llu since the last line, %llu in the run), longest flow gap %llu ms\n",
                   std::chrono::duration<double>(now - started).count(),
                   static_cast<unsigned long long>(s.table->size()), s.table->capacity(),
                   static_cast<unsigned long long>(tc.inserted), static_cast<unsigned long long>(tc.sampled),
-                  static_cast<unsigned long long>(s.staged.load()),
-                  static_cast<unsigned long long>(s.window_max_staged.exchange(s.staged.load())),
+                  static_cast<unsigned long long>(staged_now),
+                  static_cast<unsigned long long>(s.window_max_staged.exchange(staged_now)),
                   static_cast<unsigned long long>(s.max_staged.load()),
                   static_cast<unsigned long long>(s.flow_max_gap_ms.load()));
       std::fflush(stdout);

@@ -51,13 +51,19 @@ TrajectoryChunk Valid(int n, std::uint8_t fill) {
   return c;
 }
 
+// A service test's config: synthetic data, experiment "<tag>-<pid>" on domain
+// 100 + (pid + salt) % 120 (tests of one binary pass different salts), then `rest`.
+StatusOr<ExperimentConfig> ServiceConfig(const std::string& tag, int salt, const std::string& rest) {
+  return config::ParseConfig("name: \"" + tag + "-" + std::to_string(getpid()) + "\"\ndomain_id: " +
+                                 std::to_string(100 + (getpid() + salt) % 120) + "\ndata { synthetic: true }\n" +
+                                 rest,
+                             "test");
+}
+
 TEST(ReplayServiceTest, StoresValidChunksRejectsHostileOnesAndServesSamples) {
-  auto cfg = config::ParseConfig(
-      "name: \"svc-" + std::to_string(getpid()) + "\"\ndomain_id: " + std::to_string(100 + getpid() % 120) +
-          "\ndata { synthetic: true }\n"
-          "replay { capacity: 1000 min_size_to_sample: 100 samples_per_insert: 2 error_buffer: 200 "
-          "chunk_length: 10 stats_every_s: 0.1 }\n",
-      "test");
+  auto cfg = ServiceConfig("svc", 0,
+                           "replay { capacity: 1000 min_size_to_sample: 100 samples_per_insert: 2 error_buffer: 200 "
+                           "chunk_length: 10 stats_every_s: 0.1 }\n");
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   auto service = ReplayService::Create(*cfg);
   ASSERT_TRUE(service.ok()) << service.status().ToString();
@@ -143,11 +149,7 @@ TEST(ReplayServiceTest, StoresValidChunksRejectsHostileOnesAndServesSamples) {
 TEST(ReplayServiceTest, SnapshotSurvivesRestart) {
   const std::string snap = ::testing::TempDir() + "/replay-snap-" + std::to_string(getpid());
   std::remove(snap.c_str());
-  const std::string text = "name: \"snap-" + std::to_string(getpid()) + "\"\ndomain_id: " +
-                           std::to_string(100 + getpid() % 120) +
-                           "\ndata { synthetic: true }\nreplay { capacity: 500 min_size_to_sample: 100 "
-                           "snapshot_path: \"" + snap + "\" }\n";
-  auto cfg = config::ParseConfig(text, "test");
+  auto cfg = ServiceConfig("snap", 0, "replay { capacity: 500 min_size_to_sample: 100 snapshot_path: \"" + snap + "\" }\n");
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   {
     auto service = ReplayService::Create(*cfg);
@@ -178,13 +180,9 @@ TEST(ReplayServiceTest, SnapshotSurvivesRestart) {
 // Paper protocol: samples_per_insert 32, a small min size, the smallest error buffer the
 // limiter accepts (max(32 * K, batch) = 320), on a domain of its own.
 ExperimentConfig PaperProtocolConfig(const std::string& tag) {
-  auto cfg = config::ParseConfig(
-      "name: \"" + tag + "-" + std::to_string(getpid()) + "\"\ndomain_id: " +
-          std::to_string(100 + (getpid() + 61) % 120) +
-          "\ndata { synthetic: true }\n"
-          "replay { capacity: 100000 min_size_to_sample: 40 samples_per_insert: 32 error_buffer: 320 "
-          "chunk_length: 10 stats_every_s: 0.1 }\nlearner { batch: 32 }\n",
-      "test");
+  auto cfg = ServiceConfig(tag, 61,
+                           "replay { capacity: 100000 min_size_to_sample: 40 samples_per_insert: 32 error_buffer: 320 "
+                           "chunk_length: 10 stats_every_s: 0.1 }\nlearner { batch: 32 }\n");
   EXPECT_TRUE(cfg.ok()) << cfg.status().ToString();
   return *cfg;
 }
@@ -202,13 +200,9 @@ bool WaitForStats(const ReplayService& service,
 // The periodic status line keeps the staging queue's history in the log: what is in the
 // table, and the largest queue since the previous line.
 TEST(ReplayServiceTest, StatusLinesReportTheTableAndTheStagingQueue) {
-  auto cfg = config::ParseConfig(
-      "name: \"status-" + std::to_string(getpid()) + "\"\ndomain_id: " +
-          std::to_string(100 + (getpid() + 17) % 120) +
-          "\ndata { synthetic: true }\n"
-          "replay { capacity: 1000 min_size_to_sample: 100 samples_per_insert: 0 chunk_length: 10 "
-          "stats_every_s: 0.1 }\n",
-      "test");
+  auto cfg = ServiceConfig("status", 17,
+                           "replay { capacity: 1000 min_size_to_sample: 100 samples_per_insert: 0 chunk_length: 10 "
+                           "stats_every_s: 0.1 }\n");
   ASSERT_TRUE(cfg.ok()) << cfg.status().ToString();
   ReplayServiceOptions options;
   options.status_every = milliseconds(100);
