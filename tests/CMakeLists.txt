@@ -24,10 +24,12 @@ if(CAMRL_BUILD_TESTS)
   add_dependencies(lockstep_test camrl)
 endif()
 
-# Unit tests of `camrl run`'s plan and progress line (sources beside the code in common/cli;
-# registered here because tests/ is where the run tooling's tests are built).
+# Unit tests of `camrl run`'s plan, progress line and services record (sources beside the
+# code in common/cli; registered here because tests/ is where the run tooling's tests are built).
 camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
                LIBS camrl_run_cli LABELS run)
+camrl_add_test(run_services_log_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_services_log_test.cc
+               LIBS camrl_run_cli camrl_tb camrl_proto_tb_event LABELS run)
 
 # Issue 7: across hosts (network namespaces; need root, skip otherwise), DDS Security and
 # the container files. DDS domain ids 220-229.

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <thread>
 
@@ -72,6 +73,16 @@ TEST(CleanStop, RunEndsWhenTheLearnerFinishesPrintsTheTableAndLeavesNoProcess) {
   for (const char* log : {"replay", "learner", "actor-0", "actor-1"}) {
     EXPECT_FALSE(ReadFile(dir + "/run/logs/" + std::string(log) + ".log").empty()) << log;
   }
+  // Every service's stats were recorded over time (at least once, at the end), and the
+  // replay's staging queue and the learner's final update count are among them.
+  const std::string services = ReadFile(dir + "/run/services.csv");
+  EXPECT_EQ(services.rfind("wall_s,role,id,key,value\n", 0), 0u) << services.substr(0, 200);
+  EXPECT_NE(services.find(",replay,0,chunks_staged,"), std::string::npos);
+  EXPECT_NE(services.find(",replay,0,max_staged,"), std::string::npos);
+  EXPECT_NE(services.find(",learner,0,updates,200\n"), std::string::npos);
+  EXPECT_NE(services.find(",actor,0,env_steps,"), std::string::npos);
+  EXPECT_NE(services.find(",actor,1,env_steps,"), std::string::npos);
+  EXPECT_FALSE(std::filesystem::is_empty(dir + "/run/services")) << "no TensorBoard file of the services";
 }
 
 // issue 6 item 3: with run.restart_policy "on-failure" a crashed actor is started again

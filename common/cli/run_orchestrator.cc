@@ -17,6 +17,7 @@
 #include "common/cli/run_accounting.h"
 #include "common/cli/run_process.h"
 #include "common/cli/run_progress.h"
+#include "common/cli/run_services_log.h"
 #include "common/transport/control_channel.h"
 #include "common/transport/participant.h"
 #include "common/transport/stats_channel.h"
@@ -79,12 +80,14 @@ class Orchestrator {
   void StopAll(milliseconds grace);
   void ShowProgress();
   void ReportAccounting();
+  void RecordServices();
   Status Finish();
 
   const RunPlan& plan_;
   const std::atomic<int>* signal_;
   std::vector<Child> children_;  // [0] replay, [1] learner, then actors
   std::unique_ptr<transport::StatsSubscriber> stats_;
+  std::unique_ptr<ServicesLog> services_;  // null when run.services_log_every_s is 0
   std::unique_ptr<transport::ControlChannel> control_;  // sees the learner's stop
   bool stop_seen_ = false;            // the learner's stop was seen while it still ran
   Clock::time_point stop_seen_at_{};
@@ -137,6 +140,10 @@ void Orchestrator::ShowProgress() {
   line_.Draw(line);
 }
 
+void Orchestrator::RecordServices() {
+  if (services_ && stats_) services_->Record(stats_->Latest(), Since(start_));
+}
+
 void Orchestrator::ReportAccounting() {
   const RunAccount a = ComputeRunAccount(AccountingDir(plan_), plan_.actors);
   const std::string path = (fs::path(plan_.run_dir) / "accounting.json").string();
@@ -165,6 +172,7 @@ Status Orchestrator::Finish() {
   }
   ShowProgress();
   line_.Break();
+  RecordServices();
   ReportAccounting();
   const fs::path eval = fs::path(plan_.run_dir) / "eval.md";
   std::ifstream in(eval);
@@ -191,6 +199,14 @@ Status Orchestrator::Run() {
                          transport::Participant::Create(plan_.config.domain_id(), plan_.config.name()));
   CAMRL_ASSIGN_OR_RETURN(stats_, transport::StatsSubscriber::Create(participant));
   CAMRL_ASSIGN_OR_RETURN(control_, transport::ControlChannel::Create(participant));
+  if (rc.services_log_every_s() > 0) {
+    StatusOr<std::unique_ptr<ServicesLog>> log = ServicesLog::Open(plan_.run_dir);
+    if (log.ok()) {
+      services_ = std::move(*log);
+    } else {  // monitoring must not stop the run
+      std::fprintf(stderr, "camrl run: no services record: %s\n", log.status().ToString().c_str());
+    }
+  }
 
   auto add = [&](const std::string& role, std::vector<std::string> argv) {
     Child c;
@@ -207,6 +223,10 @@ Status Orchestrator::Run() {
   std::printf("camrl run: watch it live with `camrl monitor --experiment %s --domain %u`; TensorBoard files "
               "and metrics.csv in %s (`camrl plot %s --out curves.png`)\n",
               plan_.config.name().c_str(), plan_.config.domain_id(), plan_.run_dir.c_str(), plan_.run_dir.c_str());
+  if (services_) {
+    std::printf("camrl run: every service's stats every %g s in %s (and TensorBoard, %s/services)\n",
+                rc.services_log_every_s(), services_->csv_path().c_str(), plan_.run_dir.c_str());
+  }
   std::fflush(stdout);
   for (Child& c : children_) {
     Status s = StartChild(&c, false);
@@ -218,6 +238,8 @@ Status Orchestrator::Run() {
 
   const double period = std::max(0.1, static_cast<double>(rc.progress_every_s()));
   auto last_progress = Clock::now();
+  const double services_period = rc.services_log_every_s();
+  auto last_services = Clock::now();
   const bool restart = rc.restart_policy() == "on-failure";
   for (;;) {
     if (const int sig = signal_->load(); sig != 0) {
@@ -225,6 +247,7 @@ Status Orchestrator::Run() {
       std::printf("camrl run: %s received: stopping every child\n", strsignal(sig));
       std::fflush(stdout);
       StopAll(grace_);
+      RecordServices();
       ReportAccounting();
       return CancelledError(std::string("stopped by ") + strsignal(sig));
     }
@@ -287,6 +310,10 @@ Status Orchestrator::Run() {
     if (Since(last_progress) >= period) {
       last_progress = Clock::now();
       ShowProgress();
+    }
+    if (services_ && Since(last_services) >= services_period) {
+      last_services = Clock::now();
+      RecordServices();
     }
     std::this_thread::sleep_for(milliseconds(50));
   }

@@ -306,6 +306,7 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   CAMRL_RETURN_IF_ERROR(CheckRange("run.restart_backoff_s", r.restart_backoff_s(), 0, 3600));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.stop_timeout_s", r.stop_timeout_s(), 0, 3600, true));
   CAMRL_RETURN_IF_ERROR(CheckRange("run.progress_every_s", r.progress_every_s(), 0, 3600, true));
+  CAMRL_RETURN_IF_ERROR(CheckRange("run.services_log_every_s", r.services_log_every_s(), 0, 3600));
   CAMRL_RETURN_IF_ERROR(CheckRange("actor.lockstep_timeout_s", c.actor().lockstep_timeout_s(), 0, 86400, true));
   if (r.lockstep()) CAMRL_RETURN_IF_ERROR(ValidateLockstep(c));
 

@@ -72,6 +72,12 @@ TEST(ConfigTest, RejectsAlgorithmThatDoesNotMatchEnv) {
   ExpectInvalid("env { kind: \"dcs\" } learner { algorithm: \"ddpg\" }", "learner.algorithm");
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddqn\" }", "learner.algorithm");
 }
+TEST(ConfigTest, RejectsABadServicesLogPeriod) {
+  ExpectInvalid("run { services_log_every_s: -1 }", "run.services_log_every_s");
+  ExpectInvalid("run { services_log_every_s: nan }", "run.services_log_every_s");
+  ExpectInvalid("run { services_log_every_s: 86400 }", "run.services_log_every_s");
+}
+
 TEST(ConfigTest, RejectsOverlappingSplits) {
   auto c = ParseConfig("name: \"t\"\ndata { synthetic: true train_persons: [1, 2] test_persons: [2, 3] }\n", "o");
   ASSERT_FALSE(c.ok());
