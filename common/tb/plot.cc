@@ -297,6 +297,119 @@ Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& t
   return Status::Ok();
 }
 
+StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::string& source) {
+  std::istringstream in(text);
+  std::string line;
+  if (!std::getline(in, line) || line.empty()) return InvalidArgumentError(source + ": empty file, no header");
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  if (line != "wall_s,role,id,key,value") {
+    return InvalidArgumentError(source + ":1: header is '" + line + "', expected 'wall_s,role,id,key,value'");
+  }
+  struct Row {
+    double wall_s, value;
+    std::string role, key;
+    std::uint32_t id;
+  };
+  std::vector<Row> rows;
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    if (line.empty() || line == "\r") continue;
+    if (line.back() == '\r') line.pop_back();
+    const std::vector<std::string> f = SplitCsv(line);
+    const std::string where = source + ":" + std::to_string(n) + ": ";
+    if (f.size() != 5) return InvalidArgumentError(where + "has " + std::to_string(f.size()) + " fields, not 5");
+    Row r;
+    double id = 0;
+    if (!ParseDouble(f[0], &r.wall_s)) return InvalidArgumentError(where + "column 'wall_s': '" + f[0] + "' is not a number");
+    if (!ParseDouble(f[2], &id) || id < 0 || id > 4294967295.0 || id != std::floor(id)) {
+      return InvalidArgumentError(where + "column 'id': '" + f[2] + "' is not a service id");
+    }
+    if (!ParseDouble(f[4], &r.value)) return InvalidArgumentError(where + "column 'value': '" + f[4] + "' is not a number");
+    if (f[1].empty() || f[3].empty()) return InvalidArgumentError(where + "empty role or key");
+    r.id = static_cast<std::uint32_t>(id);
+    r.role = f[1];
+    r.key = f[3];
+    rows.push_back(std::move(r));
+  }
+  if (rows.empty()) return InvalidArgumentError(source + ": no data rows after the header");
+  // One record of the log is a run of rows with the same wall_s; its rows take the learner's
+  // count of that record, or the previous one when the learner published nothing new. (File
+  // order, not wall_s order: a resumed run appends with its clock started again.)
+  ServicesSeries s;
+  double updates = 0;
+  for (std::size_t b = 0; b < rows.size();) {
+    std::size_t e = b;
+    while (e < rows.size() && rows[e].wall_s == rows[b].wall_s) ++e;
+    for (std::size_t i = b; i < e; ++i) {
+      if (rows[i].role == "learner" && rows[i].key == "updates") {
+        updates = rows[i].value;
+        s.has_learner = true;
+      }
+    }
+    for (std::size_t i = b; i < e; ++i) {
+      const Row& r = rows[i];
+      ServicesSeries::Curve& c = s.by_key[r.role + "/" + r.key][r.id];
+      c.wall_s.push_back(r.wall_s);
+      c.updates.push_back(updates);
+      c.value.push_back(r.value);
+    }
+    b = e;
+  }
+  return s;
+}
+
+StatusOr<ServicesSeries> ReadServicesCsv(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open (missing services.csv?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ParseServicesCsv(ss.str(), path);
+}
+
+const std::vector<std::string>& DefaultServiceKeys() {
+  static const std::vector<std::string> keys = {"replay/chunks_staged", "replay/size",
+                                                "actor/steps_per_s", "learner/updates_per_s"};
+  return keys;
+}
+
+Status WriteServicesPng(const ServicesSeries& series, const std::vector<std::string>& keys,
+                        const std::string& title, const std::string& path) {
+  std::vector<PlotPanel> panels;
+  for (const std::string& key : keys) {
+    auto it = series.by_key.find(key);
+    if (it == series.by_key.end()) {
+      std::string have;
+      int shown = 0;
+      for (const auto& kv : series.by_key) {
+        if (shown++ == 12) {
+          have += ", ...";
+          break;
+        }
+        have += (have.empty() ? "" : ", ") + kv.first;
+      }
+      return InvalidArgumentError("no rows of '" + key + "' (the file has " +
+                                  std::to_string(series.by_key.size()) + ": " + have + ")");
+    }
+    const std::string role = key.substr(0, key.find('/'));
+    PlotPanel panel;
+    panel.title = key + (series.has_learner ? " vs learner update" : " vs minutes");
+    for (const auto& [id, c] : it->second) {
+      PlotCurve curve;
+      curve.name = it->second.size() > 1 || role == "actor" ? role + "-" + std::to_string(id) : "";
+      if (series.has_learner) {
+        curve.x = c.updates;
+      } else {
+        for (double w : c.wall_s) curve.x.push_back(w / 60.0);
+      }
+      curve.y = c.value;
+      panel.curves.push_back(std::move(curve));
+    }
+    panels.push_back(std::move(panel));
+  }
+  return WritePanelsPng(panels, title, path);
+}
+
 Status WritePlotPng(const MetricsSeries& s, const std::string& title, const std::string& path) {
   std::vector<PlotPanel> panels;
   panels.push_back({"loss (mean per interval) vs update", {{"", s.update, s.loss, 0xc85000}}, true});

@@ -1,11 +1,13 @@
 // `camrl plot`: training curves from a run's metrics.csv (learner/run_dir.h MetricsCsv),
 // drawn as a PNG: loss (log scale when positive), mean Q, and the evaluation errors a/b
-// (tilt/pan degrees on DCS, position/zoom pixels on CCS) against the update count.
+// (tilt/pan degrees on DCS, position/zoom pixels on CCS) against the update count; and
+// with --services, chosen service stats over time from the run's services.csv.
 // The header is OpenCV-free; only plot.cc draws.
 #ifndef CAMRL_COMMON_TB_PLOT_H_
 #define CAMRL_COMMON_TB_PLOT_H_
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,6 +50,29 @@ StatusOr<MetricsSeries> ReadMetricsCsv(const std::string& path);
 // Draws loss, mean Q, eval error a/b and (when present) the eval episode reward, and writes
 // a PNG to `path`. `title` goes on top.
 Status WritePlotPng(const MetricsSeries& series, const std::string& title, const std::string& path);
+
+// A run's services.csv (common/cli/run_services_log.h: wall_s,role,id,key,value), grouped
+// by "role/key" and then by service id. Each point's `updates` is the learner's update count
+// at that time: the learner's "updates" in the same record (the rows sharing its wall_s) or
+// the newest before it (0 before any).
+struct ServicesSeries {
+  struct Curve {
+    std::vector<double> wall_s, updates, value;
+  };
+  std::map<std::string, std::map<std::uint32_t, Curve>> by_key;  // "replay/chunks_staged" -> id
+  bool has_learner = false;  // false: `updates` is all 0, plot against minutes instead
+};
+// Errors name `source` and the line, e.g. "run/services.csv:9: column 'value': 'x' is not a
+// number".
+StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::string& source);
+StatusOr<ServicesSeries> ReadServicesCsv(const std::string& path);  // NotFound when missing
+// The keys `camrl plot --services` draws when given none.
+const std::vector<std::string>& DefaultServiceKeys();
+// One panel per "role/key" of `keys`, one curve per service of that role ("actor-0", ...),
+// against the learner's update count (minutes when the file has no learner rows).
+// InvalidArgument naming the key and what the file has when a key has no rows.
+Status WriteServicesPng(const ServicesSeries& series, const std::vector<std::string>& keys,
+                        const std::string& title, const std::string& path);
 
 }  // namespace camrl::tb
 

@@ -164,5 +164,66 @@ TEST(WritePlotPngTest, UnwritablePathIsAnError) {
   EXPECT_FALSE(WritePlotPng(*s, "t", "/nonexistent/dir/out.png").ok());
 }
 
+const char* kServices =
+    "wall_s,role,id,key,value\n"
+    "10.000,replay,0,chunks_staged,3\n"
+    "10.000,actor,0,steps_per_s,40\n"
+    "10.000,actor,1,steps_per_s,44\n"
+    "20.000,learner,0,updates,1500\n"
+    "20.000,replay,0,chunks_staged,17\n"
+    "20.000,actor,1,steps_per_s,38.5\n"
+    "30.000,replay,0,chunks_staged,12\n"
+    "30.000,learner,0,updates,2700\n";
+
+TEST(ParseServicesCsvTest, GroupsByKeyAndServiceAndPlacesEachRowAtTheLearnersCount) {
+  auto s = ParseServicesCsv(kServices, "s.csv");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  EXPECT_TRUE(s->has_learner);
+  ASSERT_EQ(s->by_key.size(), 3u);
+  const auto& staged = s->by_key.at("replay/chunks_staged").at(0);
+  EXPECT_EQ(staged.value, (std::vector<double>{3, 17, 12}));
+  // Before the first learner row: 0; at its tick: that count; a later tick: its own count.
+  EXPECT_EQ(staged.updates, (std::vector<double>{0, 1500, 2700}));
+  const auto& actors = s->by_key.at("actor/steps_per_s");
+  ASSERT_EQ(actors.size(), 2u);
+  EXPECT_EQ(actors.at(1).value, (std::vector<double>{44, 38.5}));
+  EXPECT_EQ(actors.at(1).updates, (std::vector<double>{0, 1500}));
+}
+
+TEST(ParseServicesCsvTest, NamesTheLineOfABadRowAndRejectsAWrongHeader) {
+  auto bad = ParseServicesCsv(std::string(kServices) + "40.0,replay,0,size,many\n", "s.csv");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("s.csv:10: column 'value': 'many'"), std::string::npos)
+      << bad.status().ToString();
+  auto id = ParseServicesCsv(std::string(kServices) + "40.0,actor,-1,size,1\n", "s.csv");
+  EXPECT_NE(id.status().message().find("s.csv:10: column 'id'"), std::string::npos) << id.status().ToString();
+  auto fields = ParseServicesCsv(std::string(kServices) + "40.0,actor,1\n", "s.csv");
+  EXPECT_NE(fields.status().message().find("has 3 fields"), std::string::npos);
+  auto header = ParseServicesCsv("update,loss\n1,2\n", "s.csv");
+  EXPECT_NE(header.status().message().find("s.csv:1: header"), std::string::npos);
+  EXPECT_FALSE(ParseServicesCsv("wall_s,role,id,key,value\n", "s.csv").ok());
+}
+
+TEST(WriteServicesPngTest, DrawsThePanelsAndNamesAMissingKey) {
+  auto s = ParseServicesCsv(kServices, "s.csv");
+  ASSERT_TRUE(s.ok());
+  const std::string path =
+      (fs::temp_directory_path() / ("camrl_services_plot_" + std::to_string(::getpid()) + ".png")).string();
+  ASSERT_TRUE(WriteServicesPng(*s, {"replay/chunks_staged", "actor/steps_per_s"}, "t", path).ok());
+  const cv::Mat img = cv::imread(path);
+  fs::remove(path);
+  ASSERT_FALSE(img.empty());
+  EXPECT_EQ(img.rows, 36 + 2 * 300);  // two panels
+  Status missing = WriteServicesPng(*s, {"replay/nope"}, "t", path);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("'replay/nope'"), std::string::npos) << missing.ToString();
+  EXPECT_NE(missing.message().find("replay/chunks_staged"), std::string::npos) << missing.ToString();
+  EXPECT_FALSE(fs::exists(path));
+}
+
+TEST(ReadServicesCsvTest, MissingFileIsNotFound) {
+  EXPECT_EQ(ReadServicesCsv("/nonexistent/services.csv").status().code(), StatusCode::kNotFound);
+}
+
 }  // namespace
 }  // namespace camrl::tb
