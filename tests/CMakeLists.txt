@@ -4,6 +4,11 @@ add_executable(camrl_test_rogue rogue_publisher.cc)
 target_link_libraries(camrl_test_rogue PRIVATE camrl_transport)
 set_target_properties(camrl_test_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# A diagnostic, not a test: the untrained DDPG actor's commands per learner seed.
+add_executable(camrl_initial_actor_probe initial_actor_probe.cc)
+target_link_libraries(camrl_initial_actor_probe PRIVATE camrl_env camrl_data camrl_nn)
+set_target_properties(camrl_initial_actor_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 add_library(camrl_test_harness harness.cc cluster.cc)
 target_link_libraries(camrl_test_harness PUBLIC camrl_run_cli camrl_transport PRIVATE camrl_data)
 target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
