@@ -174,6 +174,15 @@ void DrawPanel(cv::Mat* img, cv::Rect area, const std::string& title, double x_l
   }
 }
 
+// The whole file; NotFound naming it (and what it should be) when it cannot be opened.
+StatusOr<std::string> ReadCsvFile(const std::string& path, const char* what) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return NotFoundError(path + ": cannot open (missing " + what + "?)");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
 }  // namespace
 
 StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::string& source) {
@@ -244,11 +253,8 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
 }
 
 StatusOr<MetricsSeries> ReadMetricsCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open (missing metrics.csv?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseMetricsCsv(ss.str(), path);
+  CAMRL_ASSIGN_OR_RETURN(std::string text, ReadCsvFile(path, "metrics.csv"));
+  return ParseMetricsCsv(text, path);
 }
 
 Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& title,
@@ -360,11 +366,8 @@ StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::st
 }
 
 StatusOr<ServicesSeries> ReadServicesCsv(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return NotFoundError(path + ": cannot open (missing services.csv?)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ParseServicesCsv(ss.str(), path);
+  CAMRL_ASSIGN_OR_RETURN(std::string text, ReadCsvFile(path, "services.csv"));
+  return ParseServicesCsv(text, path);
 }
 
 const std::vector<std::string>& DefaultServiceKeys() {
