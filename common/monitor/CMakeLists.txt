@@ -6,7 +6,7 @@ target_link_libraries(camrl_monitor PUBLIC camrl_messages PRIVATE nlohmann_json:
 
 add_library(camrl_monitor_cli monitor_command.cc monitor_terminal.cc)
 target_link_libraries(camrl_monitor_cli PUBLIC camrl_cli_base
-  PRIVATE camrl_monitor camrl_cli_experiment camrl_config camrl_transport)
+  PRIVATE camrl_monitor camrl_cli_experiment camrl_config camrl_transport camrl_services_log)
 
 camrl_add_test(monitor_model_test SOURCES monitor_model_test.cc
                LIBS camrl_monitor nlohmann_json::nlohmann_json LABELS monitor)

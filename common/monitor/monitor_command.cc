@@ -2,12 +2,15 @@
 // control topics (monitor_model.h says which figure comes from where).
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <string>
+#include <system_error>
 #include <thread>
 
 #include "common/cli/commands.h"
 #include "common/cli/experiment_flags.h"
+#include "common/cli/run_services_log.h"
 #include "common/config/config.h"
 #include "common/monitor/monitor_model.h"
 #include "common/monitor/monitor_terminal.h"
@@ -34,6 +37,8 @@ struct MonitorArgs {
   double settle_s = 2.5;
   double timeout_s = -1;    // -1: 10 with --once, else wait forever
   double stale_after_s = 5;
+  std::string record_dir;   // non-empty: services.csv + TensorBoard there (run_services_log.h)
+  double record_every_s = 10;
 };
 
 double Seconds(Clock::time_point since) {
@@ -66,6 +71,16 @@ Status RunMonitor(const MonitorArgs& args) {
     return InvalidArgumentError("which experiment? pass --experiment NAME (the run's name) or --config FILE");
   }
   if (args.refresh_s <= 0) return InvalidArgumentError("--refresh must be > 0 seconds");
+  if (!args.record_dir.empty() && args.once) {
+    return InvalidArgumentError("--record keeps a history: use it without --once");
+  }
+  std::unique_ptr<ServicesLog> record;
+  if (!args.record_dir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(args.record_dir, ec);
+    if (ec) return UnavailableError(args.record_dir + ": cannot create: " + ec.message());
+    CAMRL_ASSIGN_OR_RETURN(record, ServicesLog::Open(args.record_dir));
+  }
   const double timeout_s = args.timeout_s >= 0 ? args.timeout_s : (args.once ? 10.0 : 0.0);
 
   const std::atomic<bool>* stop = InstallStopSignalHandlers();
@@ -114,7 +129,12 @@ Status RunMonitor(const MonitorArgs& args) {
   {
     monitor::MonitorTerminal term(!args.plain && !args.json);
     auto next_draw = Clock::now();
+    auto next_record = Clock::now();
     while (!stop->load()) {
+      if (record && Clock::now() >= next_record) {
+        record->Record(stats->Latest(), Seconds(start));
+        next_record = Clock::now() + milliseconds(static_cast<long>(args.record_every_s * 1000));
+      }
       if (Clock::now() >= next_draw) {
         const monitor::MonitorSnapshot s = observe();
         std::string frame = Render(s, args.json);
@@ -133,6 +153,11 @@ Status RunMonitor(const MonitorArgs& args) {
       if (term.WaitForQuitKey(milliseconds(100))) break;
     }
   }  // terminal restored
+  if (record) {
+    record->Record(stats->Latest(), Seconds(start));
+    std::printf("camrl monitor: %llu rows in %s\n", static_cast<unsigned long long>(record->rows()),
+                record->csv_path().c_str());
+  }
   if (!over_note.empty()) std::printf("camrl monitor: experiment '%s' is over: %s\n", experiment.c_str(), over_note.c_str());
   return Status::Ok();
 }
@@ -160,6 +185,13 @@ void AddMonitorCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--timeout", args->timeout_s,
                   "Fail when nothing is heard within this many seconds (default 10 with --once, else wait forever)");
+  cmd->add_option("--record", args->record_dir,
+                  "Also keep every process's stats over time in DIR/services.csv and TensorBoard scalars in "
+                  "DIR/services/ (what `camrl run` writes into its run directory; for deployments without it, "
+                  "e.g. docker-compose or several hosts)");
+  cmd->add_option("--record-every", args->record_every_s, "Seconds between --record rows")
+      ->check(CLI::Range(0.1, 3600.0))
+      ->capture_default_str();
   cmd->add_option("--stale-after", args->stale_after_s, "Seconds of silence after which a process is shown as stale")
       ->capture_default_str();
   cmd->callback([args] { ExitOnError("monitor", RunMonitor(*args)); });

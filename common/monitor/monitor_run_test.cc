@@ -63,8 +63,9 @@ TEST(Monitor, OnceJsonReportsActorsReplayAndLearnerOfARunThenFollowsItToTheEnd) 
   EXPECT_EQ(j["learner"]["total_updates"].get<double>(), 1000000);
 
   // Live, plain (not a terminal): blocks until every process is silent after the stop.
+  // It also keeps the history a `camrl run` run directory has (for deployments without one).
   auto live = StartCamrl({"monitor", "--experiment", exp, "--domain", domain, "--refresh", "0.5", "--exit-when-done",
-                          "--stale-after", "2"},
+                          "--stale-after", "2", "--record", dir + "/rec", "--record-every", "0.5"},
                          dir + "/live.log");
   ASSERT_TRUE(StatsWatch::WaitUntil([&] {
     return ReadFile(dir + "/live.log").find("learner  upd") != std::string::npos;
@@ -78,6 +79,13 @@ TEST(Monitor, OnceJsonReportsActorsReplayAndLearnerOfARunThenFollowsItToTheEnd) 
   EXPECT_NE(out.find("experiment '" + exp + "' is over"), std::string::npos) << out;
   EXPECT_EQ(out.find('\033'), std::string::npos) << "escape codes in plain output";
   EXPECT_NE(out.find("rate limiter: inserts blocked"), std::string::npos) << out;
+  EXPECT_NE(out.find("rows in " + dir + "/rec/services.csv"), std::string::npos) << out;
+  const std::string rec = ReadFile(dir + "/rec/services.csv");
+  EXPECT_EQ(rec.rfind("wall_s,role,id,key,value\n", 0), 0u) << rec.substr(0, 200);
+  for (const char* row : {",replay,0,chunks_staged,", ",learner,0,updates,", ",actor,0,env_steps,",
+                          ",actor,1,env_steps,"}) {
+    EXPECT_NE(rec.find(row), std::string::npos) << row;
+  }
 }
 
 TEST(Monitor, NoExperimentFailsWithinItsTimeoutSayingWhatToDo) {
@@ -97,6 +105,13 @@ TEST(Monitor, NoExperimentFailsWithinItsTimeoutSayingWhatToDo) {
         << out;
     EXPECT_NE(out.find("camrl run --config FILE"), std::string::npos) << out;
   }
+  auto once_record = StartCamrl({"monitor", "--experiment", exp, "--domain", "209", "--once", "--record", dir + "/rec"},
+                                dir + "/once_record.log");
+  ASSERT_TRUE(once_record->WaitFor(seconds(30)));
+  EXPECT_EQ(once_record->exit_code(), 1);
+  EXPECT_NE(ReadFile(dir + "/once_record.log").find("--record keeps a history: use it without --once"),
+            std::string::npos)
+      << ReadFile(dir + "/once_record.log");
 }
 
 TEST(Monitor, SigtermEndsTheLiveViewCleanly) {
