@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "common/tb/plot.h"  // kServicesCsvHeader, shared with the reader
 #include "common/tb/tb_writer.h"
 
 namespace camrl::cli {
@@ -14,10 +15,14 @@ namespace fs = std::filesystem;
 StatusOr<std::unique_ptr<ServicesLog>> ServicesLog::Open(const std::string& run_dir) {
   const std::string csv_path = (fs::path(run_dir) / "services.csv").string();
   std::error_code ec;
+  if (!fs::is_directory(run_dir, ec)) {
+    fs::create_directories(run_dir, ec);
+    if (ec) return UnavailableError(csv_path + ": cannot create its directory: " + ec.message());
+  }
   const bool fresh = !fs::exists(csv_path, ec) || fs::file_size(csv_path, ec) == 0;
   std::FILE* csv = std::fopen(csv_path.c_str(), "a");
   if (csv == nullptr) return UnavailableError(csv_path + ": cannot open: " + std::strerror(errno));
-  if (fresh && std::fputs("wall_s,role,id,key,value\n", csv) < 0) {
+  if (fresh && std::fprintf(csv, "%s\n", tb::kServicesCsvHeader) < 0) {
     std::fclose(csv);
     return UnavailableError(csv_path + ": cannot write the header");
   }
@@ -30,10 +35,10 @@ StatusOr<std::unique_ptr<ServicesLog>> ServicesLog::Open(const std::string& run_
     if (w.ok()) {
       tb = std::make_unique<tb::TbWriter>(std::move(*w));
     } else {
-      std::fprintf(stderr, "camrl run: %s; services.csv only\n", w.status().ToString().c_str());
+      std::fprintf(stderr, "camrl: services record: %s; services.csv only\n", w.status().ToString().c_str());
     }
   } else {
-    std::fprintf(stderr, "camrl run: %s: cannot create (%s); services.csv only\n", tb_dir.c_str(),
+    std::fprintf(stderr, "camrl: services record: %s: cannot create (%s); services.csv only\n", tb_dir.c_str(),
                  ec.message().c_str());
   }
   return std::unique_ptr<ServicesLog>(new ServicesLog(csv, csv_path, std::move(tb)));
@@ -53,7 +58,7 @@ std::string ServicesLog::ServiceName(const std::string& role, std::uint32_t id) 
 
 void ServicesLog::NoteError(const std::string& what) {
   if (write_errors_++ == 0) {
-    std::fprintf(stderr, "camrl run: %s (the run goes on; further failures are only counted)\n",
+    std::fprintf(stderr, "camrl: services record: %s (the run goes on; further failures are only counted)\n",
                  what.c_str());
   }
 }

@@ -30,8 +30,8 @@ namespace camrl::cli {
 
 class ServicesLog {
  public:
-  // Opens (appends to, when it exists: a resumed run keeps its history) run_dir/services.csv
-  // and creates a new events file in run_dir/services/.
+  // Opens (appends to, when it exists: a resumed run keeps its history) run_dir/services.csv,
+  // creating run_dir if needed, and creates a new events file in run_dir/services/.
   static StatusOr<std::unique_ptr<ServicesLog>> Open(const std::string& run_dir);
   ~ServicesLog();
   ServicesLog(const ServicesLog&) = delete;

@@ -2,10 +2,8 @@
 // control topics (monitor_model.h says which figure comes from where).
 #include <chrono>
 #include <cstdio>
-#include <filesystem>
 #include <memory>
 #include <string>
-#include <system_error>
 #include <thread>
 
 #include "common/cli/commands.h"
@@ -76,9 +74,6 @@ Status RunMonitor(const MonitorArgs& args) {
   }
   std::unique_ptr<ServicesLog> record;
   if (!args.record_dir.empty()) {
-    std::error_code ec;
-    std::filesystem::create_directories(args.record_dir, ec);
-    if (ec) return UnavailableError(args.record_dir + ": cannot create: " + ec.message());
     CAMRL_ASSIGN_OR_RETURN(record, ServicesLog::Open(args.record_dir));
   }
   const double timeout_s = args.timeout_s >= 0 ? args.timeout_s : (args.once ? 10.0 : 0.0);

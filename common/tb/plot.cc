@@ -307,9 +307,9 @@ StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::st
   std::istringstream in(text);
   std::string line;
   if (!std::getline(in, line) || line.empty()) return InvalidArgumentError(source + ": empty file, no header");
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != "wall_s,role,id,key,value") {
-    return InvalidArgumentError(source + ":1: header is '" + line + "', expected 'wall_s,role,id,key,value'");
+  if (line.back() == '\r') line.pop_back();
+  if (line != kServicesCsvHeader) {
+    return InvalidArgumentError(source + ":1: header is '" + line + "', expected '" + kServicesCsvHeader + "'");
   }
   struct Row {
     double wall_s, value;

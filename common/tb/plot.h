@@ -55,6 +55,7 @@ Status WritePlotPng(const MetricsSeries& series, const std::string& title, const
 // by "role/key" and then by service id. Each point's `updates` is the learner's update count
 // at that time: the learner's "updates" in the same record (the rows sharing its wall_s) or
 // the newest before it (0 before any).
+inline constexpr char kServicesCsvHeader[] = "wall_s,role,id,key,value";  // writer and reader
 struct ServicesSeries {
   struct Curve {
     std::vector<double> wall_s, updates, value;
