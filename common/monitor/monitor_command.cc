@@ -130,20 +130,23 @@ Status RunMonitor(const MonitorArgs& args) {
         record->Record(stats->Latest(), Seconds(start));
         next_record = Clock::now() + milliseconds(static_cast<long>(args.record_every_s * 1000));
       }
-      if (Clock::now() >= next_draw) {
-        const monitor::MonitorSnapshot s = observe();
+      // Observed every 100 ms, drawn every --refresh: the end of the experiment is seen at
+      // once even when a recorder draws once a minute, and it is drawn when it comes.
+      const monitor::MonitorSnapshot s = observe();
+      const bool over = args.exit_when_done && s.experiment_over();
+      if (over || Clock::now() >= next_draw) {
         std::string frame = Render(s, args.json);
         if (term.tty()) frame += "(q or Ctrl-C quits; refresh " + std::to_string(args.refresh_s).substr(0, 4) + " s)\n";
         term.Draw(frame);
-        if (!s.anything_heard() && timeout_s > 0 && Seconds(start) >= timeout_s) {
-          return NothingHeard(experiment, domain, timeout_s);
-        }
-        if (args.exit_when_done && s.experiment_over()) {
-          over_note = s.stop_requested ? "stop requested (" + s.stop_reason + ")"
-                                       : "every process silent for " + std::to_string(int(args.stale_after_s)) + " s";
-          break;
-        }
         next_draw = Clock::now() + milliseconds(static_cast<long>(args.refresh_s * 1000));
+      }
+      if (!s.anything_heard() && timeout_s > 0 && Seconds(start) >= timeout_s) {
+        return NothingHeard(experiment, domain, timeout_s);
+      }
+      if (over) {
+        over_note = s.stop_requested ? "stop requested (" + s.stop_reason + ")"
+                                     : "every process silent for " + std::to_string(int(args.stale_after_s)) + " s";
+        break;
       }
       if (term.WaitForQuitKey(milliseconds(100))) break;
     }

@@ -67,14 +67,24 @@ TEST(Monitor, OnceJsonReportsActorsReplayAndLearnerOfARunThenFollowsItToTheEnd) 
   auto live = StartCamrl({"monitor", "--experiment", exp, "--domain", domain, "--refresh", "0.5", "--exit-when-done",
                           "--stale-after", "2", "--record", dir + "/rec", "--record-every", "0.5"},
                          dir + "/live.log");
+  // A recorder drawing once every 10 minutes (the compose file's draws once a minute) still
+  // ends with the experiment, not at its next refresh.
+  auto slow = StartCamrl({"monitor", "--experiment", exp, "--domain", domain, "--refresh", "600", "--exit-when-done",
+                          "--stale-after", "2"},
+                         dir + "/slow.log");
   ASSERT_TRUE(StatsWatch::WaitUntil([&] {
     return ReadFile(dir + "/live.log").find("learner  upd") != std::string::npos;
   }, seconds(20))) << ReadFile(dir + "/live.log");
   EXPECT_TRUE(live->running());
+  EXPECT_TRUE(slow->running());
   ::kill(run->pid(), SIGINT);
   ASSERT_TRUE(run->WaitFor(seconds(30)));
   ASSERT_TRUE(live->WaitFor(seconds(30))) << "monitor --exit-when-done did not exit after the run stopped";
   EXPECT_EQ(live->exit_code(), 0) << ReadFile(dir + "/live.log");
+  ASSERT_TRUE(slow->WaitFor(seconds(30))) << "monitor --exit-when-done --refresh 600 waits for its next refresh";
+  EXPECT_EQ(slow->exit_code(), 0) << ReadFile(dir + "/slow.log");
+  EXPECT_NE(ReadFile(dir + "/slow.log").find("experiment '" + exp + "' is over"), std::string::npos)
+      << ReadFile(dir + "/slow.log");
   const std::string out = ReadFile(dir + "/live.log");
   EXPECT_NE(out.find("experiment '" + exp + "' is over"), std::string::npos) << out;
   EXPECT_EQ(out.find('\033'), std::string::npos) << "escape codes in plain output";
@@ -91,10 +101,13 @@ TEST(Monitor, OnceJsonReportsActorsReplayAndLearnerOfARunThenFollowsItToTheEnd) 
 TEST(Monitor, NoExperimentFailsWithinItsTimeoutSayingWhatToDo) {
   const std::string dir = MakeTempDir("monitor_none");
   const std::string exp = UniqueExperiment("nobody");
-  for (const bool once : {true, false}) {
+  // Live: with the default refresh, and with one far longer than the timeout.
+  for (const std::string mode : {"once", "live", "live-slow"}) {
     std::vector<std::string> args = {"monitor", "--experiment", exp, "--domain", "209", "--timeout", "2"};
+    const bool once = mode == "once";
     if (once) args.push_back("--once");
-    const std::string log = dir + (once ? "/once.log" : "/live.log");
+    if (mode == "live-slow") args.insert(args.end(), {"--refresh", "600"});
+    const std::string log = dir + "/" + mode + ".log";
     auto m = StartCamrl(args, log);
     ASSERT_TRUE(m->WaitFor(seconds(30))) << "monitor ignored its --timeout";
     EXPECT_EQ(m->exit_code(), 1) << ReadFile(log);
