@@ -29,6 +29,7 @@
         <Peer address="${CAMRL_DDS_PEERS_2:-127.0.0.1}"/>
         <Peer address="${CAMRL_DDS_PEERS_3:-127.0.0.1}"/>
         <Peer address="${CAMRL_DDS_PEERS_4:-127.0.0.1}"/>
+        <Peer address="${CAMRL_DDS_PEERS_5:-127.0.0.1}"/>
       </Peers>
     </Discovery>
   </Domain>

@@ -105,4 +105,21 @@ StatusOr<std::vector<std::string>> ToHostArgv(const ComposeService& service, con
   return out;
 }
 
+std::string FlagValue(const std::vector<std::string>& argv, const std::string& flag) {
+  for (std::size_t i = 0; i + 1 < argv.size(); ++i) {
+    if (argv[i] == flag) return argv[i + 1];
+  }
+  return "";
+}
+
+std::vector<std::string> UnrecordedServices(const std::string& csv_text, const std::vector<std::string>& services) {
+  std::vector<std::string> missing;
+  for (const auto& s : services) {
+    const auto space = s.find(' ');
+    const std::string row = "," + s.substr(0, space) + "," + s.substr(space + 1) + ",";
+    if (csv_text.find(row) == std::string::npos) missing.push_back(s);
+  }
+  return missing;
+}
+
 }  // namespace camrl::tests

@@ -46,6 +46,13 @@ StatusOr<ComposeFile> LoadCompose(const std::string& path, const std::map<std::s
 StatusOr<std::vector<std::string>> ToHostArgv(const ComposeService& service, const std::vector<std::string>& argv,
                                               const std::map<std::string, std::string>& paths);
 
+// The value following `flag` in `argv`, or "" when the flag is absent or last.
+std::string FlagValue(const std::vector<std::string>& argv, const std::string& flag);
+
+// Of `services` ("role id", e.g. "actor 1"), those with no row in the services record
+// `csv_text` (`wall_s,role,id,key,value`, common/cli/run_services_log.h).
+std::vector<std::string> UnrecordedServices(const std::string& csv_text, const std::vector<std::string>& services);
+
 }  // namespace camrl::tests
 
 #endif  // CAMRL_TESTS_COMPOSE_SERVICES_H_

@@ -1,9 +1,10 @@
 // Issue 7 items 1-2: deploy/docker/ checked without Docker. The compose file is parsed
 // (tests/compose_yaml.h) and held to the deployment rules (static addresses, unicast peers
 // listing every service, multicast off, health checks, restart policies, volumes, replay
-// beside the learner); the Dockerfile is checked line by line; then every service's command
-// and health check is run outside containers on loopback (DDS domain 221), with the
-// container paths translated to host paths, so a command the binary does not accept fails.
+// and the recording monitor beside the learner); the Dockerfile is checked line by line;
+// then every service's command and health check is run outside containers on loopback (DDS
+// domain 221), with the container paths translated to host paths, so a command the binary
+// does not accept fails, and the monitor's record is checked for every service.
 #include <gtest/gtest.h>
 
 #include <csignal>
@@ -88,8 +89,12 @@ TEST(ComposeFile, HasReplayLearnerAndActorsWithStaticAddressesPeersHealthChecksA
     ASSERT_TRUE(s.mounts.count(target)) << target << " is not mounted";
     const std::string xml = ReadFile(f->dir + "/" + s.mounts.at(target));
     EXPECT_NE(xml.find("<AllowMulticast>false</AllowMulticast>"), std::string::npos);
-    EXPECT_NE(xml.find("${CAMRL_DDS_PEERS_4"), std::string::npos);
     EXPECT_NE(xml.find("${CAMRL_DDS_IFACE"), std::string::npos);
+    for (const auto& [k, v] : s.environment) {
+      if (k.rfind("CAMRL_DDS_PEERS_", 0) != 0) continue;
+      EXPECT_NE(xml.find("<Peer address=\"${" + k + ":-"), std::string::npos)
+          << k << " has no <Peer> slot in the mounted XML, so that address is never contacted";
+    }
   }
 
   // Placement: replay beside the learner (same constraint), actors unconstrained.
@@ -115,6 +120,16 @@ TEST(ComposeFile, HasReplayLearnerAndActorsWithStaticAddressesPeersHealthChecksA
   EXPECT_EQ(ids, want) << "actor ids must be 0..N-1, once each";
   EXPECT_TRUE(learner->mounts.count("/runs"));
   EXPECT_TRUE(learner->mounts.count("/data"));
+
+  // The monitor keeps the services record in the learner's run directory, on the same
+  // volume and so on the learner's host.
+  const auto* monitor = f->Find("monitor");
+  ASSERT_NE(monitor, nullptr) << "no service records the services' stats";
+  EXPECT_EQ(FlagValue(monitor->command, "--record"), FlagValue(learner->command, "--run-dir"));
+  EXPECT_FALSE(FlagValue(monitor->command, "--record").empty());
+  ASSERT_TRUE(monitor->mounts.count("/runs"));
+  EXPECT_EQ(monitor->mounts.at("/runs"), learner->mounts.at("/runs"));
+  EXPECT_EQ(monitor->placement, learner->placement);
 }
 
 // The containers run exactly what `camrl run` would start (common/cli/run_plan.h), with the
@@ -199,7 +214,8 @@ TEST(Dockerfile, BuildsDebian12WithSetupShAndRunsCamrlAsANonRootUser) {
 TEST(ComposeCommands, EveryServiceCommandAndHealthCheckRunsOutsideContainers) {
   const std::string dir = MakeTempDir("compose");
   const std::string experiment = UniqueExperiment("compose");
-  auto f = LoadCompose(ComposePath(), {{"CAMRL_DOMAIN", "221"}, {"CAMRL_EXPERIMENT", experiment}});
+  auto f = LoadCompose(ComposePath(),
+                       {{"CAMRL_DOMAIN", "221"}, {"CAMRL_EXPERIMENT", experiment}, {"CAMRL_RECORD_EVERY", "1"}});
   ASSERT_TRUE(f.ok()) << f.status().ToString();
   const std::string config = dir + "/experiment.pbtxt";
   std::ofstream(config) << ReadFile(TestConfig("tiny_dcs.pbtxt"));
@@ -233,6 +249,16 @@ TEST(ComposeCommands, EveryServiceCommandAndHealthCheckRunsOutsideContainers) {
     ASSERT_TRUE(probe->WaitFor(seconds(30)));
     EXPECT_EQ(probe->exit_code(), 0) << s.name << " health check: " << ReadFile(dir + "/health-" + s.name + ".log");
   }
+
+  // The monitor records every service, the actors too, into the learner's run directory.
+  const std::string record = dir + "/runs/" + experiment + "/services.csv";
+  const std::vector<std::string> all = {"replay 0", "learner 0", "actor 0", "actor 1"};
+  std::vector<std::string> unrecorded = all;
+  EXPECT_TRUE(StatsWatch::WaitUntil([&] {
+    unrecorded = UnrecordedServices(ReadFile(record), all);
+    return unrecorded.empty();
+  }, seconds(30))) << record << " has no rows of " << unrecorded.size() << " services, the first "
+                   << (unrecorded.empty() ? "" : unrecorded[0]) << "\n" << logs();
 
   // A stopped actor fails its health check.
   const ComposeService* last = &f->services.back();

@@ -1,8 +1,8 @@
 // Issue 7 item 3: the distributed system across hosts. Three network namespaces joined by
 // veth pairs to a bridge (tests/netns.h) stand in for three machines: replay + learner on
-// host 0 (the sample path stays on one host), one actor on each of hosts 1 and 2. Every
-// role runs the command line and DDS environment of its service in
-// deploy/docker/docker-compose.yml (the same flags `camrl run` gives its children; Cyclone
+// host 0 (the sample path stays on one host) with the monitor that records the services,
+// one actor on each of hosts 1 and 2. Every process runs the command line and DDS
+// environment of its service in deploy/docker/docker-compose.yml (the same flags `camrl run` gives its children; Cyclone
 // on unicast peers only through deploy/cyclonedds-hosts.xml, multicast off), with the
 // compose addresses translated to the namespaces' and `ip netns exec` in front. The test
 // process is a fourth host on the bridge and watches the stats topic.
@@ -123,12 +123,12 @@ class MultiHost : public ::testing::Test {
 };
 
 // What tests/distributed_test.cc (a) asserts on one host, across three, with the compose
-// file's command lines and DDS settings: replay + learner on host 0, actor-1 and actor-2 on
-// hosts 1 and 2. Then host 2 (the actor with --id 1) is cut off for 5 s: the learner and the
+// file's command lines and DDS settings: replay, learner and the recording monitor on host 0,
+// actor-1 and actor-2 on hosts 1 and 2. Then host 2 (the actor with --id 1) is cut off for 5 s: the learner and the
 // other actor go on meanwhile, the cut actor resumes after the link comes back, and every
 // chunk written is stored, rejected or counted missing.
 TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiveSeconds) {
-  ASSERT_EQ(placed_.size(), 4u) << "the test expects replay, learner, actor-1, actor-2";
+  ASSERT_EQ(placed_.size(), 5u) << "the test expects replay, learner, monitor, actor-1, actor-2";
   ASSERT_EQ(lab_->hosts(), 3);
   std::map<std::string, std::unique_ptr<cli::ChildProcess>> procs;
   StatsWatch w(kDomain, experiment_);
@@ -203,6 +203,15 @@ TEST_F(MultiHost, TrainsAcrossThreeHostsAndAnActorResumesAfterItsLinkIsCutForFiv
   ASSERT_EQ(learner->exit_code(), 0) << Logs();
   ASSERT_TRUE(replay->WaitFor(seconds(20))) << "replay ignored the learner's stop\n" << Logs();
   EXPECT_EQ(replay->exit_code(), 0);
+  // The monitor beside the learner ends with the experiment, having recorded the services of
+  // all three hosts into the learner's run directory.
+  auto& monitor = procs.at("monitor");
+  ASSERT_TRUE(monitor->WaitFor(seconds(20))) << "the monitor did not end with the experiment\n" << Logs();
+  EXPECT_EQ(monitor->exit_code(), 0) << Logs();
+  const std::string record = dir_ + "/runs/" + experiment_ + "/services.csv";
+  EXPECT_EQ(UnrecordedServices(ReadFile(record), {"replay 0", "learner 0", "actor 0", "actor 1"}),
+            std::vector<std::string>{})
+      << record;
 
   const std::string run_dir = dir_ + "/runs/" + experiment_;
   const auto eval = nlohmann::json::parse(ReadFile(run_dir + "/eval.json"), nullptr, false);

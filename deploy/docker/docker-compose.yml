@@ -6,14 +6,17 @@
 # Variables (shell or .env beside this file): CAMRL_CONFIG (experiment config, default
 # ../configs/default.pbtxt), CAMRL_DATA (HPID-layout directory, mounted read-only; the
 # synthetic set: `camrl dataset synth --out DIR`), CAMRL_DOMAIN (DDS domain id, default 0),
-# CAMRL_EXPERIMENT (experiment name = DDS partition = run directory name, default camrl).
+# CAMRL_EXPERIMENT (experiment name = DDS partition = run directory name, default camrl),
+# CAMRL_RECORD_EVERY (seconds between the monitor's rows of services.csv, default 10).
 #
 # Placement (docs/DEPLOY.md): replay and learner belong on ONE host, because the sample path
 # between them carries 32 x 2 frames per learner update; both carry the same placement
-# constraint (node.labels.camrl.learner), and nothing else does. Actors only exchange
+# constraint (node.labels.camrl.learner), and so does the monitor, which writes into the
+# learner's run directory on the runs volume; the actors carry none. Actors only exchange
 # chunks (11 frames each) and weights and may sit on any host: to add one, copy actor-2,
 # give it the next --id, the next address and raise every --actors. Every container lists
-# every address as a DDS peer (CAMRL_DDS_PEERS_*), because multicast is off.
+# every address as a DDS peer (CAMRL_DDS_PEERS_*, one <Peer> slot each in
+# ../cyclonedds-hosts.xml), because multicast is off.
 #
 # This file is written in the YAML subset tests/compose_yaml.h reads (no anchors), and
 # tests/compose_test.cc runs every command and health check below outside containers.
@@ -43,6 +46,7 @@ services:
       CAMRL_DDS_PEERS_2: "172.28.0.11"
       CAMRL_DDS_PEERS_3: "172.28.0.21"
       CAMRL_DDS_PEERS_4: "172.28.0.22"
+      CAMRL_DDS_PEERS_5: "172.28.0.12"
     networks:
       camrl:
         ipv4_address: 172.28.0.10
@@ -70,6 +74,7 @@ services:
       CAMRL_DDS_PEERS_2: "172.28.0.11"
       CAMRL_DDS_PEERS_3: "172.28.0.21"
       CAMRL_DDS_PEERS_4: "172.28.0.22"
+      CAMRL_DDS_PEERS_5: "172.28.0.12"
     networks:
       camrl:
         ipv4_address: 172.28.0.11
@@ -90,6 +95,41 @@ services:
       placement:
         constraints: ["node.labels.camrl.learner == true"]
 
+  # The record `camrl run` keeps in its run directory, for this deployment: every service's
+  # stats every CAMRL_RECORD_EVERY seconds (default 10) into /runs/<experiment>/services.csv
+  # and TensorBoard scalars in services/ (`camrl plot RUN_DIR --services` draws them). It
+  # writes into the learner's run directory on the runs volume, so it goes where the learner
+  # goes. A plain view of the run every minute is its log; it exits 0 once the learner has
+  # stopped the experiment, or when every process has been silent for two minutes.
+  monitor:
+    image: camrl:latest
+    command: ["monitor", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--record", "/runs/${CAMRL_EXPERIMENT:-camrl}", "--record-every", "${CAMRL_RECORD_EVERY:-10}", "--plain", "--refresh", "60", "--exit-when-done", "--stale-after", "120"]
+    environment:
+      CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
+      CAMRL_DDS_IFACE: "eth0"
+      CAMRL_DDS_PEERS_1: "172.28.0.10"
+      CAMRL_DDS_PEERS_2: "172.28.0.11"
+      CAMRL_DDS_PEERS_3: "172.28.0.21"
+      CAMRL_DDS_PEERS_4: "172.28.0.22"
+      CAMRL_DDS_PEERS_5: "172.28.0.12"
+    networks:
+      camrl:
+        ipv4_address: 172.28.0.12
+    volumes:
+      - "../cyclonedds-hosts.xml:/etc/camrl/cyclonedds.xml:ro"
+      - "runs:/runs"
+    depends_on: ["replay"]
+    healthcheck:
+      test: ["CMD", "/opt/camrl/build/bin/camrl", "monitor", "--once", "--json", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--timeout", "15"]
+      interval: 30s
+      timeout: 25s
+      retries: 3
+      start_period: 60s
+    restart: on-failure
+    deploy:
+      placement:
+        constraints: ["node.labels.camrl.learner == true"]
+
   actor-1:
     image: camrl:latest
     command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data"]
@@ -100,6 +140,7 @@ services:
       CAMRL_DDS_PEERS_2: "172.28.0.11"
       CAMRL_DDS_PEERS_3: "172.28.0.21"
       CAMRL_DDS_PEERS_4: "172.28.0.22"
+      CAMRL_DDS_PEERS_5: "172.28.0.12"
     networks:
       camrl:
         ipv4_address: 172.28.0.21
@@ -126,6 +167,7 @@ services:
       CAMRL_DDS_PEERS_2: "172.28.0.11"
       CAMRL_DDS_PEERS_3: "172.28.0.21"
       CAMRL_DDS_PEERS_4: "172.28.0.22"
+      CAMRL_DDS_PEERS_5: "172.28.0.12"
     networks:
       camrl:
         ipv4_address: 172.28.0.22
