@@ -15,10 +15,8 @@ namespace fs = std::filesystem;
 StatusOr<std::unique_ptr<ServicesLog>> ServicesLog::Open(const std::string& run_dir) {
   const std::string csv_path = (fs::path(run_dir) / "services.csv").string();
   std::error_code ec;
-  if (!fs::is_directory(run_dir, ec)) {
-    fs::create_directories(run_dir, ec);
-    if (ec) return UnavailableError(csv_path + ": cannot create its directory: " + ec.message());
-  }
+  fs::create_directories(run_dir, ec);  // nothing to do, and no error, when it exists
+  if (ec) return UnavailableError(csv_path + ": cannot create its directory: " + ec.message());
   const bool fresh = !fs::exists(csv_path, ec) || fs::file_size(csv_path, ec) == 0;
   std::FILE* csv = std::fopen(csv_path.c_str(), "a");
   if (csv == nullptr) return UnavailableError(csv_path + ": cannot open: " + std::strerror(errno));

@@ -20,7 +20,8 @@ Status RunServicesPlot(const PlotArgs& a) {
   const std::string path = a.run_dir + "/services.csv";
   StatusOr<tb::ServicesSeries> read = tb::ReadServicesCsv(path);
   if (read.status().code() == StatusCode::kNotFound) {
-    return NotFoundError(path + ": not found; `camrl run` writes it (run.services_log_every_s > 0)");
+    return NotFoundError(path + ": not found; `camrl run` writes it (run.services_log_every_s > 0), "
+                         "and so does `camrl monitor --record RUN_DIR`");
   }
   CAMRL_ASSIGN_OR_RETURN(tb::ServicesSeries s, std::move(read));
   const std::vector<std::string>& keys = a.keys.empty() ? tb::DefaultServiceKeys() : a.keys;
