@@ -188,6 +188,7 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   o.env.reward.a_p = config.env().a_p();
   o.env.reward.a_r = config.env().a_r();
   o.env.max_continuous_action = env::NoisyActionBound(config.actor().clip_noisy_action());
+  o.env.round_to_nearest = config.env().continuous_rounding() == "nearest";
   CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(o.env.reward));
   o.chunk_length = static_cast<int>(config.replay().chunk_length());
   if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");

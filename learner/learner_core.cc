@@ -144,6 +144,7 @@ StatusOr<env::EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
   o.reward.e_thres = config.env().e_thres();
   o.reward.a_p = config.env().a_p();
   o.reward.a_r = config.env().a_r();
+  o.round_to_nearest = config.env().continuous_rounding() == "nearest";
   Status s = env::ValidateRewardOptions(o.reward);
   if (!s.ok()) return s.WithContext("env");
   return o;

@@ -55,6 +55,16 @@ TEST(LearnerOptions, DdpgHasTwoLearningRates) {
   EXPECT_FALSE(DdqnOptionsFromConfig(c).ok());  // no discrete actions in ccs-cont
 }
 
+TEST(LearnerOptions, EvaluationEnvTakesTheConfigsDynamics) {
+  auto plain = EnvOptionsFromConfig(TestConfig("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }"));
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_FALSE(plain->round_to_nearest);
+  auto nearest = EnvOptionsFromConfig(TestConfig(
+      "env { kind: \"ccs-cont\" continuous_rounding: \"nearest\" } learner { algorithm: \"ddpg\" }"));
+  ASSERT_TRUE(nearest.ok()) << nearest.status().ToString();
+  EXPECT_TRUE(nearest->round_to_nearest);
+}
+
 TEST(LearnerCore, UpdateCountsStepsAndReportsFiniteLoss) {
   auto core = LearnerCore::Create(TestConfig("env { kind: \"dcs\" }"));
   ASSERT_TRUE(core.ok()) << core.status().ToString();

@@ -295,6 +295,11 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   CAMRL_RETURN_IF_ERROR(CheckRange("env.e_thres", e.e_thres(), 0, 1, true));
   CAMRL_RETURN_IF_ERROR(CheckRange("env.a_p", e.a_p(), 0, 100));
   CAMRL_RETURN_IF_ERROR(CheckRange("env.a_r", e.a_r(), 0, 100));
+  CAMRL_RETURN_IF_ERROR(CheckChoice("env.continuous_rounding", e.continuous_rounding(), {"truncate", "nearest"}));
+  if (e.continuous_rounding() != "truncate" && e.kind() != "ccs-cont")
+    return Field("env.continuous_rounding",
+                 "'" + e.continuous_rounding() + "' is about continuous actions, only for env.kind ccs-cont (got '" +
+                     e.kind() + "')");
 
   CAMRL_RETURN_IF_ERROR(ValidateReplay(c));
   CAMRL_RETURN_IF_ERROR(ValidateLearner(c));

@@ -197,6 +197,18 @@ TEST(ConfigTest, UnclippedNoisyActionIsOnlyForTheContinuousCcs) {
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, ContinuousRoundingTruncatesByDefaultAndIsOnlyForTheContinuousCcs) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->env().continuous_rounding(), "truncate");
+  ExpectInvalid("env { kind: \"ccs-cont\" continuous_rounding: \"floor\" } learner { algorithm: \"ddpg\" }",
+                "env.continuous_rounding");
+  ExpectInvalid("env { continuous_rounding: \"nearest\" }", "env.continuous_rounding");
+  auto ddpg = ParseConfig(std::string(kMinimal) +
+                              "env { kind: \"ccs-cont\" continuous_rounding: \"nearest\" } learner { algorithm: \"ddpg\" }",
+                          "mem");
+  EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+}
 TEST(ConfigTest, ApexNoiseIsOnlyForTheContinuousCcsAndSpansDownToNoiseEnd) {
   ExpectInvalid("actor { apex_noise: true }", "actor.apex_noise");
   const std::string ddpg = std::string(kMinimal) + "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" } ";

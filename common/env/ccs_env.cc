@@ -55,7 +55,7 @@ void CcsEnv::Reset(std::uint64_t episode_seed) {
 StepResult CcsEnv::Step(const Action& action) {
   CAMRL_CHECK(state_.step < episode_length_);
   const float previous = error_;
-  state_ = NextState(kind(), state_, action, options_.max_continuous_action);
+  state_ = NextState(kind(), state_, action, options_.max_continuous_action, options_.round_to_nearest);
   error_ = CcsError(state_.cx, state_.cy, state_.z, state_.fx, state_.fy);
   return {ComputeReward(options_.reward, error_, previous), error_, state_.step >= episode_length_};
 }

@@ -1,4 +1,7 @@
 #include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
 #include <opencv2/imgproc.hpp>
 
 #include "common/env/env.h"
@@ -66,6 +69,58 @@ TEST(Ccs, ContinuousActionScalesBy20ThenTruncates) {
   ExpectWindow(ApplyCont(s, 0.33f, -0.33f, 0.f), 206, 193, 100);
   ExpectWindow(ApplyCont(s, 1.f, -1.f, -1.f), 220, 180, 80);
   ExpectWindow(ApplyCont(s, 0.04f, -0.04f, 0.049f), 200, 199, 100);
+}
+
+// env.continuous_rounding "nearest" (a diagnostic): half up instead of the authors' int().
+TEST(Ccs, ContinuousActionRoundsToNearestOnlyWhenAsked) {
+  const EnvState s = CcsAt(200, 200, 100);
+  auto nearest = [&](float a0, float a1, float a2) {
+    return NextState(EnvKind::kCcsCont, s, Action::Continuous(a0, a1, a2), 1.f, true);
+  };
+  ExpectWindow(nearest(0.04f, -0.04f, 0.049f), 201, 199, 101);   // 200.8, 199.2, 100.98
+  ExpectWindow(nearest(0.02f, -0.02f, -0.03f), 200, 200, 99);    // 200.4, 199.6, 99.4
+  ExpectWindow(nearest(1.f, -1.f, -1.f), 220, 180, 80);
+  ExpectWindow(ApplyCont(s, 0.02f, -0.02f, -0.03f), 200, 199, 99);  // the default truncates
+}
+
+// Why the option exists: under zero-mean action noise the authors' truncation moves a
+// coordinate by about -0.5 px per step on average (int() of a positive value rounds down);
+// rounding to the nearest pixel does not.
+TEST(Ccs, TruncationDriftsTheZoomInUnderNoiseAndRoundingDoesNot) {
+  std::mt19937 rng(5);
+  std::normal_distribution<float> noise(0.f, 0.1f);
+  for (bool round : {false, true}) {
+    double moved = 0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      const EnvState next =
+          NextState(EnvKind::kCcsCont, CcsAt(250, 250, 128), Action::Continuous(0.f, 0.f, noise(rng)), 1.f, round);
+      moved += next.z - 128;
+    }
+    const double mean = moved / n;
+    if (round) {
+      EXPECT_NEAR(mean, 0.0, 0.06);
+    } else {
+      EXPECT_NEAR(mean, -0.5, 0.06);
+    }
+  }
+}
+
+TEST(Ccs, MakeEnvRoundsWhenItsOptionsSay) {
+  EnvOptions o;
+  o.round_to_nearest = true;
+  auto made = MakeEnv(EnvKind::kCcsCont, testing::MakeTestEnvData(2), o);
+  ASSERT_TRUE(made.ok()) << made.status().ToString();
+  auto plain = MakeEnv(EnvKind::kCcsCont, testing::MakeTestEnvData(2), {});
+  ASSERT_TRUE(plain.ok());
+  (*made)->Reset(3);
+  (*plain)->Reset(3);
+  const EnvState before = (*made)->state();
+  ASSERT_GT(before.z, kCcsMinZoom);  // a reset that can zoom in
+  (*made)->Step(Action::Continuous(0.f, 0.f, -0.01f));   // z - 0.2
+  (*plain)->Step(Action::Continuous(0.f, 0.f, -0.01f));
+  EXPECT_EQ((*made)->state().z, before.z);
+  EXPECT_EQ((*plain)->state().z, before.z - 1);
 }
 
 TEST(Ccs, ContinuousActionIsClippedToUnitBoxAndClampedLikeDiscrete) {

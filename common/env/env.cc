@@ -56,7 +56,8 @@ float StateError(EnvKind kind, const EnvState& s) {
   return kind == EnvKind::kDcs ? DcsError(s.tilt, s.pan) : CcsError(s.cx, s.cy, s.z, s.fx, s.fy);
 }
 
-EnvState NextState(EnvKind kind, const EnvState& state, const Action& action, float max_action) {
+EnvState NextState(EnvKind kind, const EnvState& state, const Action& action, float max_action,
+                   bool round_to_nearest) {
   EnvState s = state;
   s.step = state.step + 1;
   if (kind == EnvKind::kDcs) {
@@ -88,10 +89,15 @@ EnvState NextState(EnvKind kind, const EnvState& state, const Action& action, fl
     }
   } else {
     auto clip = [max_action](float a) { return std::isnan(a) ? 0.f : std::clamp(a, -max_action, max_action); };
-    // float arithmetic then truncation toward zero, as the authors' int() does.
-    s.cx = static_cast<int>(s.cx + 20.f * clip(action.continuous[0]));
-    s.cy = static_cast<int>(s.cy + 20.f * clip(action.continuous[1]));
-    s.z = static_cast<int>(s.z + 20.f * clip(action.continuous[2]));
+    // float arithmetic then truncation toward zero, as the authors' int() does (or, as a
+    // diagnostic, rounding half up).
+    auto move = [&](int c, float a) {
+      const float v = static_cast<float>(c) + 20.f * clip(a);
+      return round_to_nearest ? static_cast<int>(std::floor(v + 0.5f)) : static_cast<int>(v);
+    };
+    s.cx = move(s.cx, action.continuous[0]);
+    s.cy = move(s.cy, action.continuous[1]);
+    s.z = move(s.z, action.continuous[2]);
   }
   // Clamping order matters: z first, then the centre within the margin the new z allows.
   s.z = std::clamp(s.z, kCcsMinZoom, kCcsMaxZoom);

@@ -94,8 +94,9 @@ inline constexpr float NoisyActionBound(bool clip_noisy_action) {
 
 // The state an action leads to, without stepping (what the oracle searches over). A
 // continuous component is clamped to [-max_action, max_action] (NaN counts as 0).
+// `round_to_nearest`: see EnvOptions.
 EnvState NextState(EnvKind kind, const EnvState& state, const Action& action,
-                   float max_action = 1.f);
+                   float max_action = 1.f, bool round_to_nearest = false);
 // The error of a state for the kind.
 float StateError(EnvKind kind, const EnvState& state);
 
@@ -106,6 +107,9 @@ struct EnvOptions {
   // range) or kMaxUnclippedAction (keras-rl's unclipped noisy action); anything else is a
   // programming error.
   float max_continuous_action = 1.f;
+  // ccs-cont: round c + 20 * a to the nearest pixel instead of truncating it as the authors'
+  // int() does (config env.continuous_rounding "nearest"; a diagnostic, off by default).
+  bool round_to_nearest = false;
 };
 
 class Env {

@@ -1,0 +1,37 @@
+#include <gtest/gtest.h>
+
+#include <string>
+
+#include "actor/actor.h"
+#include "common/config/config.h"
+
+namespace camrl::actor {
+namespace {
+
+ExperimentConfig Parse(const std::string& text) {
+  StatusOr<ExperimentConfig> c = config::ParseConfig("data { dir: \"in-memory\" } " + text, "test.pbtxt");
+  EXPECT_TRUE(c.ok()) << c.status().ToString();
+  return c.ok() ? *c : ExperimentConfig();
+}
+
+// The actor's simulators must step as the learner's evaluation does: each env.* setting
+// that changes the dynamics reaches the actor's env options.
+TEST(ActorOptions, EnvSettingsReachTheActorsSimulators) {
+  const std::string ddpg = "learner { algorithm: \"ddpg\" } ";
+  auto plain = ActorOptionsFromConfig(Parse(ddpg + "env { kind: \"ccs-cont\" }"), 0, 1, 0);
+  ASSERT_TRUE(plain.ok()) << plain.status().ToString();
+  EXPECT_FALSE(plain->env.round_to_nearest);
+  EXPECT_FLOAT_EQ(plain->env.max_continuous_action, 1.f);
+
+  auto nearest = ActorOptionsFromConfig(
+      Parse(ddpg + "env { kind: \"ccs-cont\" continuous_rounding: \"nearest\" a_p: 0.7 } "
+                   "actor { clip_noisy_action: false }"),
+      0, 1, 0);
+  ASSERT_TRUE(nearest.ok()) << nearest.status().ToString();
+  EXPECT_TRUE(nearest->env.round_to_nearest);
+  EXPECT_FLOAT_EQ(nearest->env.max_continuous_action, env::kMaxUnclippedAction);
+  EXPECT_FLOAT_EQ(nearest->env.reward.a_p, 0.7f);
+}
+
+}  // namespace
+}  // namespace camrl::actor
