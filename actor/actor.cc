@@ -17,6 +17,7 @@
 #include "actor/chunk_builder.h"
 #include "actor/exploration.h"
 #include "actor/policy.h"
+#include "common/env/env_config.h"
 #include "common/env/vec_env.h"
 #include "common/frame.h"
 #include "common/transport/chunk_channel.h"
@@ -183,13 +184,7 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   o.num_envs = num_envs_override > 0 ? num_envs_override : static_cast<int>(config.actor().num_envs());
   if (o.num_envs < 1) return InvalidArgumentError("actor.num_envs: must be at least 1");
   CAMRL_ASSIGN_OR_RETURN(o.kind, env::ParseEnvKind(config.env().kind()));
-  CAMRL_ASSIGN_OR_RETURN(o.env.reward.kind, env::ParseRewardKind(config.env().reward()));
-  o.env.reward.e_thres = config.env().e_thres();
-  o.env.reward.a_p = config.env().a_p();
-  o.env.reward.a_r = config.env().a_r();
-  o.env.max_continuous_action = env::NoisyActionBound(config.actor().clip_noisy_action());
-  o.env.round_to_nearest = config.env().continuous_rounding() == "nearest";
-  CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(o.env.reward));
+  CAMRL_ASSIGN_OR_RETURN(o.env, env::EnvOptionsFromConfig(config));
   o.chunk_length = static_cast<int>(config.replay().chunk_length());
   if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");
   CAMRL_ASSIGN_OR_RETURN(o.trunk, TrunkOptionsFromConfig(config.learner()));

@@ -136,20 +136,6 @@ StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config) {
   return kind;
 }
 
-StatusOr<env::EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
-  env::EnvOptions o;
-  StatusOr<env::RewardKind> reward = env::ParseRewardKind(config.env().reward());
-  if (!reward.ok()) return reward.status().WithContext("env.reward");
-  o.reward.kind = *reward;
-  o.reward.e_thres = config.env().e_thres();
-  o.reward.a_p = config.env().a_p();
-  o.reward.a_r = config.env().a_r();
-  o.round_to_nearest = config.env().continuous_rounding() == "nearest";
-  Status s = env::ValidateRewardOptions(o.reward);
-  if (!s.ok()) return s.WithContext("env");
-  return o;
-}
-
 double EvalScore(const env::EvalResult& r) {
   if (r.kind == env::EnvKind::kDcs) return r.tilt_error_deg + r.pan_error_deg;
   return r.position_error_px + r.zoom_error_px;

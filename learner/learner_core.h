@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "common/env/agent.h"
+#include "common/env/env_config.h"
 #include "common/env/evaluate.h"
 #include "common/nn/ddpg_learner.h"
 #include "common/nn/ddqn_learner.h"
@@ -27,9 +28,10 @@ void TerminalsToDiscounts(const std::vector<std::uint8_t>& terminals, float gamm
 // The learners' options from a validated config (learner.* hyper-parameters).
 StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config);
 StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config);
-// Env kind, reward and episode options of the config (env.*).
+// Env kind of the config (env.kind); its reward and dynamics options are
+// env::EnvOptionsFromConfig, the same function the actors build their simulators with.
 StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config);
-StatusOr<env::EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config);
+using env::EnvOptionsFromConfig;
 
 // Lower is better: DCS tilt + pan error (degrees), CCS position + zoom error (pixels).
 // The paper's model selection criterion.

@@ -5,6 +5,10 @@ add_library(camrl_env
   evaluate.cc)
 target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_json::nlohmann_json)
 
+# env.* of a config -> EnvOptions, shared by the actor and the learner's evaluation.
+add_library(camrl_env_config env_config.cc)
+target_link_libraries(camrl_env_config PUBLIC camrl_env camrl_proto_config)
+
 # The learned-agent hook (agent.h, AddLearnedAgents): a component that defines the target
 # camrl_learned_agents provides it; otherwise this default adds nothing.
 add_library(camrl_no_learned_agents no_learned_agents.cc)

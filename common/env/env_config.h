@@ -1,0 +1,18 @@
+// The simulators' options from a config's env.* (and the actor's noisy-action bound), in
+// one place, so the actors step exactly the simulator the learner evaluates on.
+#ifndef CAMRL_COMMON_ENV_ENV_CONFIG_H_
+#define CAMRL_COMMON_ENV_ENV_CONFIG_H_
+
+#include "common/env/env.h"
+#include "common/status.h"
+#include "idl/config.pb.h"
+
+namespace camrl::env {
+
+// Reward and dynamics options of the config (env.*; actor.clip_noisy_action for the bound a
+// continuous action is clamped to). Errors name the field.
+StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config);
+
+}  // namespace camrl::env
+
+#endif  // CAMRL_COMMON_ENV_ENV_CONFIG_H_
