@@ -10,4 +10,4 @@ target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base camrl_cli_experiment
   PRIVATE camrl_actor camrl_config camrl_data camrl_env camrl_transport)
 
 camrl_add_test(actor_test SOURCES exploration_test.cc chunk_builder_test.cc policy_test.cc actor_options_test.cc
-               LIBS camrl_actor camrl_checkpoint camrl_config LABELS actor)
+               LIBS camrl_actor camrl_env_config camrl_checkpoint camrl_config LABELS actor)

@@ -13,6 +13,7 @@
 #include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
 #include "common/data/dataset.h"
+#include "common/env/env_config.h"
 #include "common/env/env_data.h"
 #include "common/transport/participant.h"
 
@@ -47,9 +48,7 @@ Status RunActorCommand(const ActorFlags& f) {
   lo.scenes = dcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
   CAMRL_ASSIGN_OR_RETURN(data::Dataset train,
                          data::LoadHpid(config.data().dir(), config::TrainPersons(config), lo));
-  env::EnvDataOptions eo;
-  eo.dcs = dcs;
-  eo.ccs = !dcs;
+  CAMRL_ASSIGN_OR_RETURN(env::EnvDataOptions eo, env::EnvDataOptionsFromConfig(config));
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> env_data, env::PrepareEnvData(train, eo));
   train = data::Dataset();  // the env data holds what the simulator needs
 

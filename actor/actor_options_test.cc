@@ -4,6 +4,7 @@
 
 #include "actor/actor.h"
 #include "common/config/config.h"
+#include "common/env/env_config.h"
 
 namespace camrl::actor {
 namespace {
@@ -31,6 +32,23 @@ TEST(ActorOptions, EnvSettingsReachTheActorsSimulators) {
   EXPECT_TRUE(nearest->env.round_to_nearest);
   EXPECT_FLOAT_EQ(nearest->env.max_continuous_action, env::kMaxUnclippedAction);
   EXPECT_FLOAT_EQ(nearest->env.reward.a_p, 0.7f);
+}
+
+// The actor's simulator data takes env.face_centre, as the learner's evaluation data does
+// (LearnerSplits.FaceCentreOfTheConfigReachesTheEvaluationData).
+TEST(ActorOptions, FaceCentreReachesTheActorsSimulatorData) {
+  auto box = env::EnvDataOptionsFromConfig(Parse("env { kind: \"ccs\" }"));
+  ASSERT_TRUE(box.ok()) << box.status().ToString();
+  EXPECT_EQ(box->face_centre, env::FaceCentre::kBox);
+  EXPECT_TRUE(box->ccs);
+  EXPECT_FALSE(box->dcs);
+  auto code = env::EnvDataOptionsFromConfig(Parse("env { kind: \"ccs\" face_centre: \"code\" }"));
+  ASSERT_TRUE(code.ok()) << code.status().ToString();
+  EXPECT_EQ(code->face_centre, env::FaceCentre::kCode);
+  auto dcs = env::EnvDataOptionsFromConfig(Parse(""));
+  ASSERT_TRUE(dcs.ok());
+  EXPECT_TRUE(dcs->dcs);
+  EXPECT_FALSE(dcs->ccs);
 }
 
 }  // namespace

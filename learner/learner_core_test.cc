@@ -2,11 +2,14 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
+#include "common/data/synth.h"
 #include "common/env/test_env_data.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
+#include "learner/splits.h"
 #include "learner/test_support.h"
 
 namespace camrl::learner {
@@ -63,6 +66,41 @@ TEST(LearnerOptions, EvaluationEnvTakesTheConfigsDynamics) {
       "env { kind: \"ccs-cont\" continuous_rounding: \"nearest\" } learner { algorithm: \"ddpg\" }"));
   ASSERT_TRUE(nearest.ok()) << nearest.status().ToString();
   EXPECT_TRUE(nearest->round_to_nearest);
+}
+
+// env.face_centre reaches the evaluation data the learner selects models on: "code" gives
+// every CCS face centre as a whole pixel, "box" the fractional scaled box centre.
+TEST(LearnerSplits, FaceCentreOfTheConfigReachesTheEvaluationData) {
+  const std::string dir = TempPath("splits_synth");
+  data::SynthOptions synth;
+  synth.persons = 2;
+  ASSERT_TRUE(data::WriteSyntheticHpid(dir, synth).ok());
+  auto splits_with = [&](const std::string& centre) {
+    StatusOr<ExperimentConfig> c = config::ParseConfig(
+        "data { dir: \"" + dir + "\" train_persons: 1 train_persons: 2 test_persons: 3 } "
+        "env { kind: \"ccs\" face_centre: \"" + centre + "\" }", "test.pbtxt");
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return LoadSplits(c.ok() ? *c : ExperimentConfig(), dir);
+  };
+  auto code = splits_with("code");
+  auto box = splits_with("box");
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(code.ok()) << code.status().ToString();
+  ASSERT_TRUE(box.ok()) << box.status().ToString();
+  ASSERT_EQ(code->train->subjects.size(), 4u);  // persons 1 and 2, two series each
+  ASSERT_EQ(code->train->subjects[0].ccs.size(), static_cast<std::size_t>(env::kCcsNumPoses));
+  int fractional_box = 0;
+  for (std::size_t s = 0; s < code->train->subjects.size(); ++s) {
+    for (std::size_t k = 0; k < code->train->subjects[s].ccs.size(); ++k) {
+      const env::CcsImage& c = code->train->subjects[s].ccs[k];
+      const env::CcsImage& b = box->train->subjects[s].ccs[k];
+      EXPECT_EQ(c.face_cx, std::floor(c.face_cx));
+      EXPECT_EQ(c.face_cy, std::floor(c.face_cy));
+      EXPECT_LE(std::abs(c.face_cx - b.face_cx) + std::abs(c.face_cy - b.face_cy), 2.5f);
+      if (b.face_cx != std::floor(b.face_cx) || b.face_cy != std::floor(b.face_cy)) ++fractional_box;
+    }
+  }
+  EXPECT_GT(fractional_box, 0);
 }
 
 TEST(LearnerCore, UpdateCountsStepsAndReportsFiniteLoss) {

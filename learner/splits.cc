@@ -2,6 +2,7 @@
 
 #include "common/config/config.h"
 #include "common/data/dataset.h"
+#include "common/env/env_config.h"
 #include "learner/learner_core.h"
 
 namespace camrl::learner {
@@ -13,7 +14,8 @@ struct Loaded {
   bool absent = false;  // none of the persons has a folder in the directory
 };
 
-Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::EnvKind kind) {
+Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::EnvKind kind,
+               const env::EnvDataOptions& prep) {
   const bool dcs = kind == env::EnvKind::kDcs;
   data::LoadOptions load;
   load.faces = dcs;
@@ -22,9 +24,6 @@ Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::Env
   if (!dataset.ok()) {
     return {nullptr, dataset.status(), dataset.status().code() == StatusCode::kFailedPrecondition};
   }
-  env::EnvDataOptions prep;
-  prep.dcs = dcs;
-  prep.ccs = !dcs;
   StatusOr<std::shared_ptr<const env::EnvData>> data = env::PrepareEnvData(*dataset, prep);
   if (!data.ok()) return {nullptr, data.status()};
   return {std::move(data).value(), Status::Ok()};
@@ -35,13 +34,14 @@ Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::Env
 StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& data_dir) {
   if (data_dir.empty()) return InvalidArgumentError("data.dir is empty (give --data DIR)");
   CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, EnvKindFromConfig(config));
+  CAMRL_ASSIGN_OR_RETURN(env::EnvDataOptions prep, env::EnvDataOptionsFromConfig(config));
   Splits splits;
   const std::vector<int> train = config::TrainPersons(config);
   const std::vector<int> test = config::TestPersons(config);
   splits.train_persons = data::FormatPersonList(train);
   splits.test_persons = data::FormatPersonList(test);
 
-  Loaded t = LoadOne(data_dir, train, kind);
+  Loaded t = LoadOne(data_dir, train, kind, prep);
   if (!t.status.ok()) return t.status.WithContext("train split (persons " + splits.train_persons + ")");
   splits.train = std::move(t.data);
 
@@ -49,7 +49,7 @@ StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& d
     splits.test_note = "no test persons configured";
     return splits;
   }
-  Loaded s = LoadOne(data_dir, test, kind);
+  Loaded s = LoadOne(data_dir, test, kind, prep);
   if (s.absent) {
     // None of the test persons is present (e.g. the real HPID without 11-15).
     splits.test_note = "persons " + splits.test_persons + " not found in " + data_dir + ", not evaluated";

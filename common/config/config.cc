@@ -300,6 +300,9 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
     return Field("env.continuous_rounding",
                  "'" + e.continuous_rounding() + "' is about continuous actions, only for env.kind ccs-cont (got '" +
                      e.kind() + "')");
+  CAMRL_RETURN_IF_ERROR(CheckChoice("env.face_centre", e.face_centre(), {"box", "code"}));
+  if (e.face_centre() != "box" && e.kind() == "dcs")
+    return Field("env.face_centre", "'" + e.face_centre() + "' is about the camera simulator's goal, only for env.kind ccs or ccs-cont (got 'dcs')");
 
   CAMRL_RETURN_IF_ERROR(ValidateReplay(c));
   CAMRL_RETURN_IF_ERROR(ValidateLearner(c));

@@ -209,6 +209,14 @@ TEST(ConfigTest, ContinuousRoundingTruncatesByDefaultAndIsOnlyForTheContinuousCc
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, FaceCentreIsBoxOrCodeAndOnlyForTheCameraSimulator) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(c->env().face_centre(), "box");
+  ExpectInvalid("env { kind: \"ccs\" face_centre: \"round\" }", "env.face_centre");
+  ExpectInvalid("env { face_centre: \"code\" }", "env.face_centre");
+  EXPECT_TRUE(ParseConfig(std::string(kMinimal) + "env { kind: \"ccs\" face_centre: \"code\" }", "mem").ok());
+}
 TEST(ConfigTest, ApexNoiseIsOnlyForTheContinuousCcsAndSpansDownToNoiseEnd) {
   ExpectInvalid("actor { apex_noise: true }", "actor.apex_noise");
   const std::string ddpg = std::string(kMinimal) + "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" } ";

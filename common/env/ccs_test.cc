@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <functional>
 #include <random>
 #include <opencv2/imgproc.hpp>
 
@@ -255,7 +256,8 @@ TEST(Ccs, EpisodeLastsOneHundredStepsAndIsDeterministic) {
   }
 }
 
-TEST(EnvData, BackgroundIsThePatchMeanAndPaintsLeftColumnsAndBottomRows) {
+// One subject (person 1, series 1) of all 93 poses, each filled in by `fill`.
+data::Dataset OneSubject(const std::function<void(int index, data::PoseImage*)>& fill) {
   data::Dataset ds;
   ds.root = "memory";
   ds.persons = {1};
@@ -267,6 +269,15 @@ TEST(EnvData, BackgroundIsThePatchMeanAndPaintsLeftColumnsAndBottomRows) {
     data::PoseImage& p = subject.poses[i];
     p.index = i;
     data::HpidPoseOfIndex(i, &p.tilt, &p.pan);
+    fill(i, &p);
+  }
+  ds.subjects.push_back(subject);
+  return ds;
+}
+
+TEST(EnvData, BackgroundIsThePatchMeanAndPaintsLeftColumnsAndBottomRows) {
+  data::Dataset ds = OneSubject([](int, data::PoseImage* pose) {
+    data::PoseImage& p = *pose;
     p.face.assign(kFrameBytes, 1);
     p.scene.assign(data::kSceneBytes, 200);
     // The patch rows/cols 5..9: B = x, G = y, R = 10.
@@ -278,8 +289,7 @@ TEST(EnvData, BackgroundIsThePatchMeanAndPaintsLeftColumnsAndBottomRows) {
         px[2] = 10;
       }
     p.scene_box = {128.f, 100.f, 80.f, 90.f};
-  }
-  ds.subjects.push_back(subject);
+  });
   auto d = PrepareEnvData(ds);
   ASSERT_TRUE(d.ok()) << d.status().ToString();
   const CcsImage& img = (*d)->subjects[0].ccs[0];
@@ -299,6 +309,40 @@ TEST(EnvData, BackgroundIsThePatchMeanAndPaintsLeftColumnsAndBottomRows) {
   auto missing = PrepareEnvData(ds);
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("tilt 30 pan 45"), std::string::npos);
+}
+
+// env.face_centre "code": the authors' preprocessing truncates the scaled box corners, after
+// clipping the box to the image, and floors their mean. Expected values from their formula
+// evaluated in Python: box (190, 100, 81, 120) -> corners (100, 35, 153, 142) -> (126, 88);
+// box (20, 280, 60, 40), clipped at the left and bottom -> (0, 231, 33, 256) -> (16, 243).
+TEST(EnvData, CodeFaceCentreIsTheAuthorsWholePixelCentreOfTheClippedBox) {
+  data::Dataset ds = OneSubject([](int i, data::PoseImage* pose) {
+    data::PoseImage& p = *pose;
+    p.scene.assign(data::kSceneBytes, 100);
+    p.box = i % 2 == 0 ? data::FaceBox{190, 100, 81, 120} : data::FaceBox{20, 280, 60, 40};
+    const float sx = 256.f / 384, sy = 256.f / 288;
+    p.scene_box = {p.box.cx * sx, p.box.cy * sy, p.box.w * sx, p.box.h * sy};
+  });
+  EnvDataOptions options;
+  options.dcs = false;
+  auto box = PrepareEnvData(ds, options);
+  options.face_centre = FaceCentre::kCode;
+  auto code = PrepareEnvData(ds, options);
+  ASSERT_TRUE(box.ok() && code.ok());
+  for (int k = 0; k < kCcsNumPoses; ++k) {
+    const CcsImage& b = (*box)->subjects[0].ccs[k];
+    const CcsImage& c = (*code)->subjects[0].ccs[k];
+    const bool even = data::HpidPoseIndex(c.tilt, c.pan) % 2 == 0;
+    EXPECT_FLOAT_EQ(c.face_cx, even ? 126.f : 16.f) << k;
+    EXPECT_FLOAT_EQ(c.face_cy, even ? 88.f : 243.f) << k;
+    EXPECT_FLOAT_EQ(b.face_cx, even ? 190.f * 256 / 384 : 20.f * 256 / 384) << k;
+    EXPECT_FLOAT_EQ(b.face_cy, even ? 100.f * 256 / 288 : 280.f * 256 / 288) << k;
+  }
+  EXPECT_EQ(ParseFaceCentre("code").value(), FaceCentre::kCode);
+  EXPECT_EQ(ParseFaceCentre("box").value(), FaceCentre::kBox);
+  auto bad = ParseFaceCentre("centre");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find("'centre'"), std::string::npos);
 }
 
 }  // namespace

@@ -19,4 +19,14 @@ StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
   return o;
 }
 
+StatusOr<EnvDataOptions> EnvDataOptionsFromConfig(const ExperimentConfig& config) {
+  EnvDataOptions o;
+  o.dcs = config.env().kind() == "dcs";
+  o.ccs = !o.dcs;
+  StatusOr<FaceCentre> centre = ParseFaceCentre(config.env().face_centre());
+  if (!centre.ok()) return centre.status().WithContext("env.face_centre");
+  o.face_centre = *centre;
+  return o;
+}
+
 }  // namespace camrl::env

@@ -4,6 +4,7 @@
 #define CAMRL_COMMON_ENV_ENV_CONFIG_H_
 
 #include "common/env/env.h"
+#include "common/env/env_data.h"
 #include "common/status.h"
 #include "idl/config.pb.h"
 
@@ -12,6 +13,9 @@ namespace camrl::env {
 // Reward and dynamics options of the config (env.*; actor.clip_noisy_action for the bound a
 // continuous action is clamped to). Errors name the field.
 StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config);
+
+// The simulators' data options of the config: the images env.kind needs and env.face_centre.
+StatusOr<EnvDataOptions> EnvDataOptionsFromConfig(const ExperimentConfig& config);
 
 }  // namespace camrl::env
 

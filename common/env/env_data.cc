@@ -11,7 +11,7 @@ using data::kSceneSide;
 
 // The authors' background colour: the per-channel mean of the 5x5 patch at rows/cols 5..9,
 // painted over the left 5 columns and bottom 2 rows (which often carry scanner borders).
-void PrepareCcsImage(const data::PoseImage& pose, CcsImage* out) {
+void PrepareCcsImage(const data::PoseImage& pose, FaceCentre centre, CcsImage* out) {
   out->tilt = pose.tilt;
   out->pan = pose.pan;
   out->scene = pose.scene;
@@ -29,8 +29,21 @@ void PrepareCcsImage(const data::PoseImage& pose, CcsImage* out) {
     for (int x = 0; x < 5; ++x) paint(y, x);
   for (int y = kSceneSide - 2; y < kSceneSide; ++y)
     for (int x = 0; x < kSceneSide; ++x) paint(y, x);
-  out->face_cx = pose.scene_box.cx;
-  out->face_cy = pose.scene_box.cy;
+  if (centre == FaceCentre::kBox) {
+    out->face_cx = pose.scene_box.cx;
+    out->face_cy = pose.scene_box.cy;
+    return;
+  }
+  // In double, as the authors' Python computes it, so the truncations agree.
+  const data::FaceBox& b = pose.box;
+  const int x0 = std::max(b.cx - b.w / 2, 0), x1 = std::min(b.cx + b.w / 2, data::kHpidWidth);
+  const int y0 = std::max(b.cy - b.h / 2, 0), y1 = std::min(b.cy + b.h / 2, data::kHpidHeight);
+  const double sx = static_cast<double>(kSceneSide) / data::kHpidWidth;
+  const double sy = static_cast<double>(kSceneSide) / data::kHpidHeight;
+  const int sx0 = static_cast<int>(x0 * sx), sx1 = static_cast<int>(x1 * sx);
+  const int sy0 = static_cast<int>(y0 * sy), sy1 = static_cast<int>(y1 * sy);
+  out->face_cx = static_cast<float>((sx0 + sx1) / 2);
+  out->face_cy = static_cast<float>((sy0 + sy1) / 2);
 }
 
 std::string SubjectName(const data::Subject& s) {
@@ -38,6 +51,12 @@ std::string SubjectName(const data::Subject& s) {
 }
 
 }  // namespace
+
+StatusOr<FaceCentre> ParseFaceCentre(const std::string& name) {
+  if (name == "box") return FaceCentre::kBox;
+  if (name == "code") return FaceCentre::kCode;
+  return InvalidArgumentError("face centre '" + name + "' is not one of: box, code");
+}
 
 StatusOr<std::shared_ptr<const EnvData>> PrepareEnvData(const data::Dataset& dataset,
                                                         const EnvDataOptions& options) {
@@ -76,7 +95,7 @@ StatusOr<std::shared_ptr<const EnvData>> PrepareEnvData(const data::Dataset& dat
                                            " (CCS needs it; load scenes)");
           }
           es.ccs.emplace_back();
-          PrepareCcsImage(*pose, &es.ccs.back());
+          PrepareCcsImage(*pose, options.face_centre, &es.ccs.back());
         }
       }
     }

@@ -11,6 +11,7 @@
 #include <array>
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "common/data/dataset.h"
@@ -56,10 +57,26 @@ struct EnvData {
   bool has_ccs = false;
 };
 
+// Where the CCS face centre (fx, fy) lies in the 256x256 scene.
+enum class FaceCentre {
+  // SPEC.md section 3: the centre of the annotated box scaled by (256/384, 256/288), which
+  // is fractional (the default).
+  kBox,
+  // The authors' preprocessing (exp0_preprocess_dataset.py): the box's corners c -+ int(s/2),
+  // clipped to the 384x288 image, scaled and truncated to whole pixels; the centre the floor
+  // of their mean. On persons 01-10 it is 0 to 2.33 px (L1) from kBox, 1.25 on average, up
+  // and to the left.
+  kCode,
+};
+
 struct EnvDataOptions {
   bool dcs = true;  // prepare the DCS faces (needs Dataset faces)
   bool ccs = true;  // prepare the CCS scenes (needs Dataset scenes of the CCS poses)
+  FaceCentre face_centre = FaceCentre::kBox;
 };
+
+// "box" -> kBox, "code" -> kCode; InvalidArgument naming the value otherwise.
+StatusOr<FaceCentre> ParseFaceCentre(const std::string& name);
 
 // FailedPrecondition when the dataset has no subjects or lacks the images asked for.
 StatusOr<std::shared_ptr<const EnvData>> PrepareEnvData(const data::Dataset& dataset,

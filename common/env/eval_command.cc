@@ -21,6 +21,7 @@ struct EvalArgs {
   std::string checkpoint;
   std::string network;
   std::string reward = "hint";
+  std::string face_centre = "box";
   env::EvalOptions options;
   bool json = false;
 };
@@ -54,6 +55,9 @@ Status RunEval(EvalArgs args) {
   env::EnvDataOptions prep;
   prep.dcs = load.faces;
   prep.ccs = kind != env::EnvKind::kDcs;
+  auto centre = env::ParseFaceCentre(args.face_centre);
+  if (!centre.ok()) return centre.status().WithContext("--face-centre");
+  prep.face_centre = *centre;
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> data, env::PrepareEnvData(*dataset, prep));
   dataset = Status(StatusCode::kCancelled, "released");  // the env data holds its own copy
 
@@ -102,6 +106,10 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--e-thres", args->options.env.reward.e_thres, "reward error threshold")->capture_default_str();
   cmd->add_option("--a-p", args->options.env.reward.a_p, "hint penalty")->capture_default_str();
   cmd->add_option("--a-r", args->options.env.reward.a_r, "hint bonus")->capture_default_str();
+  cmd->add_option("--face-centre", args->face_centre,
+                  "ccs, ccs-cont: the camera's goal, box (the annotated box centre, fractional) | code (the "
+                  "authors' whole-pixel centre); a run's config says env.face_centre")
+      ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object as the last line of stdout");
   cmd->callback([args] { ExitOnError("eval", RunEval(*args)); });
 }
