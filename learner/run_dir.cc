@@ -10,6 +10,7 @@
 #include <iterator>
 
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/tb/csv_tail.h"
 
 namespace camrl::learner {
 namespace fs = std::filesystem;
@@ -113,6 +114,7 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
 }
 
 StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
+  const std::optional<double> resumed_wall_s = tb::LastCsvNumber(path, "wall_s");
   std::FILE* f = std::fopen(path.c_str(), "a");
   if (f == nullptr) return InvalidArgumentError(path + ": cannot open: " + std::strerror(errno));
   if (std::ftell(f) == 0) {
@@ -120,6 +122,7 @@ StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
     std::fflush(f);
   }
   MetricsCsv m(f, path);
+  m.wall_offset_s_ = resumed_wall_s.value_or(0.0);
   const std::string dir = fs::path(path).parent_path().string();
   StatusOr<tb::TbWriter> w = tb::TbWriter::Open(dir.empty() ? "." : dir);
   if (w.ok()) {
@@ -132,7 +135,7 @@ StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
 }
 
 MetricsCsv::MetricsCsv(MetricsCsv&& o) noexcept
-    : file_(o.file_), path_(std::move(o.path_)), tb_(std::move(o.tb_)) {
+    : file_(o.file_), path_(std::move(o.path_)), wall_offset_s_(o.wall_offset_s_), tb_(std::move(o.tb_)) {
   o.file_ = nullptr;
 }
 
@@ -141,6 +144,7 @@ MetricsCsv& MetricsCsv::operator=(MetricsCsv&& o) noexcept {
     if (file_ != nullptr) std::fclose(file_);
     file_ = o.file_;
     path_ = std::move(o.path_);
+    wall_offset_s_ = o.wall_offset_s_;
     tb_ = std::move(o.tb_);
     o.file_ = nullptr;
   }
@@ -174,7 +178,9 @@ std::string MetricsCsv::Format(const Row& r) {
 }
 
 Status MetricsCsv::Append(const Row& row) {
-  const std::string line = Format(row) + "\n";
+  Row continued = row;
+  continued.wall_s += wall_offset_s_;
+  const std::string line = Format(continued) + "\n";
   if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
     return InternalError(path_ + ": write failed: " + std::strerror(errno));
   }

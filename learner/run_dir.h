@@ -74,6 +74,9 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
 // write it prints one warning to stderr and disables it; the CSV is what must not fail.
 class MetricsCsv {
  public:
+  // Appends to `path` (a resumed run keeps its rows), writing the header into a new file.
+  // The wall_s of rows appended continues from the file's last row: seconds the learner has
+  // run, summed over its attempts.
   static StatusOr<MetricsCsv> Open(const std::string& path);
   MetricsCsv(MetricsCsv&& other) noexcept;
   MetricsCsv& operator=(MetricsCsv&& other) noexcept;
@@ -98,6 +101,7 @@ class MetricsCsv {
   void WriteTensorBoard(const Row& row);
   std::FILE* file_ = nullptr;
   std::string path_;
+  double wall_offset_s_ = 0;          // the last wall_s in the file when it was opened
   std::unique_ptr<tb::TbWriter> tb_;  // null when disabled
 };
 

@@ -124,6 +124,7 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
     row.update = 100;
     row.env_steps = 132;
     row.loss = 0.5;
+    row.wall_s = 10.25;
     ASSERT_TRUE(m->Append(row).ok());
   }
   {
@@ -136,6 +137,7 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
     row.eval_a = 5;
     row.eval_b = 7.5;
     row.eval_mean_episode_reward = 31.25;
+    row.wall_s = 2;  // the resumed learner's own clock
     ASSERT_TRUE(m->Append(row).ok());
   }
   std::ifstream in(path);
@@ -151,6 +153,9 @@ TEST_F(RunDirTest, MetricsCsvWritesTheHeaderOnceAcrossReopens) {
   // The episode reward is the last column, empty on rows without an evaluation.
   EXPECT_EQ(l2.back(), ',') << l2;
   EXPECT_EQ(l3.substr(l3.size() - 8), ",31.2500") << l3;
+  // wall_s goes on from the previous attempt's last row: 10.25 + 2.
+  EXPECT_NE(l2.find(",10.250,"), std::string::npos) << l2;
+  EXPECT_NE(l3.find(",12.250,"), std::string::npos) << l3;
 }
 
 TEST_F(RunDirTest, MetricsCsvAlsoWritesEveryRowAsTensorBoardEvents) {

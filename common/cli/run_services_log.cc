@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <system_error>
 
+#include "common/tb/csv_tail.h"
 #include "common/tb/plot.h"  // kServicesCsvHeader, shared with the reader
 #include "common/tb/tb_writer.h"
 
@@ -18,6 +19,7 @@ StatusOr<std::unique_ptr<ServicesLog>> ServicesLog::Open(const std::string& run_
   fs::create_directories(run_dir, ec);  // nothing to do, and no error, when it exists
   if (ec) return UnavailableError(csv_path + ": cannot create its directory: " + ec.message());
   const bool fresh = !fs::exists(csv_path, ec) || fs::file_size(csv_path, ec) == 0;
+  const double wall_offset_s = tb::LastCsvNumber(csv_path, "wall_s").value_or(0.0);
   std::FILE* csv = std::fopen(csv_path.c_str(), "a");
   if (csv == nullptr) return UnavailableError(csv_path + ": cannot open: " + std::strerror(errno));
   if (fresh && std::fprintf(csv, "%s\n", tb::kServicesCsvHeader) < 0) {
@@ -39,7 +41,9 @@ StatusOr<std::unique_ptr<ServicesLog>> ServicesLog::Open(const std::string& run_
     std::fprintf(stderr, "camrl: services record: %s: cannot create (%s); services.csv only\n", tb_dir.c_str(),
                  ec.message().c_str());
   }
-  return std::unique_ptr<ServicesLog>(new ServicesLog(csv, csv_path, std::move(tb)));
+  auto log = std::unique_ptr<ServicesLog>(new ServicesLog(csv, csv_path, std::move(tb)));
+  log->wall_offset_s_ = wall_offset_s;
+  return log;
 }
 
 ServicesLog::ServicesLog(std::FILE* csv, std::string csv_path, std::unique_ptr<tb::TbWriter> tb)
@@ -78,7 +82,7 @@ std::size_t ServicesLog::Record(const std::vector<transport::RoleStats>& latest,
     scalars.reserve(r.values.size());
     bool failed = false;
     for (const auto& [key, value] : r.values) {
-      if (std::fprintf(csv_, "%.3f,%s,%u,%s,%.9g\n", wall_s, r.role.c_str(), r.id, key.c_str(), value) < 0) {
+      if (std::fprintf(csv_, "%.3f,%s,%u,%s,%.9g\n", wall_s + wall_offset_s_, r.role.c_str(), r.id, key.c_str(), value) < 0) {
         failed = true;
       } else {
         ++written;

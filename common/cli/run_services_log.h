@@ -31,14 +31,16 @@ namespace camrl::cli {
 class ServicesLog {
  public:
   // Opens (appends to, when it exists: a resumed run keeps its history) run_dir/services.csv,
-  // creating run_dir if needed, and creates a new events file in run_dir/services/.
+  // creating run_dir if needed, and creates a new events file in run_dir/services/. The
+  // wall_s written continues from the file's last row (a resumed run's clock goes on).
   static StatusOr<std::unique_ptr<ServicesLog>> Open(const std::string& run_dir);
   ~ServicesLog();
   ServicesLog(const ServicesLog&) = delete;
   ServicesLog& operator=(const ServicesLog&) = delete;
 
   // Records each message of `latest` that was not recorded before (by its publisher's time).
-  // wall_s: seconds since the run started. Returns the rows written by this call.
+  // wall_s: seconds since this process started recording; the file gets it plus the last
+  // wall_s of the file when it was opened. Returns the rows written by this call.
   std::size_t Record(const std::vector<transport::RoleStats>& latest, double wall_s);
 
   std::uint64_t rows() const { return rows_; }
@@ -58,6 +60,7 @@ class ServicesLog {
   std::unique_ptr<tb::TbWriter> tb_;  // null when its directory could not be created
   std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> recorded_;  // -> time_ns
   std::int64_t step_ = 0;             // the learner's newest update count
+  double wall_offset_s_ = 0;          // the file's last wall_s when it was opened
   std::uint64_t rows_ = 0;
   std::uint64_t write_errors_ = 0;
 };

@@ -105,6 +105,7 @@ TEST_F(ServicesLogTest, WritesEachNewMessageOnceToTheCsvAndToTensorBoard) {
   EXPECT_EQ(events[4].step(), 1500);
 }
 
+// ... and its clock goes on from the file's last row, so wall_s never runs backwards.
 TEST_F(ServicesLogTest, AResumedRunAppendsWithoutASecondHeader) {
   {
     auto log = ServicesLog::Open(dir_);
@@ -120,7 +121,8 @@ TEST_F(ServicesLogTest, AResumedRunAppendsWithoutASecondHeader) {
   const std::vector<std::string> lines = Lines(ReadAll(dir_ + "/services.csv"));
   ASSERT_EQ(lines.size(), 3u);
   EXPECT_EQ(lines[0], "wall_s,role,id,key,value");
-  EXPECT_EQ(lines[2], "2.000,replay,0,size,2");
+  EXPECT_EQ(lines[1], "1.000,replay,0,size,1");
+  EXPECT_EQ(lines[2], "3.000,replay,0,size,2");
 }
 
 TEST_F(ServicesLogTest, AnUnwritableRunDirectoryIsAnErrorNamingTheFile) {

@@ -341,7 +341,8 @@ StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::st
   if (rows.empty()) return InvalidArgumentError(source + ": no data rows after the header");
   // One record of the log is a run of rows with the same wall_s; its rows take the learner's
   // count of that record, or the previous one when the learner published nothing new. (File
-  // order, not wall_s order: a resumed run appends with its clock started again.)
+  // order, not wall_s order: a resumed run's writer continues the file's clock, but files
+  // written before it did restarted at 0.)
   ServicesSeries s;
   double updates = 0;
   for (std::size_t b = 0; b < rows.size();) {
