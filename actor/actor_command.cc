@@ -42,13 +42,9 @@ Status RunActorCommand(const ActorFlags& f) {
   options.quiet = f.quiet;
   options.ledger_path = f.ledger;
 
-  data::LoadOptions lo;
-  const bool dcs = options.kind == env::EnvKind::kDcs;
-  lo.faces = dcs;
-  lo.scenes = dcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
-  CAMRL_ASSIGN_OR_RETURN(data::Dataset train,
-                         data::LoadHpid(config.data().dir(), config::TrainPersons(config), lo));
   CAMRL_ASSIGN_OR_RETURN(env::EnvDataOptions eo, env::EnvDataOptionsFromConfig(config));
+  CAMRL_ASSIGN_OR_RETURN(data::Dataset train, data::LoadHpid(config.data().dir(), config::TrainPersons(config),
+                                                             env::LoadOptionsFor(eo)));
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> env_data, env::PrepareEnvData(train, eo));
   train = data::Dataset();  // the env data holds what the simulator needs
 

@@ -14,13 +14,8 @@ struct Loaded {
   bool absent = false;  // none of the persons has a folder in the directory
 };
 
-Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::EnvKind kind,
-               const env::EnvDataOptions& prep) {
-  const bool dcs = kind == env::EnvKind::kDcs;
-  data::LoadOptions load;
-  load.faces = dcs;
-  load.scenes = dcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
-  StatusOr<data::Dataset> dataset = data::LoadHpid(dir, persons, load);
+Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, const env::EnvDataOptions& prep) {
+  StatusOr<data::Dataset> dataset = data::LoadHpid(dir, persons, env::LoadOptionsFor(prep));
   if (!dataset.ok()) {
     return {nullptr, dataset.status(), dataset.status().code() == StatusCode::kFailedPrecondition};
   }
@@ -33,7 +28,7 @@ Loaded LoadOne(const std::string& dir, const std::vector<int>& persons, env::Env
 
 StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& data_dir) {
   if (data_dir.empty()) return InvalidArgumentError("data.dir is empty (give --data DIR)");
-  CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, EnvKindFromConfig(config));
+  CAMRL_RETURN_IF_ERROR(EnvKindFromConfig(config).status());
   CAMRL_ASSIGN_OR_RETURN(env::EnvDataOptions prep, env::EnvDataOptionsFromConfig(config));
   Splits splits;
   const std::vector<int> train = config::TrainPersons(config);
@@ -41,7 +36,7 @@ StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& d
   splits.train_persons = data::FormatPersonList(train);
   splits.test_persons = data::FormatPersonList(test);
 
-  Loaded t = LoadOne(data_dir, train, kind, prep);
+  Loaded t = LoadOne(data_dir, train, prep);
   if (!t.status.ok()) return t.status.WithContext("train split (persons " + splits.train_persons + ")");
   splits.train = std::move(t.data);
 
@@ -49,7 +44,7 @@ StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& d
     splits.test_note = "no test persons configured";
     return splits;
   }
-  Loaded s = LoadOne(data_dir, test, kind, prep);
+  Loaded s = LoadOne(data_dir, test, prep);
   if (s.absent) {
     // None of the test persons is present (e.g. the real HPID without 11-15).
     splits.test_note = "persons " + splits.test_persons + " not found in " + data_dir + ", not evaluated";

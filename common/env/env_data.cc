@@ -52,6 +52,13 @@ std::string SubjectName(const data::Subject& s) {
 
 }  // namespace
 
+data::LoadOptions LoadOptionsFor(const EnvDataOptions& options) {
+  data::LoadOptions load;
+  load.faces = options.dcs;
+  load.scenes = options.ccs ? data::ScenePoses::kCcs : data::ScenePoses::kNone;
+  return load;
+}
+
 StatusOr<FaceCentre> ParseFaceCentre(const std::string& name) {
   if (name == "box") return FaceCentre::kBox;
   if (name == "code") return FaceCentre::kCode;

@@ -75,6 +75,10 @@ struct EnvDataOptions {
   FaceCentre face_centre = FaceCentre::kBox;
 };
 
+// What the loader must keep for PrepareEnvData(dataset, options): the face crops for DCS,
+// the CCS poses' scenes for CCS.
+data::LoadOptions LoadOptionsFor(const EnvDataOptions& options);
+
 // "box" -> kBox, "code" -> kCode; InvalidArgument naming the value otherwise.
 StatusOr<FaceCentre> ParseFaceCentre(const std::string& name);
 

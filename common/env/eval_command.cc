@@ -47,17 +47,14 @@ Status RunEval(EvalArgs args) {
   agent_args.seed = args.options.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(args.agent, agent_args));
 
-  data::LoadOptions load;
-  load.faces = kind == env::EnvKind::kDcs;
-  load.scenes = kind == env::EnvKind::kDcs ? data::ScenePoses::kNone : data::ScenePoses::kCcs;
-  auto dataset = data::LoadHpid(args.data, *persons, load);
-  if (!dataset.ok()) return dataset.status().WithContext(args.split + " split");
   env::EnvDataOptions prep;
-  prep.dcs = load.faces;
-  prep.ccs = kind != env::EnvKind::kDcs;
+  prep.dcs = kind == env::EnvKind::kDcs;
+  prep.ccs = !prep.dcs;
   auto centre = env::ParseFaceCentre(args.face_centre);
   if (!centre.ok()) return centre.status().WithContext("--face-centre");
   prep.face_centre = *centre;
+  auto dataset = data::LoadHpid(args.data, *persons, env::LoadOptionsFor(prep));
+  if (!dataset.ok()) return dataset.status().WithContext(args.split + " split");
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> data, env::PrepareEnvData(*dataset, prep));
   dataset = Status(StatusCode::kCancelled, "released");  // the env data holds its own copy
 
