@@ -119,6 +119,7 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
   o.preact_penalty = l.actor_preact_penalty();
   o.actor_trains_trunk = l.actor_trains_trunk();
   o.critic_steps_first = l.critic_steps_first();
+  o.critic_loss_scale = l.critic_half_mse() ? 0.5f : 1.f;
   o.actor_warmup = static_cast<std::int64_t>(l.actor_warmup_updates());
   if (l.td3()) {  // its numbers are checked by the config validator (config.cc)
     o.td3 = true;

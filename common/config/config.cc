@@ -147,6 +147,9 @@ Status ValidateLearner(const ExperimentConfig& c) {
     return Field("learner.critic_steps_first",
                  "is the order of the DDPG critic and actor steps, only for algorithm ddpg (got '" +
                      l.algorithm() + "')");
+  if (l.critic_half_mse() && l.algorithm() != "ddpg")
+    return Field("learner.critic_half_mse",
+                 "is the DDPG critic's loss, only for algorithm ddpg (got '" + l.algorithm() + "')");
   // Improvements beyond the paper (fields 30-40).
   if (l.actor_warmup_updates() > 0 && l.algorithm() != "ddpg")
     return Field("learner.actor_warmup_updates",

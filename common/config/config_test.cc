@@ -172,6 +172,16 @@ TEST(ConfigTest, ActorTrainsTrunkAndCriticStepsFirstAreOffByDefaultAndOnlyForDdp
                           "mem");
   EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
 }
+TEST(ConfigTest, CriticHalfMseIsOffByDefaultAndOnlyForDdpg) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FALSE(c->learner().critic_half_mse());
+  ExpectInvalid("learner { critic_half_mse: true }", "learner.critic_half_mse");
+  auto ddpg = ParseConfig(std::string(kMinimal) +
+                              "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" critic_half_mse: true }",
+                          "mem");
+  EXPECT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+}
 TEST(ConfigTest, ActorWarmupIsOnlyForDdpgAndLeavesTheActorSomeUpdates) {
   auto c = ParseConfig(kMinimal, "mem");
   ASSERT_TRUE(c.ok()) << c.status().ToString();

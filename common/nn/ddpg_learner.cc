@@ -109,6 +109,7 @@ void DdpgLearner::CriticGradient(const DdpgBatch& batch, DdpgStats* stats) {
   for (int h = 0; h < online_->critic_heads(); ++h) {
     const Matrix& q = online_->ForwardCritic(features_, actions_, h);
     const float loss = options_.huber_critic ? HuberLoss(q, y_, 1.f, &grad) : MseLoss(q, y_, &grad);
+    if (options_.critic_loss_scale != 1.f) grad *= options_.critic_loss_scale;
     if (h == 0) {
       stats->mean_q = q.mean();
       stats->critic_loss = loss;

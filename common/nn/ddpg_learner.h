@@ -42,7 +42,10 @@ struct DdpgOptions {
     return o;
   }();
   float tau = 1e-3f;        // soft update of the target actor-critic after every update
-  bool huber_critic = false;  // false: MSE critic loss (keras-rl); true: Huber delta 1
+  bool huber_critic = false;  // false: MSE critic loss; true: Huber delta 1
+  // The critic's loss is critic_loss_scale * that loss: 0.5 with MSE is keras-rl's (its
+  // huber_loss with delta_clip infinity). DdpgStats::critic_loss stays unscaled.
+  float critic_loss_scale = 1.f;
   bool td3 = false;           // see the file comment; REQUIRES network.twin_critic
   float target_noise = 0.2f;  // TD3 target-policy smoothing sigma (action units)
   float noise_clip = 0.5f;    // ... clipped to +-noise_clip

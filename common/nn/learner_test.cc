@@ -423,6 +423,45 @@ TEST(DdpgTest, CriticStepsFirstTakesThePolicyGradientAtTheSteppedParameters) {
   EXPECT_GT(start_would_differ, checked / 20) << start_would_differ << " of " << checked;
 }
 
+// keras-rl's critic loss, 0.5 * mean (Q - y)^2: half the critic's gradient, the policy
+// gradient unchanged. With an RMSProp epsilon far above sqrt(acc), a step is lr * g / eps,
+// linear in g, so the critic-stepped parameters move half as far and the actor head (whose
+// gradient, actor first, is taken before any step) moves the same.
+TEST(DdpgTest, CriticHalfMseHalvesTheCriticsGradientOnly) {
+  DdpgOptions o;
+  o.network.output_init_stddev = 0.3f;
+  o.critic_optimizer.epsilon = 1e6f;
+  o.actor_optimizer.epsilon = 1e6f;
+  o.critic_optimizer.learning_rate = 1e6f;
+  o.actor_optimizer.learning_rate = 1e6f;
+  DdpgOptions half = o;
+  half.critic_loss_scale = 0.5f;
+  DdpgLearner full_learner(o), half_learner(half);
+  const int n = 4;
+  auto s = RandomFrames(n, 71), s2 = RandomFrames(n, 72);
+  std::vector<float> actions(n * 3, 0.5f), rewards(n, 3.f), discounts(n, 0.95f);
+  DdpgBatch batch{s.data(), actions.data(), rewards.data(), s2.data(), discounts.data(), n};
+  ActorCritic start(o.network, o.seed);
+  const DdpgStats full_stats = full_learner.Update(batch);
+  const DdpgStats half_stats = half_learner.Update(batch);
+  EXPECT_FLOAT_EQ(full_stats.critic_loss, half_stats.critic_loss);  // reported unscaled
+  const ParamSet& f = full_learner.online().params();
+  const ParamSet& h = half_learner.online().params();
+  const std::size_t actor_begin = full_learner.online().actor_begin();
+  int critic_checked = 0;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    const float df = f.values()[i] - start.params().values()[i];
+    const float dh = h.values()[i] - start.params().values()[i];
+    if (i >= actor_begin) {
+      ASSERT_FLOAT_EQ(dh, df) << "actor index " << i;
+    } else if (std::abs(df) > 1e-4f) {
+      ASSERT_NEAR(dh, 0.5f * df, 1e-3f * std::abs(df) + 1e-7f) << "critic-stepped index " << i;
+      ++critic_checked;
+    }
+  }
+  EXPECT_GT(critic_checked, static_cast<int>(actor_begin) / 2);
+}
+
 TEST(DdpgTest, ActorTrainsTrunkCheckpointsItsThirdOptimizerAndNamesAMismatch) {
   DdpgOptions o;
   o.actor_trains_trunk = true;
