@@ -73,3 +73,9 @@ camrl_add_test(bad_input_test SOURCES bad_input_test.cc
 if(CAMRL_BUILD_TESTS)
   add_dependencies(bad_input_test camrl)
 endif()
+
+# A diagnostic, not a test: N DDPG updates of a config's learner with every input and state
+# written out, for tests/reference/update_crosscheck.py (PyTorch) to replay.
+add_executable(camrl_ddpg_update_dump reference/ddpg_update_dump.cc)
+target_link_libraries(camrl_ddpg_update_dump PRIVATE camrl_learner camrl_config nlohmann_json::nlohmann_json)
+set_target_properties(camrl_ddpg_update_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)

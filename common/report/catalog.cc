@@ -277,6 +277,17 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
                                   "ccs-ddpg-hint-keras-lockstep", "ccs_cont_hint.pbtxt",
                                   with_lockstep(" critic_steps_first: true", " clip_noisy_action: false"), seeds,
                                   {27.37, 11.66}, {24.27, 11.42}));
+  // One more of keras-rl's settings, found by tests/reference/update_crosscheck.py: its
+  // critic loss is 0.5 * mean (Q - y)^2 (learner.critic_half_mse), camrl's mean (Q - y)^2.
+  // RMSProp's steps differ only through its epsilon, which the early trunk gradients make
+  // matter. With it, this row's learner is keras-rl's update, to rounding.
+  CAMRL_ASSIGN_OR_RETURN(Row ddpg_keras_full,
+                         b.Seeded("DDPG hint, the authors' code, keras-rl's order, unclipped noise, lock-step loop "
+                                  "and critic loss 0.5 (Q - y)^2",
+                                  "ccs-ddpg-hint-keras-full", "ccs_cont_hint.pbtxt",
+                                  with_lockstep(" critic_steps_first: true critic_half_mse: true",
+                                                " clip_noisy_action: false"),
+                                  seeds, {27.37, 11.66}, {24.27, 11.42}));
   t.rows.push_back(std::move(plain));
   t.rows.push_back(std::move(clipped));
   t.rows.push_back(std::move(hint));
@@ -288,6 +299,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   t.rows.push_back(std::move(ddpg_unclipped));
   t.rows.push_back(std::move(ddpg_lockstep));
   t.rows.push_back(std::move(ddpg_keras_lockstep));
+  t.rows.push_back(std::move(ddpg_keras_full));
   for (const Improvement& imp : kImprovements) {
     CAMRL_ASSIGN_OR_RETURN(Row r, ImprovementRow(b, imp, "ccs", seeds));
     t.rows.push_back(std::move(r));

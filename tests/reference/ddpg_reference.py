@@ -203,6 +203,38 @@ def soft_update(target, online, tau):
                 t.mul_(1.0 - tau).add_(o, alpha=tau)
 
 
+def make_optimizers(online, actor_lr=1e-4, critic_lr=1e-2):
+    """keras-rl's two RMSProp optimizers, both over the shared trunk: (critic, actor)."""
+    trunk = list(online.trunk.parameters())
+    critic_head = list(online.critic_fc1.parameters()) + list(online.critic_fc2.parameters())
+    critic_opt = torch.optim.RMSprop(trunk + critic_head, lr=critic_lr, alpha=0.9, eps=1e-7)
+    actor_opt = torch.optim.RMSprop(trunk + list(online.actor.parameters()), lr=actor_lr,
+                                    alpha=0.9, eps=1e-7)
+    return critic_opt, actor_opt
+
+
+def ddpg_update(online, target, critic_opt, actor_opt, s, a, r, s2, live, gamma=0.1, tau=1e-3,
+                loss_scale=0.5):
+    """One keras-rl DDPGAgent.backward on a batch: s, s2 [n, 3, 64, 64] network inputs, a
+    [n, 3], r and live (0 on an episode's last step) [n]. The critic's loss is loss_scale *
+    mean (Q - y)^2 (keras-rl: 0.5). Returns (critic loss, mean Q(s, a)) before the step."""
+    with torch.no_grad():
+        f2 = target.trunk(s2)
+        y = r.unsqueeze(1) + gamma * live.unsqueeze(1) * target.critic(f2, target.actor(f2))
+    online.train()
+    critic_opt.zero_grad()
+    q = online.critic(online.trunk(s), a)
+    loss = (loss_scale * (q - y).pow(2)).mean()
+    loss.backward()
+    critic_opt.step()
+    actor_opt.zero_grad()
+    f = online.trunk(s)
+    (-online.critic(f, online.actor(f)).mean()).backward()
+    actor_opt.step()
+    soft_update(target, online, tau)
+    return float(loss) / loss_scale, float(q.mean())
+
+
 # ---------------------------------------------------------------------------- evaluation
 
 def evaluate(net, subjects, episodes, seed, steps=100, chunk=100):
@@ -235,11 +267,7 @@ def train(args):
     target = ActorCritic()
     target.load_state_dict(online.state_dict())
     target.eval()
-    trunk = list(online.trunk.parameters())
-    critic_head = list(online.critic_fc1.parameters()) + list(online.critic_fc2.parameters())
-    critic_opt = torch.optim.RMSprop(trunk + critic_head, lr=1e-2, alpha=0.9, eps=1e-7)
-    actor_opt = torch.optim.RMSprop(trunk + list(online.actor.parameters()), lr=1e-4, alpha=0.9,
-                                    eps=1e-7)
+    critic_opt, actor_opt = make_optimizers(online)
 
     cap = 10000
     obs_buf = np.zeros((cap, OBS, OBS, 3), np.uint8)
@@ -272,23 +300,9 @@ def train(args):
 
         if step > 500:
             idx = rng.choice(size, 32, replace=False)
-            s, s2 = to_input(obs_buf[idx]), to_input(next_buf[idx])
-            a = torch.from_numpy(act_buf[idx])
-            with torch.no_grad():
-                f2 = target.trunk(s2)
-                y = (torch.from_numpy(rew_buf[idx]).unsqueeze(1) +
-                     0.1 * torch.from_numpy(live_buf[idx]).unsqueeze(1) *
-                     target.critic(f2, target.actor(f2)))
-            online.train()
-            critic_opt.zero_grad()
-            q = online.critic(online.trunk(s), a)
-            (0.5 * (q - y).pow(2)).mean().backward()
-            critic_opt.step()
-            actor_opt.zero_grad()
-            f = online.trunk(s)
-            (-online.critic(f, online.actor(f)).mean()).backward()
-            actor_opt.step()
-            soft_update(target, online, 1e-3)
+            ddpg_update(online, target, critic_opt, actor_opt, to_input(obs_buf[idx]),
+                        torch.from_numpy(act_buf[idx]), torch.from_numpy(rew_buf[idx]),
+                        to_input(next_buf[idx]), torch.from_numpy(live_buf[idx]))
 
         if step % args.eval_every == 0:
             p, z = evaluate(online, subjects, args.eval_episodes, args.eval_seed)
