@@ -71,6 +71,10 @@ Status CheckBatchSizes(const transport::SampleBatch& b, int action_dim, int num_
     }
   } else if (b.continuous_actions.size() != n * action_dim) {
     return InvalidArgumentError("sample batch has too few continuous actions");
+  } else {
+    for (float a : b.continuous_actions) {
+      if (!std::isfinite(a)) return InvalidArgumentError("sample batch has a non-finite continuous action");
+    }
   }
   for (float r : b.rewards) {
     if (!std::isfinite(r)) return InvalidArgumentError("sample batch has a non-finite reward");

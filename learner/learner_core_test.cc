@@ -129,6 +129,17 @@ TEST(LearnerCore, UpdateRejectsBatchesThatDoNotFitAndStaysUnchanged) {
   b.rewards[0] = std::nanf("");
   EXPECT_FALSE((*core)->Update(b).ok());
   EXPECT_EQ((*core)->step(), 0);
+  // A non-finite action would make every DDPG weight NaN.
+  auto ddpg = LearnerCore::Create(TestConfig("env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" }"));
+  ASSERT_TRUE(ddpg.ok()) << ddpg.status().ToString();
+  b = RandomBatch(4, 3, 0, 2);
+  b.continuous_actions[5] = std::nanf("");
+  auto u = (*ddpg)->Update(b);
+  EXPECT_FALSE(u.ok());
+  EXPECT_NE(u.status().message().find("non-finite continuous action"), std::string::npos);
+  EXPECT_EQ((*ddpg)->step(), 0);
+  b.continuous_actions[5] = 0.25f;
+  EXPECT_TRUE((*ddpg)->Update(b).ok());
 }
 
 TEST(LearnerCore, SnapshotRestoreRoundTripsStepAndWeights) {

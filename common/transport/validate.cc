@@ -131,6 +131,14 @@ Status ValidateSampleBatch(const SampleBatch& b, int expected_action_dim) {
                                   "] is not finite");
     }
   }
+  // One non-finite action would turn every weight of a DDPG learner into NaN at its next
+  // update (the critic reads the action); the replay only stores finite ones.
+  for (std::size_t i = 0; i < b.continuous_actions.size(); ++i) {
+    if (!std::isfinite(b.continuous_actions[i])) {
+      return InvalidArgumentError("sample reply " + std::to_string(b.request_id) + ": continuous_actions[" +
+                                  Str(i) + "] is not finite");
+    }
+  }
   return Status::Ok();
 }
 

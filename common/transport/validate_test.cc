@@ -144,6 +144,13 @@ TEST(ValidateTest, SampleBatchSizesAreChecked) {
   b.Resize(4, 0);
   b.rewards[1] = std::nanf("");
   EXPECT_FALSE(ValidateSampleBatch(b).ok());
+  b.Resize(4, 3);
+  b.rewards[1] = 0.f;
+  EXPECT_TRUE(ValidateSampleBatch(b, 3).ok());
+  b.continuous_actions[7] = std::numeric_limits<float>::infinity();
+  Status s = ValidateSampleBatch(b, 3);
+  EXPECT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("continuous_actions[7]"), std::string::npos) << s.ToString();
   SampleRequest r{1, 2, 0};
   EXPECT_FALSE(ValidateSampleRequest(r, 64).ok());
   r.batch_size = 65;
