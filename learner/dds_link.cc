@@ -1,5 +1,7 @@
 #include "learner/dds_link.h"
 
+#include <cstdio>
+
 namespace camrl::learner {
 
 StatusOr<std::unique_ptr<DdsBatchSource>> DdsBatchSource::Create(
@@ -20,12 +22,20 @@ Status DdsBatchSource::Next(transport::SampleBatch* batch, std::chrono::millisec
     server_matched_ = true;
   }
   Status s = client_->Next(batch, timeout, cancel);
+  const transport::SampleClient::Counters c = client_->counters();
+  if (c.replies_rejected > warned_rejected_) {  // the first, then every 100th
+    if (warned_rejected_ == 0 || c.replies_rejected / 100 > warned_rejected_ / 100) {
+      std::fprintf(stderr, "camrl learner: warning: sample reply rejected (%llu so far): %s\n",
+                   static_cast<unsigned long long>(c.replies_rejected), c.last_rejection.c_str());
+    }
+    warned_rejected_ = c.replies_rejected;
+  }
   if (s.code() == StatusCode::kDeadlineExceeded) {
-    const transport::SampleClient::Counters c = client_->counters();
     return DeadlineExceededError(
         "the replay has not answered (filling up to replay.min_size_to_sample, or held by "
         "its rate limiter); requests sent " + std::to_string(c.requests_sent) + ", replies " +
-        std::to_string(c.replies_received) + ", rejected " + std::to_string(c.replies_rejected));
+        std::to_string(c.replies_received) + ", rejected " + std::to_string(c.replies_rejected) +
+        (c.last_rejection.empty() ? "" : " (last: " + c.last_rejection + ")"));
   }
   return s;
 }

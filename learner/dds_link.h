@@ -31,6 +31,7 @@ class DdsBatchSource final : public BatchSource {
       : client_(std::move(client)) {}
   std::unique_ptr<transport::SampleClient> client_;
   bool server_matched_ = false;
+  std::uint64_t warned_rejected_ = 0;  // replies_rejected when last looked at
 };
 
 class DdsServiceLink final : public ServiceLink {

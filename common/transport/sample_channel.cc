@@ -73,8 +73,15 @@ struct SampleClient::Impl {
     for (auto& b : taken) {
       if (b.learner_id != options.learner_id) continue;  // another learner's reply
       auto it = outstanding.find(b.request_id);
-      if (it == outstanding.end() || !ValidateSampleBatch(b, options.expected_action_dim).ok()) {
+      if (it == outstanding.end()) {
         ++counters.replies_rejected;
+        counters.last_rejection = "reply to request " + std::to_string(b.request_id) +
+                                  ", which is not outstanding (answered already, or never sent)";
+        continue;
+      }
+      if (Status s = ValidateSampleBatch(b, options.expected_action_dim); !s.ok()) {
+        ++counters.replies_rejected;
+        counters.last_rejection = s.message();
         continue;
       }
       outstanding.erase(it);

@@ -10,6 +10,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <string>
 #include <functional>
 #include <memory>
 
@@ -42,6 +43,7 @@ class SampleClient {
     std::uint64_t requests_resent = 0;
     std::uint64_t replies_received = 0;
     std::uint64_t replies_rejected = 0;  // failed ValidateSampleBatch or unknown request id
+    std::string last_rejection;          // why the latest rejected reply was refused
     std::uint64_t wait_ns = 0;           // time Next() spent waiting for a reply
   };
 

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <thread>
 
@@ -180,6 +181,31 @@ Status ServeEmptyBatch(const SampleRequest& r, SampleBatch* out) {
   out->Resize(r.batch_size, 0);
   out->replay_size = 500;
   return Status::Ok();
+}
+
+// A replay whose replies carry a non-finite continuous action (a wrong or hostile peer): the
+// learner's client takes none of them, counts each, and names the field.
+TEST(TransportTest, ReplyWithANonFiniteActionIsRejectedCountedAndNamed) {
+  Participant replay = Join(Experiment("a")), learner = Join(Experiment("a"));
+  auto server = Must(SampleServer::Create(replay, {}, [&](const SampleRequest& r, SampleBatch* out) {
+    out->Resize(r.batch_size, 3);
+    out->continuous_actions[4] = std::nanf("");
+    out->replay_size = 500;
+    return Status::Ok();
+  }));
+  SampleClientOptions o;
+  o.batch_size = 4;
+  o.in_flight = 1;
+  o.expected_action_dim = 3;
+  auto client = Must(SampleClient::Create(learner, o));
+  ASSERT_TRUE(client->WaitForServer(milliseconds(5000)).ok());
+  SampleBatch b;
+  EXPECT_EQ(client->Next(&b, milliseconds(800)).code(), StatusCode::kDeadlineExceeded);
+  ASSERT_TRUE(WaitFor([&] { return client->counters().replies_rejected >= 1; }));
+  const auto c = client->counters();
+  EXPECT_EQ(c.replies_received, 0u);
+  EXPECT_NE(c.last_rejection.find("continuous_actions[4] is not finite"), std::string::npos)
+      << c.last_rejection;
 }
 
 // A replay held up past the learner's resend_after (here by its rate limiter) gets the same
