@@ -180,17 +180,26 @@ def main():
     rew = np.fromfile(os.path.join(args.dump, "rewards.f32"), np.float32).reshape(k_updates, n)
     term = np.fromfile(os.path.join(args.dump, "terminals.u8"), np.uint8).reshape(k_updates, n)
 
-    def reference_step(k, dtype, loss_scale):
+    def reference_from(k, dtype):
+        """The reference's networks and optimizers holding camrl's state k."""
         online, target = ref.ActorCritic().to(dtype), ref.ActorCritic().to(dtype)
         target.eval()
         critic_opt, actor_opt = ref.make_optimizers(online, m["actor_lr"], m["critic_lr"])
         load_state(layout, snaps[k], online, target, critic_opt, actor_opt, dtype)
-        loss, mean_q = ref.ddpg_update(
-            online, target, critic_opt, actor_opt, ref.to_input(obs[k]).to(dtype),
-            torch.from_numpy(act[k]).to(dtype), torch.from_numpy(rew[k]).to(dtype),
-            ref.to_input(nxt[k]).to(dtype), torch.from_numpy(1.0 - term[k].astype(np.float32)).to(dtype),
-            gamma=m["gamma"], tau=m["tau"], loss_scale=loss_scale)
-        return read_params(layout, online), read_params(layout, target), loss, mean_q
+        return online, target, critic_opt, actor_opt
+
+    def update_on(nets, k, dtype, scale):
+        """The reference's update of `nets` on batch k; returns (critic loss, mean Q)."""
+        return ref.ddpg_update(*nets, ref.to_input(obs[k]).to(dtype),
+                               torch.from_numpy(act[k]).to(dtype), torch.from_numpy(rew[k]).to(dtype),
+                               ref.to_input(nxt[k]).to(dtype),
+                               torch.from_numpy(1.0 - term[k].astype(np.float32)).to(dtype),
+                               gamma=m["gamma"], tau=m["tau"], loss_scale=scale)
+
+    def reference_step(k, dtype, scale):
+        nets = reference_from(k, dtype)
+        loss, mean_q = update_on(nets, k, dtype, scale)
+        return read_params(layout, nets[0]), read_params(layout, nets[1]), loss, mean_q
 
     def camrl_values(k, role):
         return {t["name"]: to_torch_layout(t["name"], layout.value(snaps[k], t).astype(np.float64))
@@ -256,18 +265,11 @@ def main():
     for label, dtype, scale in (("float64", torch.float64, loss_scale),
                                 ("float32", torch.float32, loss_scale),
                                 ("other loss", torch.float64, 1.5 - loss_scale)):
-        online, target = ref.ActorCritic().to(dtype), ref.ActorCritic().to(dtype)
-        target.eval()
-        critic_opt, actor_opt = ref.make_optimizers(online, m["actor_lr"], m["critic_lr"])
-        load_state(layout, snaps[0], online, target, critic_opt, actor_opt, dtype)
+        nets = reference_from(0, dtype)
         runs[label] = []
         for k in range(k_updates):
-            ref.ddpg_update(online, target, critic_opt, actor_opt, ref.to_input(obs[k]).to(dtype),
-                            torch.from_numpy(act[k]).to(dtype), torch.from_numpy(rew[k]).to(dtype),
-                            ref.to_input(nxt[k]).to(dtype),
-                            torch.from_numpy(1.0 - term[k].astype(np.float32)).to(dtype),
-                            gamma=m["gamma"], tau=m["tau"], loss_scale=scale)
-            runs[label].append(read_params(layout, online))
+            update_on(nets, k, dtype, scale)
+            runs[label].append(read_params(layout, nets[0]))
     start = camrl_values(0, "online")
 
     trained = [t["name"] for t in layout.params if t["name"] in compared]
