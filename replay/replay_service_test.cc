@@ -499,12 +499,16 @@ TEST(FlowAdmitsTest, CountingStagedChunksAdmitsOnlyWhatTheLimiterWouldTakeWithTh
   EXPECT_TRUE(FlowAdmits(**filling, 7, 64, 10, false));
 }
 
-// End to end with an actor of 4 envs: with flow_counts_staged, at most about one burst of
-// its chunks waits in the replay. (How far the default's backlog grows depends on how often
-// the flow thread wins the race above, so the contrast is FlowAdmitsTest's.)
+// End to end with an actor of 4 envs: with flow_counts_staged, the staging queue stays far
+// below the low watermark (64 chunks), which the default lets it creep up to. On a quiet
+// machine about one burst of 4 waits (max_staged 4-8). The flow state is advisory, and when
+// the cores are starved the actor can write a few bursts on a stale "accepting": 23 was
+// measured with the 2 cores running three training runs beside ctest -j2. So the bound is
+// half the watermark, not one burst. (How far the default's backlog grows depends on how
+// often the flow thread wins the race above, so the contrast is FlowAdmitsTest's.)
 TEST(ReplayServiceTest, FlowCountingStagedChunksKeepsNoBacklog) {
   const double fresh = MaxStagedWithAFastActorCountingStaged();
-  EXPECT_LE(fresh, 8) << "with flow_counts_staged only about one burst should wait in the replay";
+  EXPECT_LE(fresh, 32) << "with flow_counts_staged the staging queue should stay far below its watermark of 64";
 }
 
 }  // namespace
