@@ -500,12 +500,13 @@ TEST(FlowAdmitsTest, CountingStagedChunksAdmitsOnlyWhatTheLimiterWouldTakeWithTh
 }
 
 // End to end with an actor of 4 envs: with flow_counts_staged, the staging queue stays far
-// below the low watermark (64 chunks), which the default lets it creep up to. On a quiet
-// machine about one burst of 4 waits (max_staged 4-8). The flow state is advisory, and when
-// the cores are starved the actor can write a few bursts on a stale "accepting": 23 was
-// measured with the 2 cores running three training runs beside ctest -j2. So the bound is
-// half the watermark, not one burst. (How far the default's backlog grows depends on how
-// often the flow thread wins the race above, so the contrast is FlowAdmitsTest's.)
+// below the low watermark (64 chunks). On a quiet machine about one burst of 4 waits
+// (max_staged 4-8). The flow state is advisory, and when the cores are starved the actor can
+// write a few bursts on a stale "accepting": 23 was measured with the 2 cores running three
+// training runs beside ctest -j2. So the bound is half the watermark, not one burst. This
+// checks the end-to-end path; it does not tell the two rules apart: in this short run the
+// default stays low too (5-11 measured), because how far its backlog grows depends on how
+// often the flow thread wins the race above. The contrast is FlowAdmitsTest's.
 TEST(ReplayServiceTest, FlowCountingStagedChunksKeepsNoBacklog) {
   const double fresh = MaxStagedWithAFastActorCountingStaged();
   EXPECT_LE(fresh, 32) << "with flow_counts_staged the staging queue should stay far below its watermark of 64";
