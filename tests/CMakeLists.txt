@@ -79,3 +79,11 @@ endif()
 add_executable(camrl_ddpg_update_dump reference/ddpg_update_dump.cc)
 target_link_libraries(camrl_ddpg_update_dump PRIVATE camrl_learner camrl_config nlohmann_json::nlohmann_json)
 set_target_properties(camrl_ddpg_update_dump PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+if(CAMRL_BUILD_TESTS)
+  # camrl's DDPG update against the PyTorch reference's (skipped without python3-torch or
+  # the real HPID; tests/reference/README.md).
+  add_test(NAME reference_update_crosscheck
+           COMMAND ${CMAKE_SOURCE_DIR}/tests/reference/crosscheck_test.sh
+                   $<TARGET_FILE:camrl_ddpg_update_dump> ${CMAKE_SOURCE_DIR})
+  set_tests_properties(reference_update_crosscheck PROPERTIES SKIP_RETURN_CODE 77 LABELS reference TIMEOUT 300)
+endif()
