@@ -58,14 +58,15 @@ bool WriteAll(const std::string& path, const std::vector<T>& v) {
   return static_cast<bool>(f);
 }
 
-// The snapshot's floats in the manifest's order; fills `tensors` on the first call.
+// Appends the snapshot's floats to *out in the manifest's order and, unless `tensors` is
+// null, describes each tensor there (role, kind, name, shape, offset, size).
 void Flatten(const nn::LearnerState& s, nlohmann::json* tensors, std::vector<float>* out) {
-  const bool describe = tensors->empty();
+  const std::size_t start = out->size();
   auto add = [&](const std::string& role, const char* kind, const std::string& name,
                  const std::vector<int>& shape, const std::vector<float>& data) {
-    if (describe) {
+    if (tensors != nullptr) {
       (*tensors).push_back({{"role", role}, {"kind", kind}, {"name", name}, {"shape", shape},
-                            {"offset", out->size()}, {"size", data.size()}});
+                            {"offset", out->size() - start}, {"size", data.size()}});
     }
     out->insert(out->end(), data.begin(), data.end());
   };
@@ -182,8 +183,7 @@ int main(int argc, char** argv) {
     all_act.insert(all_act.end(), b.continuous_actions.begin(), b.continuous_actions.end());
     all_rew.insert(all_rew.end(), b.rewards.begin(), b.rewards.end());
     all_term.insert(all_term.end(), b.terminals.begin(), b.terminals.end());
-    nlohmann::json unused = nlohmann::json::array({0});
-    Flatten((*core)->Snapshot(), &unused, &snapshots);
+    Flatten((*core)->Snapshot(), nullptr, &snapshots);
     if (snapshots.size() != per_snapshot * static_cast<std::size_t>(u + 2)) {
       return Fail(InternalError("the snapshot changed size"));
     }
