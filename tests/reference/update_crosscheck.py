@@ -49,8 +49,6 @@ import torch
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ddpg_reference as ref  # noqa: E402
 
-OBS = 64 * 64 * 3
-
 
 def to_torch_layout(name, v):
     """camrl's tensor (Keras order) -> the reference's parameter of the same role."""
@@ -113,11 +111,6 @@ def load_state(layout, snap, online, target, critic_opt, actor_opt, dtype):
             dst = torch_tensor_of(net, t["name"])
             dst.copy_(torch.from_numpy(np.array(
                 to_torch_layout(t["name"], layout.value(snap, t)))).to(dtype))
-    for opt, name in ((critic_opt, "critic"), (actor_opt, "actor")):
-        for group in opt.param_groups:
-            for p in group["params"]:
-                opt.state[p] = {}
-    steps = None
     for t in layout.params:
         p = torch_tensor_of(online, t["name"])
         off = layout.flat[t["name"]]
@@ -130,7 +123,7 @@ def load_state(layout, snap, online, target, critic_opt, actor_opt, dtype):
             sources.append((actor_opt, "actor", layout.actor_begin))
         for opt, slot, begin in sources:
             acc = layout.slot_of(snap, slot, begin, t)
-            opt.state[p] = {"step": torch.tensor(1.0 if steps is None else steps),
+            opt.state[p] = {"step": torch.tensor(1.0),  # RMSprop only counts it
                             # A copy: RMSprop updates it in place, and a float32 view
                             # would write into the dump's arrays.
                             "square_avg": torch.from_numpy(np.array(
@@ -157,7 +150,6 @@ def main():
     with open(os.path.join(args.dump, "manifest.json")) as f:
         m = json.load(f)
     k_updates, n = m["updates"], m["batch"]
-    m.setdefault("critic_half_mse", False)
     if not (m["actor_trains_trunk"] and m["critic_steps_first"]):
         raise SystemExit("the reference is keras-rl's DDPGAgent (actor_trains_trunk and "
                          "critic_steps_first); %s has not both" % m["config"])
