@@ -10,9 +10,9 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
-#include <string>
 #include <functional>
 #include <memory>
+#include <string>
 
 #include "common/status.h"
 #include "common/transport/messages.h"
