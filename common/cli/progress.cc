@@ -42,6 +42,18 @@ double SteadySeconds() {
 
 std::string FormatSeconds(double seconds) { return Duration(seconds); }
 
+std::string FormatCount(double v) {
+  char b[32];
+  if (v >= 1e6) {
+    std::snprintf(b, sizeof(b), "%.2fM", v / 1e6);
+  } else if (v >= 1e4) {
+    std::snprintf(b, sizeof(b), "%.1fk", v / 1e3);
+  } else {
+    std::snprintf(b, sizeof(b), "%.0f", v);
+  }
+  return b;
+}
+
 double EtaSeconds(double done, double total, double elapsed_s) {
   if (!(done > 0) || !(elapsed_s > 0) || !(total > 0)) return -1;
   return done >= total ? 0 : (total - done) * elapsed_s / done;

@@ -39,6 +39,9 @@ std::string FormatProgressLine(const std::string& label, double done, double tot
 // "1h02m", "3m05s", "12s"; "?" when negative or not finite.
 std::string FormatSeconds(double seconds);
 
+// A count in at most six characters: "9999", "12.3k", "4.56M".
+std::string FormatCount(double count);
+
 // Seconds left when `done` of `total` took `elapsed_s` at a steady rate; -1 unknown.
 double EtaSeconds(double done, double total, double elapsed_s);
 

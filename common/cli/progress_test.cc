@@ -47,6 +47,12 @@ TEST(ProgressLine, EtaAssumesTheRateSoFar) {
   EXPECT_EQ(FormatSeconds(-1), "?");
 }
 
+TEST(ProgressLine, CountsStayShort) {
+  EXPECT_EQ(FormatCount(9999), "9999");
+  EXPECT_EQ(FormatCount(12345), "12.3k");
+  EXPECT_EQ(FormatCount(4561000), "4.56M");
+}
+
 TEST(ProgressBar, PlainOutputIsRateLimitedToItsPeriod) {
   std::FILE* f = std::tmpfile();
   ASSERT_NE(f, nullptr);

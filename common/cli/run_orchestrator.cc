@@ -14,6 +14,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/cli/progress.h"
 #include "common/cli/run_accounting.h"
 #include "common/cli/run_process.h"
 #include "common/cli/run_progress.h"
@@ -179,7 +180,7 @@ Status Orchestrator::Finish() {
   if (!in) return NotFoundError(eval.string() + ": the learner finished but wrote no evaluation table");
   std::stringstream text;
   text << in.rdbuf();
-  std::printf("\ncamrl run: finished in %s; evaluation (%s):\n\n%s\n", FormatDuration(Since(start_)).c_str(),
+  std::printf("\ncamrl run: finished in %s; evaluation (%s):\n\n%s\n", FormatSeconds(Since(start_)).c_str(),
               eval.string().c_str(), text.str().c_str());
   std::fflush(stdout);
   return failure;

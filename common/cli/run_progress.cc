@@ -1,24 +1,10 @@
 #include "common/cli/run_progress.h"
 
-#include <cmath>
 #include <cstdio>
 
+#include "common/cli/progress.h"
+
 namespace camrl::cli {
-namespace {
-
-std::string Count(double v) {
-  char b[32];
-  if (v >= 1e6) {
-    std::snprintf(b, sizeof(b), "%.2fM", v / 1e6);
-  } else if (v >= 1e4) {
-    std::snprintf(b, sizeof(b), "%.1fk", v / 1e3);
-  } else {
-    std::snprintf(b, sizeof(b), "%.0f", v);
-  }
-  return b;
-}
-
-}  // namespace
 
 RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, double elapsed_s,
                            double total_updates) {
@@ -68,29 +54,15 @@ RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, doubl
   return p;
 }
 
-std::string FormatDuration(double s) {
-  if (s < 0 || !std::isfinite(s)) return "?";
-  const long t = std::lround(s);
-  char b[32];
-  if (t >= 3600) {
-    std::snprintf(b, sizeof(b), "%ldh%02ldm", t / 3600, (t % 3600) / 60);
-  } else if (t >= 60) {
-    std::snprintf(b, sizeof(b), "%ldm%02lds", t / 60, t % 60);
-  } else {
-    std::snprintf(b, sizeof(b), "%lds", t);
-  }
-  return b;
-}
-
 std::string FormatProgress(const RunProgress& p) {
-  std::string line = FormatDuration(p.elapsed_s);
+  std::string line = FormatSeconds(p.elapsed_s);
   while (line.size() < 6) line = " " + line;
   char b[128];
-  std::snprintf(b, sizeof(b), " | env %s (%.0f/s)", Count(p.env_steps).c_str(), p.actor_steps_per_s);
+  std::snprintf(b, sizeof(b), " | env %s (%.0f/s)", FormatCount(p.env_steps).c_str(), p.actor_steps_per_s);
   line += b;
   if (p.have_learner) {
-    std::snprintf(b, sizeof(b), " | upd %s/%s %.1f/s | loss %.4g", Count(p.updates).c_str(),
-                  Count(p.total_updates).c_str(), p.updates_per_s, p.loss);
+    std::snprintf(b, sizeof(b), " | upd %s/%s %.1f/s | loss %.4g", FormatCount(p.updates).c_str(),
+                  FormatCount(p.total_updates).c_str(), p.updates_per_s, p.loss);
     line += b;
   } else {
     line += " | learner starting";
@@ -104,7 +76,7 @@ std::string FormatProgress(const RunProgress& p) {
     line += b;
   }
   if (p.have_eval) {
-    std::snprintf(b, sizeof(b), " | eval@%s %.1f/%.1f %s", Count(p.eval_update).c_str(), p.eval_a,
+    std::snprintf(b, sizeof(b), " | eval@%s %.1f/%.1f %s", FormatCount(p.eval_update).c_str(), p.eval_a,
                   p.eval_b, p.eval_dcs ? "deg" : "px");
     line += b;
   }
@@ -112,7 +84,7 @@ std::string FormatProgress(const RunProgress& p) {
     std::snprintf(b, sizeof(b), " | rejected %.0f", p.chunks_rejected);
     line += b;
   }
-  line += " | ETA " + FormatDuration(p.eta_s);
+  line += " | ETA " + FormatSeconds(p.eta_s);
   return line;
 }
 

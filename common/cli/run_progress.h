@@ -36,9 +36,6 @@ RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, doubl
 //  eval@4000 3.1/4.6 deg | ETA 5m48s"
 std::string FormatProgress(const RunProgress& p);
 
-// "1h02m", "3m05s", "12s".
-std::string FormatDuration(double seconds);
-
 }  // namespace camrl::cli
 
 #endif  // CAMRL_COMMON_CLI_RUN_PROGRESS_H_

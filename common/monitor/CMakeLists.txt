@@ -2,7 +2,7 @@
 # camrl_monitor: the view model and text/JSON formatting (DDS-free, tested with made-up
 # stats); camrl_monitor_cli: the command (DDS through common/transport, terminal modes).
 add_library(camrl_monitor monitor_model.cc)
-target_link_libraries(camrl_monitor PUBLIC camrl_messages PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(camrl_monitor PUBLIC camrl_messages PRIVATE camrl_progress nlohmann_json::nlohmann_json)
 
 add_library(camrl_monitor_cli monitor_command.cc monitor_terminal.cc)
 target_link_libraries(camrl_monitor_cli PUBLIC camrl_cli_base

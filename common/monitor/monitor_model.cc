@@ -1,42 +1,17 @@
 #include "common/monitor/monitor_model.h"
 
 #include <algorithm>
-#include <cmath>
 #include <cstdio>
 
 #include <nlohmann/json.hpp>
+
+#include "common/cli/progress.h"
 
 namespace camrl::monitor {
 namespace {
 
 // Seconds of replay history the insert rate is averaged over.
 constexpr double kRateWindowS = 5.0;
-
-std::string Count(double v) {
-  char b[32];
-  if (v >= 1e6) {
-    std::snprintf(b, sizeof(b), "%.2fM", v / 1e6);
-  } else if (v >= 1e4) {
-    std::snprintf(b, sizeof(b), "%.1fk", v / 1e3);
-  } else {
-    std::snprintf(b, sizeof(b), "%.0f", v);
-  }
-  return b;
-}
-
-std::string Duration(double s) {
-  if (s < 0 || !std::isfinite(s)) return "?";
-  const long t = std::lround(s);
-  char b[32];
-  if (t >= 3600) {
-    std::snprintf(b, sizeof(b), "%ldh%02ldm", t / 3600, (t % 3600) / 60);
-  } else if (t >= 60) {
-    std::snprintf(b, sizeof(b), "%ldm%02lds", t / 60, t % 60);
-  } else {
-    std::snprintf(b, sizeof(b), "%lds", t);
-  }
-  return b;
-}
 
 std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
   char buf[160];
@@ -45,7 +20,7 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
 }
 
 std::string Age(bool stale, double age_s) {
-  return stale ? "  [STALE: silent for " + Duration(age_s) + "]" : "";
+  return stale ? "  [STALE: silent for " + cli::FormatSeconds(age_s) + "]" : "";
 }
 
 }  // namespace
@@ -195,17 +170,17 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
 
 std::string FormatText(const MonitorSnapshot& s) {
   std::string t = "camrl monitor: experiment '" + s.experiment + "' on DDS domain " + std::to_string(s.domain) +
-                  "   watching " + Duration(s.elapsed_s) + "\n";
+                  "   watching " + cli::FormatSeconds(s.elapsed_s) + "\n";
   if (!s.anything_heard()) {
     return t + "  nothing heard yet: start it with `camrl run --config FILE`, or check --experiment and --domain\n";
   }
   const LearnerView& l = s.learner;
   if (l.present) {
-    t += "learner  upd " + Count(l.updates) + "/" + Count(l.total_updates) + Fmt("  %.1f/s", l.updates_per_s) +
-         Fmt("  loss %.4g  mean Q %.3g", l.loss, l.mean_q) + "  weights v" + Count(l.weights_version) +
-         "  ETA " + Duration(l.eta_s) + Age(l.stale, l.age_s) + "\n";
+    t += "learner  upd " + cli::FormatCount(l.updates) + "/" + cli::FormatCount(l.total_updates) + Fmt("  %.1f/s", l.updates_per_s) +
+         Fmt("  loss %.4g  mean Q %.3g", l.loss, l.mean_q) + "  weights v" + cli::FormatCount(l.weights_version) +
+         "  ETA " + cli::FormatSeconds(l.eta_s) + Age(l.stale, l.age_s) + "\n";
     if (l.has_eval) {
-      t += "         last eval @" + Count(l.eval_update) +
+      t += "         last eval @" + cli::FormatCount(l.eval_update) +
            Fmt(l.eval_dcs ? ": tilt %.2f pan %.2f deg" : ": position %.2f zoom %.2f px", l.eval_a, l.eval_b) +
            Fmt("  final error %.4f", l.eval_final_error);
       if (l.best_update >= 0) t += Fmt("  best %.3f @%.0f", l.best_score, l.best_update);
@@ -218,16 +193,16 @@ std::string FormatText(const MonitorSnapshot& s) {
   }
   const ReplayView& p = s.replay;
   if (p.present) {
-    t += "replay   size " + Count(p.size) + "/" + Count(p.capacity) +
+    t += "replay   size " + cli::FormatCount(p.size) + "/" + cli::FormatCount(p.capacity) +
          Fmt(" (%.0f%%)", p.capacity > 0 ? 100 * p.size / p.capacity : 0) +
          (p.insert_rate >= 0 ? Fmt("  inserts %.0f/s", p.insert_rate) : std::string("  inserts ?/s")) +
-         "  inserted " + Count(p.inserted) + "  sampled " + Count(p.sampled) +
+         "  inserted " + cli::FormatCount(p.inserted) + "  sampled " + cli::FormatCount(p.sampled) +
          (p.accepting ? "  accepting chunks" : "  NOT accepting chunks (credit withheld)") + Age(p.stale, p.age_s) +
          "\n";
-    t += "         rate limiter: inserts blocked " + Count(p.insert_waits) + Fmt(" (%.1f s)", p.insert_blocked_s) +
-         "  samples blocked " + Count(p.sample_waits) + Fmt(" (%.1f s)", p.sample_blocked_s) + "  staged " +
-         Count(p.staged) + "/" + Count(p.staging_capacity);
-    if (p.chunks_rejected > 0) t += "  REJECTED chunks " + Count(p.chunks_rejected);
+    t += "         rate limiter: inserts blocked " + cli::FormatCount(p.insert_waits) + Fmt(" (%.1f s)", p.insert_blocked_s) +
+         "  samples blocked " + cli::FormatCount(p.sample_waits) + Fmt(" (%.1f s)", p.sample_blocked_s) + "  staged " +
+         cli::FormatCount(p.staged) + "/" + cli::FormatCount(p.staging_capacity);
+    if (p.chunks_rejected > 0) t += "  REJECTED chunks " + cli::FormatCount(p.chunks_rejected);
     t += "\n";
   } else {
     t += "replay   not heard from yet\n";
@@ -243,11 +218,11 @@ std::string FormatText(const MonitorSnapshot& s) {
     for (const ActorView& a : s.actors) {
       char row[240];
       std::snprintf(row, sizeof(row), "%5u  %8.0f %10s %9s %8s %10.3f %7s %8s %4s %8.1fs%s%s\n", a.id, a.steps_per_s,
-                    Count(a.env_steps).c_str(), Count(a.episodes).c_str(),
+                    cli::FormatCount(a.env_steps).c_str(), cli::FormatCount(a.episodes).c_str(),
                     a.episode_error >= 0 ? Fmt("%.4f", a.episode_error).c_str() : "-", a.episode_reward,
                     a.exploration >= 0 ? Fmt("%.3f", a.exploration).c_str() : "-",
-                    ("v" + Count(a.weights_version)).c_str(),
-                    a.version_lag >= 0 ? Count(a.version_lag).c_str() : "-", a.flow_blocked_s,
+                    ("v" + cli::FormatCount(a.weights_version)).c_str(),
+                    a.version_lag >= 0 ? cli::FormatCount(a.version_lag).c_str() : "-", a.flow_blocked_s,
                     a.final ? "  [stopped]" : "", a.final ? "" : Age(a.stale, a.age_s).c_str());
       t += row;
     }
