@@ -9,6 +9,12 @@ add_executable(camrl_initial_actor_probe initial_actor_probe.cc)
 target_link_libraries(camrl_initial_actor_probe PRIVATE camrl_env camrl_data camrl_nn)
 set_target_properties(camrl_initial_actor_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
+# A diagnostic, not a test: a trained DDPG checkpoint's actor, critic and simulator at the
+# final states of pinned-zoom episodes (docs/RESULTS.md, "What holds the pin").
+add_executable(camrl_pin_probe pin_probe.cc)
+target_link_libraries(camrl_pin_probe PRIVATE camrl_network_agents camrl_env camrl_data camrl_nn camrl_checkpoint)
+set_target_properties(camrl_pin_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+
 add_library(camrl_test_harness harness.cc cluster.cc)
 target_link_libraries(camrl_test_harness PUBLIC camrl_run_cli camrl_transport PRIVATE camrl_data)
 target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${CMAKE_SOURCE_DIR}"

@@ -1,0 +1,183 @@
+// camrl_pin_probe --checkpoint FILE --data DIR [--episodes N]: what holds a DDPG agent's
+// zoom at a clamp. It plays the greedy actor of a ccs-cont learner checkpoint on the
+// evaluation's first N train-split episodes and, at the state after the last step, asks
+// three things of each episode:
+//   - the actor: its zoom command a_z and the pre-tanh value atanh(a_z) (|a_z| near 1 is a
+//     saturated tanh, whose gradient 1 - a_z^2 is near 0);
+//   - the critic: Q(s, a) with a_z swept over [-1, 1] and the other two commands kept, and
+//     the slope dQ/da_z at the actor's own command (central difference, +-0.02);
+//   - the simulator: the error after one step with that sweep, which says which a_z the
+//     critic ought to prefer.
+// It prints these for the episodes that end at the zoom-in clamp (z = 64) and for the rest.
+// A diagnostic for docs/RESULTS.md ("What holds the pin"), not a test.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include "common/data/dataset.h"
+#include "common/env/env.h"
+#include "common/env/env_data.h"
+#include "common/env/evaluate.h"
+#include "common/frame.h"
+#include "common/nn/checkpoint/checkpoint.h"
+#include "common/nn/network.h"
+#include "learner/network_agents.h"
+
+namespace {
+
+using namespace camrl;
+
+int Usage(const char* why) {
+  if (why != nullptr) std::fprintf(stderr, "camrl_pin_probe: %s\n", why);
+  std::fprintf(why ? stderr : stdout,
+               "Usage: camrl_pin_probe --checkpoint FILE --data DIR [--episodes N (default 200)]\n"
+               "Plays the greedy DDPG actor of FILE (a ccs-cont best.ckpt or ckpt-<step>.pb) on the\n"
+               "evaluation's first N episodes of persons 01-10 and reports, at each final state, the\n"
+               "actor's zoom command, the critic's Q along a zoom sweep and the simulator's error\n"
+               "after one step of that sweep, for the episodes that end at z = 64 and for the rest.\n");
+  return why ? 2 : 0;
+}
+
+constexpr int kSweep = 9;  // a_z = -1, -0.75, ..., +1
+float SweepValue(int k) { return -1.f + 0.25f * static_cast<float>(k); }
+
+struct Group {
+  int n = 0;
+  double a_z = 0, pre_tanh = 0, saturated = 0, slope = 0;
+  double q_gain[kSweep] = {};    // Q(a_z = sweep) - Q(actor's a)
+  double err_gain[kSweep] = {};  // error(actor's a) - error(a_z = sweep): > 0 is better
+  double critic_prefers_out = 0; // argmax over the sweep is above the actor's a_z + 0.1
+  double env_prefers_out = 0;    // the same for the simulator's error
+
+  void Print(const char* label) const {
+    if (n == 0) {
+      std::printf("%s: no episodes\n", label);
+      return;
+    }
+    std::printf("%s: %d episodes\n", label, n);
+    std::printf("  actor: mean a_z %+.3f, mean atanh(a_z) %+.2f, |a_z| > 0.95 in %.0f%%\n", a_z / n,
+                pre_tanh / n, 100 * saturated / n);
+    std::printf("  critic: mean dQ/da_z at the actor's command %+.4f; sweep's best a_z above the actor's in %.0f%%\n",
+                slope / n, 100 * critic_prefers_out / n);
+    std::printf("  simulator: the sweep's best a_z (lowest error after the step) above the actor's in %.0f%%\n",
+                100 * env_prefers_out / n);
+    std::printf("  %-8s %14s %22s\n", "a_z", "Q - Q(actor)", "error(actor) - error");
+    for (int k = 0; k < kSweep; ++k) {
+      std::printf("  %+-8.2f %+14.4f %+22.5f\n", SweepValue(k), q_gain[k] / n, err_gain[k] / n);
+    }
+  }
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string checkpoint_path, dir;
+  int episodes = 200;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "-h" || a == "--help") return Usage(nullptr);
+    if (i + 1 >= argc) return Usage(("missing value after " + a).c_str());
+    if (a == "--checkpoint") {
+      checkpoint_path = argv[++i];
+    } else if (a == "--data") {
+      dir = argv[++i];
+    } else if (a == "--episodes") {
+      episodes = std::atoi(argv[++i]);
+    } else {
+      return Usage(("unknown option " + a).c_str());
+    }
+  }
+  if (checkpoint_path.empty() || dir.empty()) return Usage("--checkpoint and --data are required");
+  if (episodes < 1 || episodes > 100000) return Usage("--episodes 1..100000");
+
+  auto state = checkpoint::LoadCheckpointFile(checkpoint_path);
+  if (!state.ok()) return std::fprintf(stderr, "%s\n", state.status().ToString().c_str()), 1;
+  if (state->algorithm != "ddpg") {
+    return std::fprintf(stderr, "%s: a checkpoint of '%s', not ddpg\n", checkpoint_path.c_str(),
+                        state->algorithm.c_str()),
+           1;
+  }
+  auto named = state->extra.find(learner::kEvalNetworkKey);
+  const std::string role = named == state->extra.end() ? "online" : named->second;
+  const nn::NetworkWeights* weights = nullptr;
+  for (const nn::NetworkWeights& w : state->networks) {
+    if (w.role == role) weights = &w;
+  }
+  if (weights == nullptr) {
+    return std::fprintf(stderr, "%s: no network '%s'\n", checkpoint_path.c_str(), role.c_str()), 1;
+  }
+  auto net = learner::ActorCriticFromWeights(*weights);
+  if (!net.ok()) return std::fprintf(stderr, "%s\n", net.status().ToString().c_str()), 1;
+  if ((*net)->options().action_dims != 3) {
+    return std::fprintf(stderr, "%s: not a ccs-cont actor\n", checkpoint_path.c_str()), 1;
+  }
+
+  auto ds = data::LoadHpid(dir, data::DefaultTrainPersons());
+  if (!ds.ok()) return std::fprintf(stderr, "%s\n", ds.status().ToString().c_str()), 1;
+  auto ed = env::PrepareEnvData(*ds);
+  if (!ed.ok()) return std::fprintf(stderr, "%s\n", ed.status().ToString().c_str()), 1;
+  auto e = env::MakeEnv(env::EnvKind::kCcsCont, *ed);
+  if (!e.ok()) return std::fprintf(stderr, "%s\n", e.status().ToString().c_str()), 1;
+  env::Env& sim = **e;
+
+  std::printf("camrl_pin_probe: %s, network '%s', update %lld, %d train-split episodes\n",
+              checkpoint_path.c_str(), role.c_str(), static_cast<long long>(state->learner_step), episodes);
+  Group pinned, free;
+  std::vector<std::uint8_t> frame(kFrameBytes);
+  float a[3];
+  for (int ep = 0; ep < episodes; ++ep) {
+    sim.Reset(env::EvalEpisodeSeed(env::kDefaultEvalSeed, ep));
+    for (int t = 0; t < sim.episode_length(); ++t) {
+      sim.Observe(frame.data(), nullptr);
+      (*net)->Act(nn::Observations::Frames(frame.data(), 1), a);
+      sim.Step(env::Action::Continuous(a[0], a[1], a[2]));
+    }
+    // The final state: what the actor would do next, and what the critic and the simulator
+    // say of the alternatives.
+    sim.Observe(frame.data(), nullptr);
+    (*net)->Act(nn::Observations::Frames(frame.data(), 1), a);
+    std::vector<float> actions(3 * (kSweep + 3));
+    auto put = [&](int row, float az) {
+      actions[3 * row] = a[0];
+      actions[3 * row + 1] = a[1];
+      actions[3 * row + 2] = az;
+    };
+    put(0, a[2]);
+    put(1, std::min(1.f, a[2] + 0.02f));
+    put(2, std::max(-1.f, a[2] - 0.02f));
+    for (int k = 0; k < kSweep; ++k) put(3 + k, SweepValue(k));
+    std::vector<std::uint8_t> frames(static_cast<std::size_t>(kSweep + 3) * kFrameBytes);
+    for (int r = 0; r < kSweep + 3; ++r) std::copy(frame.begin(), frame.end(), frames.begin() + r * kFrameBytes);
+    std::vector<float> q(kSweep + 3);
+    (*net)->CriticValues(nn::Observations::Frames(frames.data(), kSweep + 3), actions.data(), q.data());
+
+    auto error_after = [&](float az) {
+      const env::Action act = env::Action::Continuous(a[0], a[1], az);
+      return env::StateError(env::EnvKind::kCcsCont, env::NextState(env::EnvKind::kCcsCont, sim.state(), act));
+    };
+    const float own_error = error_after(a[2]);
+    Group& g = sim.state().z == env::kCcsMinZoom ? pinned : free;
+    ++g.n;
+    g.a_z += a[2];
+    g.pre_tanh += std::atanh(std::max(-0.999999f, std::min(0.999999f, a[2])));
+    g.saturated += std::fabs(a[2]) > 0.95f;
+    g.slope += (q[1] - q[2]) / (actions[5] - actions[8]);
+    int best_q = 0, best_e = 0;
+    float best_err = 1e9f;
+    for (int k = 0; k < kSweep; ++k) {
+      g.q_gain[k] += q[3 + k] - q[0];
+      const float err = error_after(SweepValue(k));
+      g.err_gain[k] += own_error - err;
+      if (q[3 + k] > q[3 + best_q]) best_q = k;
+      if (err < best_err) best_err = err, best_e = k;
+    }
+    g.critic_prefers_out += SweepValue(best_q) > a[2] + 0.1f;
+    g.env_prefers_out += SweepValue(best_e) > a[2] + 0.1f;
+  }
+  pinned.Print("final z = 64 (the zoom-in clamp)");
+  free.Print("final z > 64");
+  return 0;
+}
