@@ -9,6 +9,9 @@
 //   - the simulator: the error after one step with that sweep, which says which a_z the
 //     critic ought to prefer.
 // It prints these for the episodes that end at the zoom-in clamp (z = 64) and for the rest.
+// With --replay RUN/replay.snapshot (and the run's --chunk-length) it also draws 20,000
+// transitions from the run's final replay and reports the zoom commands stored there: how
+// many are at or above 0.05, the least that moves the zoom off the clamp.
 // A diagnostic for docs/RESULTS.md ("What holds the pin"), not a test.
 #include <algorithm>
 #include <cmath>
@@ -25,6 +28,7 @@
 #include "common/nn/checkpoint/checkpoint.h"
 #include "common/nn/network.h"
 #include "learner/network_agents.h"
+#include "replay/replay_table.h"
 
 namespace {
 
@@ -34,10 +38,12 @@ int Usage(const char* why) {
   if (why != nullptr) std::fprintf(stderr, "camrl_pin_probe: %s\n", why);
   std::fprintf(why ? stderr : stdout,
                "Usage: camrl_pin_probe --checkpoint FILE --data DIR [--episodes N (default 200)]\n"
+               "                       [--replay RUN/replay.snapshot --chunk-length K (the run's replay.chunk_length)]\n"
                "Plays the greedy DDPG actor of FILE (a ccs-cont best.ckpt or ckpt-<step>.pb) on the\n"
                "evaluation's first N episodes of persons 01-10 and reports, at each final state, the\n"
                "actor's zoom command, the critic's Q along a zoom sweep and the simulator's error\n"
-               "after one step of that sweep, for the episodes that end at z = 64 and for the rest.\n");
+               "after one step of that sweep, for the episodes that end at z = 64 and for the rest.\n"
+               "With --replay, also the zoom commands of 20,000 transitions drawn from the run's replay.\n");
   return why ? 2 : 0;
 }
 
@@ -71,11 +77,39 @@ struct Group {
   }
 };
 
+// The zoom commands in a run's final replay (capacity 10,000, as every DDPG row), from
+// 20,000 uniform draws with replacement.
+int PrintReplayZoom(const std::string& path, int chunk_length) {
+  replay::ReplayTableOptions o;
+  o.max_chunk_steps = chunk_length;
+  o.action_dim = 3;
+  auto table = replay::ReplayTable::Create(o);
+  if (!table.ok()) return std::fprintf(stderr, "%s\n", table.status().ToString().c_str()), 1;
+  const Status restored = (*table)->RestoreSnapshot(path);
+  if (!restored.ok()) return std::fprintf(stderr, "%s\n", restored.ToString().c_str()), 1;
+  constexpr int kDraws = 20000, kBatch = 500;
+  transport::SampleBatch batch;
+  std::vector<float> a_z;
+  for (int d = 0; d < kDraws; d += kBatch) {
+    const Status s = (*table)->Sample(kBatch, &batch);
+    if (!s.ok()) return std::fprintf(stderr, "%s\n", s.ToString().c_str()), 1;
+    for (int i = 0; i < kBatch; ++i) a_z.push_back(batch.continuous_actions[static_cast<std::size_t>(3 * i + 2)]);
+  }
+  std::sort(a_z.begin(), a_z.end());
+  const double moves_out =
+      static_cast<double>(a_z.end() - std::lower_bound(a_z.begin(), a_z.end(), 0.05f)) / a_z.size();
+  auto q = [&](double p) { return a_z[static_cast<std::size_t>(p * (a_z.size() - 1))]; };
+  std::printf("replay %s: %llu transitions; stored a_z: 5%% %+.3f, median %+.3f, 95%% %+.3f; a_z >= 0.05 in %.2f%%\n",
+              path.c_str(), static_cast<unsigned long long>((*table)->size()), q(0.05), q(0.5), q(0.95),
+              100 * moves_out);
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string checkpoint_path, dir;
-  int episodes = 200;
+  std::string checkpoint_path, dir, replay_path;
+  int episodes = 200, chunk_length = 0;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     if (a == "-h" || a == "--help") return Usage(nullptr);
@@ -86,12 +120,19 @@ int main(int argc, char** argv) {
       dir = argv[++i];
     } else if (a == "--episodes") {
       episodes = std::atoi(argv[++i]);
+    } else if (a == "--replay") {
+      replay_path = argv[++i];
+    } else if (a == "--chunk-length") {
+      chunk_length = std::atoi(argv[++i]);
     } else {
       return Usage(("unknown option " + a).c_str());
     }
   }
   if (checkpoint_path.empty() || dir.empty()) return Usage("--checkpoint and --data are required");
   if (episodes < 1 || episodes > 100000) return Usage("--episodes 1..100000");
+  if (!replay_path.empty() && (chunk_length < 1 || chunk_length > 1000)) {
+    return Usage("--replay needs --chunk-length 1..1000 (the run's replay.chunk_length)");
+  }
 
   auto state = checkpoint::LoadCheckpointFile(checkpoint_path);
   if (!state.ok()) return std::fprintf(stderr, "%s\n", state.status().ToString().c_str()), 1;
@@ -179,5 +220,5 @@ int main(int argc, char** argv) {
   }
   pinned.Print("final z = 64 (the zoom-in clamp)");
   free.Print("final z > 64");
-  return 0;
+  return replay_path.empty() ? 0 : PrintReplayZoom(replay_path, chunk_length);
 }
