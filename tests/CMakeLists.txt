@@ -13,7 +13,7 @@ set_target_properties(camrl_initial_actor_probe PROPERTIES RUNTIME_OUTPUT_DIRECT
 # final states of pinned-zoom episodes (docs/RESULTS.md, "What holds the pin").
 add_executable(camrl_pin_probe pin_probe.cc)
 target_link_libraries(camrl_pin_probe PRIVATE camrl_network_agents camrl_env camrl_data camrl_nn camrl_checkpoint
-  camrl_replay_core)
+  camrl_replay_core CLI11::CLI11)
 set_target_properties(camrl_pin_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 add_library(camrl_test_harness harness.cc cluster.cc)

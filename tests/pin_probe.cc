@@ -16,9 +16,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <cstdlib>
 #include <string>
 #include <vector>
+
+#include <CLI/CLI.hpp>
 
 #include "common/data/dataset.h"
 #include "common/env/env.h"
@@ -33,19 +34,6 @@
 namespace {
 
 using namespace camrl;
-
-int Usage(const char* why) {
-  if (why != nullptr) std::fprintf(stderr, "camrl_pin_probe: %s\n", why);
-  std::fprintf(why ? stderr : stdout,
-               "Usage: camrl_pin_probe --checkpoint FILE --data DIR [--episodes N (default 200)]\n"
-               "                       [--replay RUN/replay.snapshot --chunk-length K (the run's replay.chunk_length)]\n"
-               "Plays the greedy DDPG actor of FILE (a ccs-cont best.ckpt or ckpt-<step>.pb) on the\n"
-               "evaluation's first N episodes of persons 01-10 and reports, at each final state, the\n"
-               "actor's zoom command, the critic's Q along a zoom sweep and the simulator's error\n"
-               "after one step of that sweep, for the episodes that end at z = 64 and for the rest.\n"
-               "With --replay, also the zoom commands of 20,000 transitions drawn from the run's replay.\n");
-  return why ? 2 : 0;
-}
 
 constexpr int kSweep = 9;  // a_z = -1, -0.75, ..., +1
 float SweepValue(int k) { return -1.f + 0.25f * static_cast<float>(k); }
@@ -110,29 +98,23 @@ int PrintReplayZoom(const std::string& path, int chunk_length) {
 int main(int argc, char** argv) {
   std::string checkpoint_path, dir, replay_path;
   int episodes = 200, chunk_length = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "-h" || a == "--help") return Usage(nullptr);
-    if (i + 1 >= argc) return Usage(("missing value after " + a).c_str());
-    if (a == "--checkpoint") {
-      checkpoint_path = argv[++i];
-    } else if (a == "--data") {
-      dir = argv[++i];
-    } else if (a == "--episodes") {
-      episodes = std::atoi(argv[++i]);
-    } else if (a == "--replay") {
-      replay_path = argv[++i];
-    } else if (a == "--chunk-length") {
-      chunk_length = std::atoi(argv[++i]);
-    } else {
-      return Usage(("unknown option " + a).c_str());
-    }
-  }
-  if (checkpoint_path.empty() || dir.empty()) return Usage("--checkpoint and --data are required");
-  if (episodes < 1 || episodes > 100000) return Usage("--episodes 1..100000");
-  if (!replay_path.empty() && (chunk_length < 1 || chunk_length > 1000)) {
-    return Usage("--replay needs --chunk-length 1..1000 (the run's replay.chunk_length)");
-  }
+  CLI::App app{
+      "camrl_pin_probe: plays the greedy DDPG actor of a ccs-cont checkpoint on the evaluation's first\n"
+      "episodes of persons 01-10 and reports, at each final state, the actor's zoom command, the critic's\n"
+      "Q along a zoom sweep and the simulator's error after one step of that sweep, for the episodes that\n"
+      "end at z = 64 and for the rest; with --replay, also the zoom commands of 20,000 transitions drawn\n"
+      "from the run's replay"};
+  app.add_option("--checkpoint", checkpoint_path, "a ccs-cont learner checkpoint: best.ckpt or ckpt-<step>.pb")
+      ->required()
+      ->check(CLI::ExistingFile);
+  app.add_option("--data", dir, "the HPID directory (persons 01-10 are used)")->required()->check(CLI::ExistingDirectory);
+  app.add_option("--episodes", episodes, "evaluation episodes to play")->check(CLI::Range(1, 100000));
+  CLI::Option* replay = app.add_option("--replay", replay_path, "the run's replay.snapshot")->check(CLI::ExistingFile);
+  app.add_option("--chunk-length", chunk_length, "the run's replay.chunk_length (1 in lock-step, else 10)")
+      ->check(CLI::Range(1, 1000))
+      ->needs(replay);
+  replay->needs(app.get_option("--chunk-length"));
+  CLI11_PARSE(app, argc, argv);
 
   auto state = checkpoint::LoadCheckpointFile(checkpoint_path);
   if (!state.ok()) return std::fprintf(stderr, "%s\n", state.status().ToString().c_str()), 1;
