@@ -209,8 +209,8 @@ StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env:
       std::make_unique<QNetworkAgent>(std::move(net).value(), "dqn"));
 }
 
-StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind,
-                                                    const std::string& network) {
+StatusOr<std::unique_ptr<nn::ActorCritic>> LoadDdpgNetwork(const std::string& path, env::EnvKind kind,
+                                                            const std::string& network) {
   CAMRL_ASSIGN_OR_RETURN(EvalState e, LoadEvalNetwork(path, "ddpg", network));
   StatusOr<std::unique_ptr<nn::ActorCritic>> net =
       ActorCriticFromWeights(e.state.networks[e.network]);
@@ -219,8 +219,13 @@ StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env
     return InvalidArgumentError(path + ": network '" + (*net)->signature() + "' does not fit env " +
                                 env::EnvKindName(kind));
   }
-  return std::unique_ptr<env::Agent>(
-      std::make_unique<ActorCriticAgent>(std::move(net).value(), "ddpg"));
+  return net;
+}
+
+StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind,
+                                                    const std::string& network) {
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<nn::ActorCritic> net, LoadDdpgNetwork(path, kind, network));
+  return std::unique_ptr<env::Agent>(std::make_unique<ActorCriticAgent>(std::move(net), "ddpg"));
 }
 
 }  // namespace camrl::learner

@@ -83,6 +83,10 @@ StatusOr<std::unique_ptr<env::Agent>> LoadDqnAgent(const std::string& path, env:
                                                    const std::string& network = "");
 StatusOr<std::unique_ptr<env::Agent>> LoadDdpgAgent(const std::string& path, env::EnvKind kind,
                                                     const std::string& network = "");
+// The network LoadDdpgAgent acts with, itself (for diagnostics that also read its critic),
+// with the same errors.
+StatusOr<std::unique_ptr<nn::ActorCritic>> LoadDdpgNetwork(const std::string& path, env::EnvKind kind,
+                                                            const std::string& network = "");
 
 }  // namespace camrl::learner
 

@@ -8,11 +8,10 @@
 #include <string>
 #include <vector>
 
-#include "common/data/dataset.h"
 #include "common/env/env.h"
-#include "common/env/env_data.h"
 #include "common/frame.h"
 #include "common/nn/network.h"
+#include "tests/probe_env.h"
 
 namespace {
 
@@ -47,11 +46,7 @@ int main(int argc, char** argv) {
   }
   if (dir.empty()) return Usage("--data is required");
   if (seeds < 1 || seeds > 1000 || states < 1 || states > 10000) return Usage("--seeds 1..1000, --states 1..10000");
-  auto ds = data::LoadHpid(dir, data::DefaultTrainPersons());
-  if (!ds.ok()) return std::fprintf(stderr, "%s\n", ds.status().ToString().c_str()), 1;
-  auto ed = env::PrepareEnvData(*ds);
-  if (!ed.ok()) return std::fprintf(stderr, "%s\n", ed.status().ToString().c_str()), 1;
-  auto e = env::MakeEnv(env::EnvKind::kCcsCont, *ed);
+  auto e = probe::TrainSplitEnv(dir, env::EnvKind::kCcsCont);
   if (!e.ok()) return std::fprintf(stderr, "%s\n", e.status().ToString().c_str()), 1;
   std::vector<std::uint8_t> frames(static_cast<std::size_t>(states) * kFrameBytes);
   for (int i = 0; i < states; ++i) {

@@ -21,15 +21,13 @@
 
 #include <CLI/CLI.hpp>
 
-#include "common/data/dataset.h"
 #include "common/env/env.h"
-#include "common/env/env_data.h"
 #include "common/env/evaluate.h"
 #include "common/frame.h"
-#include "common/nn/checkpoint/checkpoint.h"
 #include "common/nn/network.h"
 #include "learner/network_agents.h"
 #include "replay/replay_table.h"
+#include "tests/probe_env.h"
 
 namespace {
 
@@ -116,38 +114,15 @@ int main(int argc, char** argv) {
   replay->needs(app.get_option("--chunk-length"));
   CLI11_PARSE(app, argc, argv);
 
-  auto state = checkpoint::LoadCheckpointFile(checkpoint_path);
-  if (!state.ok()) return std::fprintf(stderr, "%s\n", state.status().ToString().c_str()), 1;
-  if (state->algorithm != "ddpg") {
-    return std::fprintf(stderr, "%s: a checkpoint of '%s', not ddpg\n", checkpoint_path.c_str(),
-                        state->algorithm.c_str()),
-           1;
-  }
-  auto named = state->extra.find(learner::kEvalNetworkKey);
-  const std::string role = named == state->extra.end() ? "online" : named->second;
-  const nn::NetworkWeights* weights = nullptr;
-  for (const nn::NetworkWeights& w : state->networks) {
-    if (w.role == role) weights = &w;
-  }
-  if (weights == nullptr) {
-    return std::fprintf(stderr, "%s: no network '%s'\n", checkpoint_path.c_str(), role.c_str()), 1;
-  }
-  auto net = learner::ActorCriticFromWeights(*weights);
+  auto net = learner::LoadDdpgNetwork(checkpoint_path, env::EnvKind::kCcsCont);
   if (!net.ok()) return std::fprintf(stderr, "%s\n", net.status().ToString().c_str()), 1;
-  if ((*net)->options().action_dims != 3) {
-    return std::fprintf(stderr, "%s: not a ccs-cont actor\n", checkpoint_path.c_str()), 1;
-  }
 
-  auto ds = data::LoadHpid(dir, data::DefaultTrainPersons());
-  if (!ds.ok()) return std::fprintf(stderr, "%s\n", ds.status().ToString().c_str()), 1;
-  auto ed = env::PrepareEnvData(*ds);
-  if (!ed.ok()) return std::fprintf(stderr, "%s\n", ed.status().ToString().c_str()), 1;
-  auto e = env::MakeEnv(env::EnvKind::kCcsCont, *ed);
+  auto e = probe::TrainSplitEnv(dir, env::EnvKind::kCcsCont);
   if (!e.ok()) return std::fprintf(stderr, "%s\n", e.status().ToString().c_str()), 1;
   env::Env& sim = **e;
 
-  std::printf("camrl_pin_probe: %s, network '%s', update %lld, %d train-split episodes\n",
-              checkpoint_path.c_str(), role.c_str(), static_cast<long long>(state->learner_step), episodes);
+  std::printf("camrl_pin_probe: %s (the network its evaluation used), %d train-split episodes\n",
+              checkpoint_path.c_str(), episodes);
   Group pinned, free;
   std::vector<std::uint8_t> frame(kFrameBytes);
   float a[3];
