@@ -1,5 +1,11 @@
 #include "common/nn/thread_pool.h"
 
+#include <map>
+
+#if defined(__x86_64__) || defined(__i386__)
+#include <immintrin.h>
+#endif
+
 #include "common/status.h"
 
 namespace camrl::nn {
@@ -8,6 +14,27 @@ namespace {
 void Range(int n, int parts, int w, int* begin, int* end) {
   *begin = static_cast<int>(static_cast<long>(n) * w / parts);
   *end = static_cast<int>(static_cast<long>(n) * (w + 1) / parts);
+}
+
+inline void CpuRelax() {
+#if defined(__x86_64__) || defined(__i386__)
+  _mm_pause();
+#else
+  std::this_thread::yield();
+#endif
+}
+
+// Spins until done() or kSpin has passed; returns done().
+template <typename Done>
+bool SpinUntil(const Done& done) {
+  const auto deadline = std::chrono::steady_clock::now() + ThreadPool::kSpin;
+  for (;;) {
+    for (int i = 0; i < 64; ++i) {
+      if (done()) return true;
+      CpuRelax();
+    }
+    if (std::chrono::steady_clock::now() >= deadline) return done();
+  }
 }
 }  // namespace
 
@@ -19,10 +46,22 @@ ThreadPool::ThreadPool(int threads) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lock(mu_);
-    stop_ = true;
+    stop_.store(true);
   }
   start_cv_.notify_all();
   for (std::thread& t : workers_) t.join();
+}
+
+std::shared_ptr<ThreadPool> ThreadPool::Shared(int threads) {
+  static std::mutex mu;
+  static std::map<int, std::weak_ptr<ThreadPool>> pools;
+  std::lock_guard<std::mutex> lock(mu);
+  std::shared_ptr<ThreadPool> pool = pools[threads].lock();
+  if (!pool) {
+    pool = std::make_shared<ThreadPool>(threads);
+    pools[threads] = pool;
+  }
+  return pool;
 }
 
 void ThreadPool::ParallelFor(int n, const std::function<void(int, int, int)>& fn) {
@@ -31,41 +70,46 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int, int, int)>& fn
     fn(0, 0, n);
     return;
   }
+  std::lock_guard<std::mutex> call(call_mu_);
+  job_ = &fn;
+  n_ = n;
+  pending_.store(parts - 1, std::memory_order_relaxed);
   {
+    // Under mu_ so that a worker between its last check and its sleep cannot miss it.
     std::lock_guard<std::mutex> lock(mu_);
-    job_ = &fn;
-    n_ = n;
-    pending_ = parts - 1;
-    ++generation_;
+    generation_.fetch_add(1, std::memory_order_release);
   }
-  start_cv_.notify_all();
+  start_cv_.notify_all();  // no system call when every worker is still spinning
   int begin, end;
   Range(n, parts, 0, &begin, &end);
   fn(0, begin, end);
-  std::unique_lock<std::mutex> lock(mu_);
-  done_cv_.wait(lock, [this] { return pending_ == 0; });
+  auto done = [this] { return pending_.load(std::memory_order_acquire) == 0; };
+  if (!SpinUntil(done)) {
+    std::unique_lock<std::mutex> lock(mu_);
+    done_cv_.wait(lock, done);
+  }
   job_ = nullptr;
 }
 
 void ThreadPool::WorkerLoop(int worker) {
   long seen = 0;
   for (;;) {
-    const std::function<void(int, int, int)>* job;
-    int n;
-    {
+    auto started = [&] {
+      return stop_.load(std::memory_order_relaxed) ||
+             generation_.load(std::memory_order_acquire) != seen;
+    };
+    if (!SpinUntil(started)) {
       std::unique_lock<std::mutex> lock(mu_);
-      start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });
-      if (stop_) return;
-      seen = generation_;
-      job = job_;
-      n = n_;
+      start_cv_.wait(lock, started);
     }
+    if (stop_.load()) return;
+    seen = generation_.load(std::memory_order_acquire);
     int begin, end;
-    Range(n, size(), worker, &begin, &end);
-    (*job)(worker, begin, end);
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (--pending_ == 0) done_cv_.notify_one();
+    Range(n_, size(), worker, &begin, &end);
+    (*job_)(worker, begin, end);
+    if (pending_.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+      std::lock_guard<std::mutex> lock(mu_);  // the caller may be between check and sleep
+      done_cv_.notify_one();
     }
   }
 }

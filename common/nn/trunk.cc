@@ -135,24 +135,30 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
     shift_ = Vector::Zero(c);
   }
 
-  // Signed pooling on the raw conv output, then the affine map (see trunk.h).
+  // Signed pooling on the raw conv output, then the affine map (see trunk.h), per sample.
   const std::size_t pooled = std::size_t(c) * n * ph * pw;
+  const std::size_t pooled_per_sample = std::size_t(c) * ph * pw;
   argmax_.resize(pooled);
   a_.resize(pooled);
   const float* yd = y_.data();
   const float* scale = scale_.data();
   const float* shift = shift_.data();
   const std::int32_t row = ow * c;
-  for (int s = 0; s < n; ++s)
-    for (int py = 0; py < ph; ++py)
-      for (int px = 0; px < pw; ++px) {
-        const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
-        const std::int32_t p00 =
-            std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
-        PoolChannels(yd + p00, c, row, p00, scale, shift, argmax_.data() + o, a_.data() + o);
-      }
-  ActivationForward(act_, a_.data(), pooled);
-  std::memcpy(out, a_.data(), sizeof(float) * pooled);
+  RunSamples(n, [&](Scratch*, int begin, int end) {
+    for (int s = begin; s < end; ++s) {
+      for (int py = 0; py < ph; ++py)
+        for (int px = 0; px < pw; ++px) {
+          const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
+          const std::int32_t p00 =
+              std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
+          PoolChannels(yd + p00, c, row, p00, scale, shift, argmax_.data() + o, a_.data() + o);
+        }
+      const std::size_t first = std::size_t(s) * pooled_per_sample;
+      ActivationForward(act_, a_.data() + first, pooled_per_sample);
+      std::memcpy(out + first, a_.data() + first, sizeof(float) * pooled_per_sample);
+    }
+  });
+  // The mask is one stream over the whole batch, so it stays on this thread.
   if (dropout_ && mode == Mode::kTrain) {
     CAMRL_CHECK(rng != nullptr);
     DropoutForward(options_.dropout_rate, rng, &mask_, out, pooled);
@@ -183,60 +189,68 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   const int c = g.cout, opix = g.oh() * g.ow();
   const int n = n_;
   const std::size_t pooled = a_.size();
+  const std::size_t pooled_per_sample = pooled / std::size_t(n);
   const std::size_t total = std::size_t(c) * n * opix;
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
+  const bool batch_stats = bn_ && mode_ == Mode::kTrain;
 
-  // dz on the pooled elements: through dropout and the activation.
-  FloatBuffer& dz = dz_;
-  dz.assign(d_out, d_out + pooled);
-  if (dropout_ && mode_ == Mode::kTrain) DropoutBackward(mask_, dz.data(), pooled);
-  {
-    Eigen::Map<Eigen::ArrayXf> d(dz.data(), Eigen::Index(pooled));
-    Eigen::Map<const Eigen::ArrayXf> a(a_.data(), Eigen::Index(pooled));
+  // dz on the pooled elements, through dropout and the activation; with batch norm, each
+  // worker also sums dz and dz * xhat over its samples (added below in worker order).
+  dz_.resize(pooled);
+  const float* yd = y_.data();
+  RunSamples(n, [&](Scratch* sc, int begin, int end) {
+    const std::size_t first = std::size_t(begin) * pooled_per_sample;
+    const std::size_t count = std::size_t(end - begin) * pooled_per_sample;
+    float* dz = dz_.data() + first;
+    std::memcpy(dz, d_out + first, sizeof(float) * count);
+    if (dropout_ && mode_ == Mode::kTrain) {
+      for (std::size_t i = 0; i < count; ++i) dz[i] *= mask_[first + i];
+    }
+    Eigen::Map<Eigen::ArrayXf> d(dz, Eigen::Index(count));
+    Eigen::Map<const Eigen::ArrayXf> a(a_.data() + first, Eigen::Index(count));
     switch (act_) {
       case Act::kElu: d *= a.min(0.f) + 1.f; break;  // select() does not vectorise
       case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
       default: break;
     }
-  }
+    if (!bn_) return;
+    sc->sum_dz.setZero(c);
+    sc->sum_dz_xhat.setZero(c);
+    for (std::size_t i = 0; i < count; i += c)
+      for (int ch = 0; ch < c; ++ch) {
+        const float xhat = (yd[argmax_[first + i + ch]] - mean_[ch]) * inv_std_[ch];
+        sc->sum_dz[ch] += dz[i + ch];
+        sc->sum_dz_xhat[ch] += dz[i + ch] * xhat;
+      }
+  });
 
-  dy_.resize(total);
-  const float* yd = y_.data();
+  // dy = slope * y + offset (batch norm's batch-statistic terms, dense), plus the pooled
+  // gradient scattered to its argmax.
+  Vector slope = Vector::Zero(c), offset = Vector::Zero(c);
   if (bn_) {
     VectorMap dgamma(params->grad(gamma_), c), dbeta(params->grad(beta_), c);
     ConstVectorMap gamma(params->data(gamma_), c);
-    Vector sum_dz = Vector::Zero(c), sum_dz_xhat = Vector::Zero(c);
-    for (std::size_t i = 0; i < pooled; i += c)
-      for (int ch = 0; ch < c; ++ch) {
-        const float xhat = (yd[argmax_[i + ch]] - mean_[ch]) * inv_std_[ch];
-        sum_dz[ch] += dz[i + ch];
-        sum_dz_xhat[ch] += dz[i + ch] * xhat;
-      }
+    Vector sum_dz = scratch_[0].sum_dz, sum_dz_xhat = scratch_[0].sum_dz_xhat;
+    for (int k = 1; k < workers(); ++k) {  // fixed order: deterministic for a thread count
+      sum_dz += scratch_[k].sum_dz;
+      sum_dz_xhat += scratch_[k].sum_dz_xhat;
+    }
     dgamma += sum_dz_xhat;
     dbeta += sum_dz;
-    if (mode_ == Mode::kTrain) {
+    if (batch_stats) {
       // dy = inv_std * (dxhat - mean(dxhat) - xhat * mean(dxhat * xhat)), dxhat sparse.
       const float inv_count = 1.f / float(std::size_t(n) * opix);
       Vector m1 = gamma.array() * sum_dz.array() * inv_count;
       Vector m2 = gamma.array() * sum_dz_xhat.array() * inv_count;
-      Vector slope = -(inv_std_.array() * inv_std_.array() * m2.array());
-      Vector offset = -inv_std_.array() * m1.array() - slope.array() * mean_.array();
-      ConstMatrixMap y(yd, c, std::size_t(n) * opix);
-      MatrixMap dy(dy_.data(), c, std::size_t(n) * opix);
-      dy = (y.array().colwise() * slope.array()).colwise() + offset.array();
-    } else {
-      std::fill(dy_.begin(), dy_.end(), 0.f);
+      slope = -(inv_std_.array() * inv_std_.array() * m2.array());
+      offset = -inv_std_.array() * m1.array() - slope.array() * mean_.array();
     }
-  } else {
-    std::fill(dy_.begin(), dy_.end(), 0.f);
   }
-  for (std::size_t i = 0; i < pooled; i += c)
-    for (int ch = 0; ch < c; ++ch) dy_[argmax_[i + ch]] += scale_[ch] * dz[i + ch];
 
   // Conv backward, one sample at a time (im2col recomputed, stays in cache); each worker
   // sums its samples' weight gradients, then the sums are added in worker order.
+  dy_.resize(total);
   ConstMatrixMap w(params->data(w_), c, g.patch());
-  if (dx != nullptr) std::fill(dx, dx + in_size * n, 0.f);
   RunSamples(n, [&](Scratch* sc, int begin, int end) {
     sc->cols.resize(std::size_t(g.patch()) * opix + kSlack);
     sc->dcols.resize(std::size_t(g.patch()) * opix);
@@ -245,13 +259,25 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
     sc->dw.setZero(c, g.patch());
     sc->db.setZero(c);
     for (int s = begin; s < end; ++s) {
-      ConstMatrixMap dys(dy_.data() + std::size_t(s) * c * opix, c, opix);
+      float* dys_data = dy_.data() + std::size_t(s) * c * opix;
+      MatrixMap dys(dys_data, c, opix);
+      if (batch_stats) {
+        ConstMatrixMap ys(yd + std::size_t(s) * c * opix, c, opix);
+        dys = (ys.array().colwise() * slope.array()).colwise() + offset.array();
+      } else {
+        dys.setZero();
+      }
+      const std::size_t first = std::size_t(s) * pooled_per_sample;
+      for (std::size_t i = first; i < first + pooled_per_sample; i += c)
+        for (int ch = 0; ch < c; ++ch) dy_[argmax_[i + ch]] += scale_[ch] * dz_[i + ch];
       SampleIm2Col(s, sc);
       sc->dw.noalias() += dys * cols.transpose();
       sc->db += dys.rowwise().sum();
       if (dx != nullptr) {
+        float* dxs = dx + s * in_size;
+        std::fill(dxs, dxs + in_size, 0.f);
         dcols.noalias() = w.transpose() * dys;
-        Col2ImAdd(g, sc->dcols.data(), dx + s * in_size);
+        Col2ImAdd(g, sc->dcols.data(), dxs);
       }
     }
   });
@@ -271,6 +297,8 @@ void ConvBlock::RunSamples(int n, const std::function<void(Scratch*, int, int)>&
       scratch_[k].sumsq.setZero(geometry_.cout);
       scratch_[k].dw.setZero(geometry_.cout, geometry_.patch());
       scratch_[k].db.setZero(geometry_.cout);
+      scratch_[k].sum_dz.setZero(geometry_.cout);
+      scratch_[k].sum_dz_xhat.setZero(geometry_.cout);
     }
     fn(&scratch_[0], 0, n);
     return;
@@ -294,7 +322,7 @@ Trunk::Trunk(ParamSet* params, ParamSet* buffers, const TrunkOptions& options)
       }()),
       act_(ToAct(options.activation)) {
   if (options.threads > 1) {
-    pool_ = std::make_shared<ThreadPool>(options.threads);
+    pool_ = ThreadPool::Shared(options.threads);
     for (ConvBlock& b : blocks_) b.set_pool(pool_.get());
   }
 }

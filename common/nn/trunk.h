@@ -61,7 +61,8 @@ class ConvBlock {
   // Per-worker buffers of the per-sample loops.
   struct Scratch {
     FloatBuffer cols, dcols, input;
-    Eigen::VectorXd sum, sumsq;  // batch-norm partial sums
+    Eigen::VectorXd sum, sumsq;  // batch-norm partial sums (forward)
+    Vector sum_dz, sum_dz_xhat;  // batch-norm partial sums (backward)
     Matrix dw;
     Vector db;
   };
@@ -101,7 +102,7 @@ class Trunk {
 
  private:
   TrunkOptions options_;
-  std::shared_ptr<ThreadPool> pool_;  // options.threads > 1
+  std::shared_ptr<ThreadPool> pool_;  // options.threads > 1: ThreadPool::Shared
   std::vector<ConvBlock> blocks_;
   Dense fc_;
   Act act_;
