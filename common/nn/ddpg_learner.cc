@@ -53,12 +53,12 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
   ForwardOnlineTrunk(batch);
   if (options_.critic_steps_first) {
     CriticGradient(batch, &stats);
-    critic_opt_.Step(&online_->params());
+    critic_opt_.Step(&online_->params(), online_->pool());
     online_->params().ZeroGrad();
     ForwardOnlineTrunk(batch);
     PolicyGradient(n, actor_step, trunk_step, &stats);
-    if (actor_step) actor_opt_.Step(&online_->params());
-    if (trunk_step) actor_trunk_opt_.Step(&online_->params());
+    if (actor_step) actor_opt_.Step(&online_->params(), online_->pool());
+    if (trunk_step) actor_trunk_opt_.Step(&online_->params(), online_->pool());
   } else {
     // The policy gradient comes first; its trunk part is set aside for the actor-on-trunk
     // optimizer, since the critic's pass accumulates into the same trunk range.
@@ -70,12 +70,12 @@ DdpgStats DdpgLearner::Update(const DdpgBatch& batch) {
       std::fill(g, g + end, 0.f);
     }
     CriticGradient(batch, &stats);
-    critic_opt_.Step(&online_->params());
-    if (actor_step) actor_opt_.Step(&online_->params());
+    critic_opt_.Step(&online_->params(), online_->pool());
+    if (actor_step) actor_opt_.Step(&online_->params(), online_->pool());
     if (trunk_step) {
       std::copy(policy_trunk_grads_.begin(), policy_trunk_grads_.end(),
                 online_->params().grads().data());
-      actor_trunk_opt_.Step(&online_->params());
+      actor_trunk_opt_.Step(&online_->params(), online_->pool());
     }
   }
   target_->SoftUpdateFrom(*online_, options_.tau);

@@ -56,7 +56,7 @@ DdqnStats DdqnLearner::Update(const DdqnBatch& batch) {
 
   online_->params().ZeroGrad();
   online_->Backward(grad_);
-  stats.grad_norm = optimizer_.Step(&online_->params());
+  stats.grad_norm = optimizer_.Step(&online_->params(), online_->pool());
   target_->SoftUpdateFrom(*online_, options_.tau);
   ++step_;
   return stats;

@@ -1,6 +1,7 @@
 #include "common/nn/layers.h"
 
 #include <cmath>
+#include <functional>
 
 #include "common/status.h"
 
@@ -26,13 +27,31 @@ void Dense::InitNormal(ParamSet* params, Rng* rng, float stddev) const {
   std::fill(params->data(b_), params->data(b_) + out_, 0.f);
 }
 
+namespace {
+// A batch's columns (or a layer's rows) are split only when each worker gets this many:
+// below it a hand-off costs more than the product.
+constexpr int kMinSplit = 8;
+
+// fn(begin, end) over [0, n) split across `pool`'s workers, or all of it on the caller.
+void SplitInts(ThreadPool* pool, int n, const std::function<void(int, int)>& fn) {
+  if (pool == nullptr || pool->size() == 1 || n < kMinSplit * pool->size()) {
+    fn(0, n);
+    return;
+  }
+  pool->ParallelFor(n, [&](int, int begin, int end) { fn(begin, end); });
+}
+}  // namespace
+
 void Dense::Forward(const ParamSet& params, const Matrix& x, Matrix* y) const {
   CAMRL_CHECK(x.rows() == in_);
   ConstMatrixMap w(params.data(w_), out_, in_);
   ConstVectorMap b(params.data(b_), out_);
   y->resize(out_, x.cols());
-  y->noalias() = w * x;
-  y->colwise() += b;
+  SplitInts(pool_, int(x.cols()), [&](int begin, int end) {
+    auto ys = y->middleCols(begin, end - begin);
+    ys.noalias() = w * x.middleCols(begin, end - begin);
+    ys.colwise() += b;
+  });
 }
 
 void Dense::Backward(ParamSet* params, const Matrix& x, const Matrix& dy, Matrix* dx,
@@ -41,13 +60,18 @@ void Dense::Backward(ParamSet* params, const Matrix& x, const Matrix& dy, Matrix
   if (accumulate_params) {
     MatrixMap dw(params->grad(w_), out_, in_);
     VectorMap db(params->grad(b_), out_);
-    dw.noalias() += dy * x.transpose();
-    db += dy.rowwise().sum();
+    SplitInts(pool_, out_, [&](int begin, int end) {
+      const int rows = end - begin;
+      dw.middleRows(begin, rows).noalias() += dy.middleRows(begin, rows) * x.transpose();
+      db.segment(begin, rows) += dy.middleRows(begin, rows).rowwise().sum();
+    });
   }
   if (dx != nullptr) {
     ConstMatrixMap w(params->data(w_), out_, in_);
     dx->resize(in_, dy.cols());
-    dx->noalias() = w.transpose() * dy;
+    SplitInts(pool_, int(dy.cols()), [&](int begin, int end) {
+      dx->middleCols(begin, end - begin).noalias() = w.transpose() * dy.middleCols(begin, end - begin);
+    });
   }
 }
 

@@ -13,6 +13,7 @@
 #include "common/nn/network.h"
 #include "common/nn/params.h"
 #include "common/nn/tensor.h"
+#include "common/nn/thread_pool.h"
 
 namespace camrl::nn {
 
@@ -29,10 +30,15 @@ class Dense {
                 bool accumulate_params = true) const;
   int in() const { return in_; }
   int out() const { return out_; }
+  // Splits the products over `pool` (null: the calling thread only): the forward pass and
+  // dx by samples, dW and db by output units, so every element is summed as without it.
+  // Not owned.
+  void set_pool(ThreadPool* pool) { pool_ = pool; }
 
  private:
   int in_, out_;
   std::size_t w_, b_;
+  ThreadPool* pool_ = nullptr;
 };
 
 // ---- activations (in place); backward in terms of the OUTPUT y ----

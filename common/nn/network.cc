@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "common/nn/layers.h"
+#include "common/nn/thread_pool.h"
 #include "common/nn/trunk.h"
 #include "common/status.h"
 
@@ -44,8 +45,12 @@ void Network::CopyFrom(const Network& other) {
 
 void Network::SoftUpdateFrom(const Network& source, float tau) {
   CAMRL_CHECK(source.signature_ == signature_);
-  PolyakUpdate(source.params_.values(), tau, &params_.values());
-  PolyakUpdate(source.buffers_.values(), tau, &buffers_.values());
+  PolyakUpdate(source.params_.values(), tau, &params_.values(), pool_.get());
+  PolyakUpdate(source.buffers_.values(), tau, &buffers_.values(), pool_.get());
+}
+
+void Network::UsePool(int threads) {
+  if (threads > 1) pool_ = ThreadPool::Shared(threads);
 }
 
 // ---------------- QNetwork ----------------
@@ -61,6 +66,9 @@ QNetwork::QNetwork(const QNetworkOptions& options, std::uint64_t seed) : options
   fc2_ = std::make_unique<Dense>(&params_, options.dueling ? "advantage" : "q", 64,
                                  options.outputs);
   if (options.dueling) value_ = std::make_unique<Dense>(&params_, "value", 64, 1);
+  UsePool(options.trunk.threads);
+  for (Dense* d : {fc1_.get(), fc2_.get(), value_.get()})
+    if (d != nullptr) d->set_pool(pool_.get());
   Rng rng(seed);
   trunk_->Init(&params_, &buffers_, &rng);
   fc1_->InitGlorot(&params_, &rng);
@@ -161,6 +169,10 @@ ActorCritic::ActorCritic(const ActorCriticOptions& options, std::uint64_t seed)
   actor_begin_ = params_.size();
   actor_fc1_ = std::make_unique<Dense>(&params_, "actor_fc", Trunk::kFeatures, 64);
   actor_fc2_ = std::make_unique<Dense>(&params_, "actor_out", 64, options.action_dims);
+  UsePool(options.trunk.threads);
+  for (Dense* d : {critic_[0].fc1.get(), critic_[0].fc2.get(), critic_[1].fc1.get(),
+                   critic_[1].fc2.get(), actor_fc1_.get(), actor_fc2_.get()})
+    if (d != nullptr) d->set_pool(pool_.get());
   Rng rng(seed);
   trunk_->Init(&params_, &buffers_, &rng);
   critic_[0].fc1->InitGlorot(&params_, &rng);

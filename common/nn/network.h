@@ -45,8 +45,8 @@ struct TrunkOptions {
   float dropout_rate = 0.2f;    // fraction dropped, when dropout is on
   float bn_momentum = 0.99f;    // running = momentum * running + (1 - momentum) * batch
   float bn_epsilon = 1e-3f;     // Keras default
-  int threads = 1;              // threads for the conv loops (1: the caller's only); does
-                                // not change results' layout, only their float rounding
+  int threads = 1;              // threads of the whole pass (1: the caller's only; more share
+                                // ThreadPool::Shared); changes only the float rounding
 };
 
 // Input of a forward pass: exactly one of frames / tensors is non-null.
@@ -58,6 +58,7 @@ struct Observations {
   static Observations Tensors(const float* t, int n) { return {nullptr, t, n}; }
 };
 
+class ThreadPool;  // thread_pool.h
 class Trunk;  // conv blocks + FC 128 (network_trunk.h)
 class Dense;  // fully connected layer (layers.h)
 
@@ -78,8 +79,14 @@ class Network {
   // Polyak: this = tau * source + (1 - tau) * this, for parameters AND running statistics
   // (keras-rl's soft update averages every weight, the BN moving statistics included).
   void SoftUpdateFrom(const Network& source, float tau);
+  // The workers of this network's passes (TrunkOptions::threads > 1), shared with every
+  // network of that thread count in the process; null with one thread.
+  ThreadPool* pool() const { return pool_.get(); }
 
  protected:
+  // Sets pool_ from the thread count (before any layer is told of it).
+  void UsePool(int threads);
+  std::shared_ptr<ThreadPool> pool_;
   std::string signature_;
   ParamSet params_;
   ParamSet buffers_;

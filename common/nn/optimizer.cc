@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "common/nn/thread_pool.h"
 #include "common/status.h"
 
 namespace camrl::nn {
@@ -23,29 +24,37 @@ float GradNorm(const ParamSet& params, std::size_t begin, std::size_t end) {
   return std::sqrt(g.square().sum());
 }
 
-float Optimizer::Step(ParamSet* params) {
+float Optimizer::Step(ParamSet* params, ThreadPool* pool) {
   CAMRL_CHECK(end_ <= params->size());
   const Eigen::Index n = Eigen::Index(end_ - begin_);
-  Eigen::Map<Eigen::ArrayXf> p(params->values().data() + begin_, n);
-  Eigen::Map<Eigen::ArrayXf> g(params->grads().data() + begin_, n);
-  const float norm = std::sqrt(g.square().sum());
-  if (options_.clip_norm > 0.f && norm > options_.clip_norm) g *= options_.clip_norm / norm;
+  const float norm = std::sqrt(
+      Eigen::Map<const Eigen::ArrayXf>(params->grads().data() + begin_, n).square().sum());
+  const float clip = options_.clip_norm > 0.f && norm > options_.clip_norm
+                         ? options_.clip_norm / norm
+                         : 0.f;
   ++step_;
   const float lr = options_.learning_rate, eps = options_.epsilon;
-  Eigen::Map<Eigen::ArrayXf> s1(s1_.data(), n);
-  if (options_.kind == OptimizerKind::kRmsProp) {
-    const float rho = options_.rho;
-    s1 = rho * s1 + (1.f - rho) * g.square();
-    p -= lr * g / (s1.sqrt() + eps);
-  } else {
-    Eigen::Map<Eigen::ArrayXf> s2(s2_.data(), n);
-    const float b1 = options_.beta1, b2 = options_.beta2;
-    s1 = b1 * s1 + (1.f - b1) * g;
-    s2 = b2 * s2 + (1.f - b2) * g.square();
-    const float t = static_cast<float>(step_);
-    const float lr_t = lr * std::sqrt(1.f - std::pow(b2, t)) / (1.f - std::pow(b1, t));
-    p -= lr_t * s1 / (s2.sqrt() + eps);
-  }
+  const float rho = options_.rho, b1 = options_.beta1, b2 = options_.beta2;
+  const float t = static_cast<float>(step_);
+  const float lr_t = options_.kind == OptimizerKind::kAdam
+                         ? lr * std::sqrt(1.f - std::pow(b2, t)) / (1.f - std::pow(b1, t))
+                         : 0.f;
+  SplitRange(pool, std::size_t(n), 16, 8192, [&](std::size_t begin, std::size_t end) {
+    const Eigen::Index len = Eigen::Index(end - begin);
+    Eigen::Map<Eigen::ArrayXf> p(params->values().data() + begin_ + begin, len);
+    Eigen::Map<Eigen::ArrayXf> g(params->grads().data() + begin_ + begin, len);
+    if (clip > 0.f) g *= clip;
+    Eigen::Map<Eigen::ArrayXf> s1(s1_.data() + begin, len);
+    if (options_.kind == OptimizerKind::kRmsProp) {
+      s1 = rho * s1 + (1.f - rho) * g.square();
+      p -= lr * g / (s1.sqrt() + eps);
+    } else {
+      Eigen::Map<Eigen::ArrayXf> s2(s2_.data() + begin, len);
+      s1 = b1 * s1 + (1.f - b1) * g;
+      s2 = b2 * s2 + (1.f - b2) * g.square();
+      p -= lr_t * s1 / (s2.sqrt() + eps);
+    }
+  });
   return norm;
 }
 

@@ -13,6 +13,8 @@
 
 namespace camrl::nn {
 
+class ThreadPool;
+
 enum class OptimizerKind { kRmsProp, kAdam };
 const char* OptimizerKindName(OptimizerKind k);  // "rmsprop" | "adam"
 
@@ -38,8 +40,10 @@ class Optimizer {
   // Updates params.values()[begin, end) from params.grads()[begin, end).
   Optimizer(const OptimizerOptions& options, std::size_t begin, std::size_t end);
 
-  // One step. Returns the gradient norm before clipping.
-  float Step(ParamSet* params);
+  // One step, the element-wise update split over `pool` when given (the norm is summed on
+  // the calling thread, so the result does not depend on the pool). Returns the gradient
+  // norm before clipping.
+  float Step(ParamSet* params, ThreadPool* pool = nullptr);
 
   const OptimizerOptions& options() const { return options_; }
   std::int64_t step() const { return step_; }

@@ -1,5 +1,7 @@
 #include "common/nn/params.h"
 
+#include "common/nn/thread_pool.h"
+
 #include "common/status.h"
 
 namespace camrl::nn {
@@ -26,13 +28,14 @@ const TensorInfo* ParamSet::Find(const std::string& name) const {
   return nullptr;
 }
 
-void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target) {
+void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target, ThreadPool* pool) {
   CAMRL_CHECK(source.size() == target->size());
   const float keep = 1.f - tau;
   float* t = target->data();
   const float* s = source.data();
-  const std::size_t n = source.size();
-  for (std::size_t i = 0; i < n; ++i) t[i] = keep * t[i] + tau * s[i];
+  SplitRange(pool, source.size(), 16, 8192, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) t[i] = keep * t[i] + tau * s[i];
+  });
 }
 
 std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t seed) {

@@ -48,8 +48,12 @@ class ParamSet {
   FloatBuffer grads_;
 };
 
-// target = tau * source + (1 - tau) * target over [begin, end) of two equally built sets.
-void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target);
+class ThreadPool;
+
+// target = tau * source + (1 - tau) * target, element by element, over two equally built
+// sets; split over `pool` when given (the same result: each element is on its own).
+void PolyakUpdate(const FloatBuffer& source, float tau, FloatBuffer* target,
+                  ThreadPool* pool = nullptr);
 
 // 64-bit FNV-1a of a string (architecture signatures, checksums).
 std::uint64_t Fnv1a64(const void* data, std::size_t size, std::uint64_t seed = 0xcbf29ce484222325ULL);

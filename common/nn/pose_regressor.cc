@@ -27,7 +27,7 @@ float PoseRegressor::Step(const Observations& obs, const float* tilt_pan_deg) {
   const float loss = MseLoss(pred, target_, &grad_);
   net_->params().ZeroGrad();
   net_->Backward(grad_);
-  optimizer_.Step(&net_->params());
+  optimizer_.Step(&net_->params(), net_->pool());
   ++step_;
   return loss;
 }

@@ -91,6 +91,23 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int, int, int)>& fn
   job_ = nullptr;
 }
 
+void SplitRange(ThreadPool* pool, std::size_t n, std::size_t align, std::size_t min_per_worker,
+                const std::function<void(std::size_t, std::size_t)>& fn) {
+  const int parts = pool != nullptr ? pool->size() : 1;
+  if (parts == 1 || n < min_per_worker * std::size_t(parts)) {
+    fn(0, n);
+    return;
+  }
+  auto bound = [&](int w) {
+    if (w == parts) return n;
+    const std::size_t b = n * std::size_t(w) / std::size_t(parts);
+    return b / align * align;
+  };
+  pool->ParallelFor(parts, [&](int, int begin, int end) {
+    for (int w = begin; w < end; ++w) fn(bound(w), bound(w + 1));
+  });
+}
+
 void ThreadPool::WorkerLoop(int worker) {
   long seen = 0;
   for (;;) {

@@ -58,6 +58,14 @@ class ThreadPool {
   std::vector<std::thread> workers_;
 };
 
+// Runs fn(begin, end) over [0, n) split into one range per worker of `pool` (null: the
+// whole range on the calling thread), each range boundary a multiple of `align` elements,
+// so that element-wise passes over aligned buffers take the same vector path whatever the
+// split. Ranges under `min_per_worker` elements are not worth a hand-off and run on the
+// caller.
+void SplitRange(ThreadPool* pool, std::size_t n, std::size_t align, std::size_t min_per_worker,
+                const std::function<void(std::size_t, std::size_t)>& fn);
+
 }  // namespace camrl::nn
 
 #endif  // CAMRL_COMMON_NN_THREAD_POOL_H_

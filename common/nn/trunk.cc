@@ -324,6 +324,7 @@ Trunk::Trunk(ParamSet* params, ParamSet* buffers, const TrunkOptions& options)
   if (options.threads > 1) {
     pool_ = ThreadPool::Shared(options.threads);
     for (ConvBlock& b : blocks_) b.set_pool(pool_.get());
+    fc_.set_pool(pool_.get());
   }
 }
 
