@@ -5,7 +5,9 @@
 #include "common/cli/commands.h"
 #include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
+#include "common/nn/thread_pool.h"
 #include "learner/dds_link.h"
+#include "learner/learner_core.h"
 #include "learner/learner_service.h"
 #include "learner/splits.h"
 
@@ -36,10 +38,12 @@ Status RunLearner(const LearnerArgs& args) {
   // The service checkpoints and exits cleanly when this is set.
   const std::atomic<bool>* interrupted = InstallStopSignalHandlers();
   if (!args.quiet) {
-    std::printf("learner: %s %s on %s, experiment '%s' domain %u, run directory %s\n",
+    const int threads = learner::LearnerThreads(config, nn::AvailableCores());
+    std::printf("learner: %s %s on %s, experiment '%s' domain %u, run directory %s, %d thread%s%s\n",
                 config.learner().algorithm().c_str(), config.env().reward().c_str(),
                 config.env().kind().c_str(), config.name().c_str(), config.domain_id(),
-                run_dir.c_str());
+                run_dir.c_str(), threads, threads == 1 ? "" : "s",
+                config.learner().threads() == 0 ? " (learner.threads auto)" : "");
     std::fflush(stdout);
   }
   CAMRL_ASSIGN_OR_RETURN(learner::Splits splits, learner::LoadSplits(config, config.data().dir()));

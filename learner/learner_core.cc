@@ -6,6 +6,7 @@
 #include "common/config/config.h"
 #include "common/nn/augment.h"
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/nn/thread_pool.h"
 #include "learner/network_agents.h"
 
 namespace camrl::learner {
@@ -90,6 +91,14 @@ void TerminalsToDiscounts(const std::vector<std::uint8_t>& terminals, float gamm
   for (std::size_t i = 0; i < terminals.size(); ++i) (*discounts)[i] = terminals[i] ? 0.f : gamma;
 }
 
+int LearnerThreads(const ExperimentConfig& config, int cores) {
+  if (config.learner().threads() > 0) return static_cast<int>(config.learner().threads());
+  // A rate-limited actor steps once per few updates and takes a few percent of a core
+  // (camrl run's cpu figures show it), so only unthrottled actors are given a core.
+  const int unthrottled = config.replay().samples_per_insert() > 0 ? 0 : int(config.run().actors());
+  return std::max(1, cores - unthrottled);
+}
+
 StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config) {
   const LearnerConfig& l = config.learner();
   nn::DdqnOptions o;
@@ -99,6 +108,7 @@ StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config) 
                                 config.env().kind() + "'");
   }
   CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  o.network.trunk.threads = LearnerThreads(config, nn::AvailableCores());
   o.network.dueling = l.dueling();
   CAMRL_ASSIGN_OR_RETURN(o.optimizer, OptimizerFromConfig(l, l.lr()));
   o.tau = l.tau();
@@ -116,6 +126,7 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
                                 config.env().kind() + "'");
   }
   CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  o.network.trunk.threads = LearnerThreads(config, nn::AvailableCores());
   CAMRL_ASSIGN_OR_RETURN(o.actor_optimizer, OptimizerFromConfig(l, l.lr()));
   CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
   o.tau = l.tau();

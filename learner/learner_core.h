@@ -33,6 +33,11 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config);
 StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config);
 using env::EnvOptionsFromConfig;
 
+// learner.threads resolved: the count itself, or for 0 (auto) the cores this process may
+// use (`cores`) less one per actor that runs unthrottled (replay.samples_per_insert 0),
+// at least 1.
+int LearnerThreads(const ExperimentConfig& config, int cores);
+
 // Lower is better: DCS tilt + pan error (degrees), CCS position + zoom error (pixels).
 // The paper's model selection criterion.
 double EvalScore(const env::EvalResult& result);

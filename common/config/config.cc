@@ -132,6 +132,9 @@ Status ValidateLearner(const ExperimentConfig& c) {
   if (l.total_updates() < 1) return Field("learner.total_updates", "must be >= 1");
   if (l.publish_weights_every() < 1) return Field("learner.publish_weights_every", "must be >= 1");
   if (l.eval_episodes() < 1) return Field("learner.eval_episodes", "must be >= 1");
+  if (l.threads() > 256) {
+    return Field("learner.threads", std::to_string(l.threads()) + " is outside 0..256 (0 = auto)");
+  }
   if (l.requests_in_flight() < 1 || l.requests_in_flight() > 64) {
     return Field("learner.requests_in_flight", std::to_string(l.requests_in_flight()) + " is outside 1..64");
   }

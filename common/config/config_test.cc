@@ -72,6 +72,10 @@ TEST(ConfigTest, RejectsAlgorithmThatDoesNotMatchEnv) {
   ExpectInvalid("env { kind: \"dcs\" } learner { algorithm: \"ddpg\" }", "learner.algorithm");
   ExpectInvalid("env { kind: \"ccs-cont\" } learner { algorithm: \"ddqn\" }", "learner.algorithm");
 }
+TEST(ConfigTest, LearnerThreadsAreAutoByDefaultAndBounded) {
+  EXPECT_EQ(ExperimentConfig().learner().threads(), 0u);
+  ExpectInvalid("learner { threads: 257 }", "learner.threads");
+}
 TEST(ConfigTest, RejectsABadServicesLogPeriod) {
   ExpectInvalid("run { services_log_every_s: -1 }", "run.services_log_every_s");
   ExpectInvalid("run { services_log_every_s: nan }", "run.services_log_every_s");

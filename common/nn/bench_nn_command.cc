@@ -85,12 +85,22 @@ std::vector<std::uint8_t> RandomFrames(int n, std::uint64_t seed) {
 }
 
 struct Options {
-  int threads = 1;
+  std::vector<int> threads = {1};  // the full table at the first; DDQN and DDPG at each
   bool json = false;
   double seconds = 2.0;
 };
 
-Status Run(const Options& o) {
+// Updates per wall second of the plain DDQN and DDPG updates with `threads` threads.
+struct Scaling {
+  int threads = 1;
+  double ddqn = 0, ddpg = 0;
+};
+
+Status Run(const Options& opts) {
+  struct {
+    int threads;
+    double seconds;
+  } o{opts.threads.front(), opts.seconds};
   const int batch = 32;
   const auto obs = RandomFrames(batch, 1), next = RandomFrames(batch, 2);
   std::vector<std::int32_t> actions(batch);
@@ -174,6 +184,24 @@ Status Run(const Options& o) {
   const Rates roof = GemmRoofUpdatesPerSecond(o.seconds);
   bar.set_done(10);
   bar.Finish();
+
+  // The same two updates at every further thread count, timed by the wall clock (the
+  // calling thread's CPU time does not count the workers').
+  std::vector<Scaling> scaling = {{o.threads, ddqn_rate.wall, ddpg_rate.wall}};
+  for (std::size_t i = 1; i < opts.threads.size(); ++i) {
+    Scaling sc;
+    sc.threads = opts.threads[i];
+    nn::DdqnOptions dqt = dq;
+    dqt.network.trunk.threads = sc.threads;
+    nn::DdqnLearner ddqn_t(dqt);
+    sc.ddqn = Rate(o.seconds, [&] { ddqn_t.Update(db); }).wall;
+    nn::DdpgOptions dpt = dp;
+    dpt.network.trunk.threads = sc.threads;
+    nn::DdpgLearner ddpg_t(dpt);
+    sc.ddpg = Rate(o.seconds, [&] { ddpg_t.Update(pb); }).wall;
+    scaling.push_back(sc);
+    std::fprintf(stderr, "bench nn: %d threads measured\n", sc.threads);
+  }
   double load = -1;
   if (FILE* f = std::fopen("/proc/loadavg", "r")) {
     if (std::fscanf(f, "%lf", &load) != 1) load = -1;
@@ -208,7 +236,26 @@ Status Run(const Options& o) {
               roof.wall, roof.cpu, 100.0 * ddqn_rate.cpu / roof.cpu);
   std::printf("  PyTorch 1.13, 1 thread, this machine: 28 DDQN/s, 10-13 DDPG/s, 3,400 inf/s\n");
   std::printf("  peak RSS %.1f MB\n", rss_mb);
-  if (o.json)
+  if (scaling.size() > 1) {
+    std::printf("  threads scaling (updates per wall s; speed-up against %d thread%s)\n",
+                scaling[0].threads, scaling[0].threads == 1 ? "" : "s");
+    for (const Scaling& sc : scaling)
+      std::printf("  %3d thread%s  DDQN %7.1f (%.2fx)   DDPG %7.1f (%.2fx)\n", sc.threads,
+                  sc.threads == 1 ? " " : "s", sc.ddqn, sc.ddqn / scaling[0].ddqn, sc.ddpg,
+                  sc.ddpg / scaling[0].ddpg);
+  }
+  if (opts.json) {
+    std::string scaling_json = "[";
+    for (const Scaling& sc : scaling) {
+      char buf[200];
+      std::snprintf(buf, sizeof buf,
+                    "%s{\"threads\": %d, \"ddqn_updates_per_s\": %.2f, \"ddpg_updates_per_s\": %.2f, "
+                    "\"ddqn_speedup\": %.3f, \"ddpg_speedup\": %.3f}",
+                    scaling_json.size() > 1 ? ", " : "", sc.threads, sc.ddqn, sc.ddpg,
+                    sc.ddqn / scaling[0].ddqn, sc.ddpg / scaling[0].ddpg);
+      scaling_json += buf;
+    }
+    scaling_json += "]";
     std::printf("{\"ddqn_updates_per_s\": %.2f, \"ddpg_updates_per_s\": %.2f, "
                 "\"infer1_per_s\": %.1f, \"infer32_per_s\": %.1f, \"peak_rss_mb\": %.1f, "
                 "\"ddqn_updates_per_cpu_s\": %.2f, \"ddpg_updates_per_cpu_s\": %.2f, "
@@ -217,10 +264,12 @@ Status Run(const Options& o) {
                 "\"ddqn_dueling_updates_per_cpu_s\": %.2f, "
                 "\"ddqn_augment_updates_per_cpu_s\": %.2f, \"shift_batches_per_cpu_s\": %.0f, "
                 "\"ddpg_actor_trunk_updates_per_cpu_s\": %.2f, "
-                "\"ddpg_authors_updates_per_cpu_s\": %.2f, \"threads\": %d}\n",
+                "\"ddpg_authors_updates_per_cpu_s\": %.2f, \"threads\": %d, \"scaling\": %s}\n",
                 ddqn_rate.wall, ddpg_rate.wall, infer1.wall, infer32.wall, rss_mb, ddqn_rate.cpu,
                 ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, dueling_rate.cpu,
-                augment_rate.cpu, shift_rate.cpu, trunk_rate.cpu, keras_rate.cpu, o.threads);
+                augment_rate.cpu, shift_rate.cpu, trunk_rate.cpu, keras_rate.cpu, o.threads,
+                scaling_json.c_str());
+  }
   return Status::Ok();
 }
 
@@ -230,12 +279,18 @@ void AddBenchNnCommand(CLI::App& app) {
   auto opts = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "nn", "NN engine speed: DDQN/DDPG updates/s (batch 32), inferences/s (batch 1, 32)");
-  cmd->add_option("--threads", opts->threads, "threads for the conv loops (1)")
+  cmd->add_option("--threads", opts->threads,
+                  "threads of the update, or a list such as 1,2,4: the full table at the first "
+                  "count, then DDQN and DDPG updates/s and the speed-up at each (1)")
+      ->delimiter(',')
       ->check(CLI::Range(1, 64));
   cmd->add_flag("--json", opts->json, "also print one JSON line (last line of stdout)");
   cmd->add_option("--seconds", opts->seconds, "CPU seconds per measurement (2.0)")
       ->check(CLI::Range(0.05, 600.0));
-  cmd->callback([opts] { ExitOnError("bench nn", Run(*opts)); });
+  cmd->callback([opts] {
+    if (opts->threads.empty()) opts->threads = {1};
+    ExitOnError("bench nn", Run(*opts));
+  });
 }
 
 }  // namespace camrl::cli

@@ -1,5 +1,8 @@
 #include "common/nn/thread_pool.h"
 
+#include <sched.h>
+
+#include <algorithm>
 #include <map>
 
 #if defined(__x86_64__) || defined(__i386__)
@@ -89,6 +92,13 @@ void ThreadPool::ParallelFor(int n, const std::function<void(int, int, int)>& fn
     done_cv_.wait(lock, done);
   }
   job_ = nullptr;
+}
+
+int AvailableCores() {
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  if (sched_getaffinity(0, sizeof set, &set) == 0) return std::max(1, CPU_COUNT(&set));
+  return std::max(1u, std::thread::hardware_concurrency());
 }
 
 void SplitRange(ThreadPool* pool, std::size_t n, std::size_t align, std::size_t min_per_worker,

@@ -58,6 +58,10 @@ class ThreadPool {
   std::vector<std::thread> workers_;
 };
 
+// Cores this process may run on (its CPU affinity mask; the hardware count if that cannot
+// be read), at least 1.
+int AvailableCores();
+
 // Runs fn(begin, end) over [0, n) split into one range per worker of `pool` (null: the
 // whole range on the calling thread), each range boundary a multiple of `align` elements,
 // so that element-wise passes over aligned buffers take the same vector path whatever the
