@@ -6,8 +6,11 @@
 
 #include <chrono>
 #include <cstdio>
+#include <algorithm>
 #include <functional>
+#include <memory>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "common/cli/commands.h"
@@ -185,22 +188,42 @@ Status Run(const Options& opts) {
   bar.set_done(10);
   bar.Finish();
 
-  // The same two updates at every further thread count, timed by the wall clock (the
-  // calling thread's CPU time does not count the workers').
-  std::vector<Scaling> scaling = {{o.threads, ddqn_rate.wall, ddpg_rate.wall}};
-  for (std::size_t i = 1; i < opts.threads.size(); ++i) {
-    Scaling sc;
-    sc.threads = opts.threads[i];
-    nn::DdqnOptions dqt = dq;
-    dqt.network.trunk.threads = sc.threads;
-    nn::DdqnLearner ddqn_t(dqt);
-    sc.ddqn = Rate(o.seconds, [&] { ddqn_t.Update(db); }).wall;
-    nn::DdpgOptions dpt = dp;
-    dpt.network.trunk.threads = sc.threads;
-    nn::DdpgLearner ddpg_t(dpt);
-    sc.ddpg = Rate(o.seconds, [&] { ddpg_t.Update(pb); }).wall;
-    scaling.push_back(sc);
-    std::fprintf(stderr, "bench nn: %d threads measured\n", sc.threads);
+  // The plain DDQN and DDPG updates at every thread count of the list, timed by the wall
+  // clock (the calling thread's CPU time does not count the workers'), in three rounds that
+  // take the counts in turn, so a load that comes and goes meets all of them alike; the
+  // median round counts.
+  std::vector<Scaling> scaling;
+  if (opts.threads.size() > 1) {
+    std::vector<std::unique_ptr<nn::DdqnLearner>> dq_by;
+    std::vector<std::unique_ptr<nn::DdpgLearner>> dp_by;
+    for (int t : opts.threads) {
+      nn::DdqnOptions dqt = dq;
+      dqt.network.trunk.threads = t;
+      dq_by.push_back(std::make_unique<nn::DdqnLearner>(dqt));
+      nn::DdpgOptions dpt = dp;
+      dpt.network.trunk.threads = t;
+      dp_by.push_back(std::make_unique<nn::DdpgLearner>(dpt));
+    }
+    const int rounds = 3;
+    std::vector<std::vector<double>> dq_rates(opts.threads.size()), dp_rates(opts.threads.size());
+    ProgressBar sbar("bench nn threads", rounds * int(opts.threads.size()), progress);
+    for (int r = 0; r < rounds; ++r)
+      for (std::size_t i = 0; i < opts.threads.size(); ++i) {
+        sbar.Update(r * int(opts.threads.size()) + int(i),
+                    std::to_string(opts.threads[i]) + " thread(s)");
+        nn::DdqnLearner& a = *dq_by[i];
+        nn::DdpgLearner& b = *dp_by[i];
+        dq_rates[i].push_back(Rate(o.seconds / 2, [&] { a.Update(db); }).wall);
+        dp_rates[i].push_back(Rate(o.seconds / 2, [&] { b.Update(pb); }).wall);
+      }
+    sbar.set_done(rounds * int(opts.threads.size()));
+    sbar.Finish();
+    auto median = [](std::vector<double> v) {
+      std::sort(v.begin(), v.end());
+      return v[v.size() / 2];
+    };
+    for (std::size_t i = 0; i < opts.threads.size(); ++i)
+      scaling.push_back({opts.threads[i], median(dq_rates[i]), median(dp_rates[i])});
   }
   double load = -1;
   if (FILE* f = std::fopen("/proc/loadavg", "r")) {
@@ -236,7 +259,7 @@ Status Run(const Options& opts) {
               roof.wall, roof.cpu, 100.0 * ddqn_rate.cpu / roof.cpu);
   std::printf("  PyTorch 1.13, 1 thread, this machine: 28 DDQN/s, 10-13 DDPG/s, 3,400 inf/s\n");
   std::printf("  peak RSS %.1f MB\n", rss_mb);
-  if (scaling.size() > 1) {
+  if (!scaling.empty()) {
     std::printf("  threads scaling (updates per wall s; speed-up against %d thread%s)\n",
                 scaling[0].threads, scaling[0].threads == 1 ? "" : "s");
     for (const Scaling& sc : scaling)
@@ -246,6 +269,7 @@ Status Run(const Options& opts) {
   }
   if (opts.json) {
     std::string scaling_json = "[";
+    if (scaling.empty()) scaling.push_back({o.threads, ddqn_rate.wall, ddpg_rate.wall});
     for (const Scaling& sc : scaling) {
       char buf[200];
       std::snprintf(buf, sizeof buf,
