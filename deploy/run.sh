@@ -29,15 +29,18 @@ if [[ -d "$RUN_DIR" ]]; then
   fi
 fi
 
-"$BUILD_DIR/bin/camrl" run --config deploy/configs/default.pbtxt --run-dir "$RUN_DIR" "$@"
+# Lock-step needs one actor: with --actors the job runs default.pbtxt, the same run without
+# taking turns.
+CONFIG=deploy/configs/main.pbtxt
+for a in "$@"; do [[ "$a" == --actors* ]] && CONFIG=deploy/configs/default.pbtxt; done
+"$BUILD_DIR/bin/camrl" run --config "$CONFIG" --run-dir "$RUN_DIR" "$@"
 t2=$(date +%s)
 echo "run.sh: setup+build $((t1 - t0)) s, run $((t2 - t1)) s, total $((t2 - t0)) s; results in $RUN_DIR/"
 
 # The main job runs in lock-step, so its table is a function of the config, the build and
-# the machine: compare it with the table a correct install printed (deploy/configs/
-# default.expected.md says where), so a newcomer can tell a broken install from a
-# different machine.
-EXPECTED=deploy/configs/default.expected.md
+# the machine: compare it with the table a correct install printed (main.expected.md says
+# where), so a newcomer can tell a broken install from a different machine.
+EXPECTED=deploy/configs/main.expected.md
 if [[ $# -eq 0 && -f "$RUN_DIR/eval.md" && -f "$EXPECTED" ]]; then
   if diff <(grep '^|' "$EXPECTED") <(grep '^|' "$RUN_DIR/eval.md") >/dev/null; then
     echo "run.sh: the table matches the one in $EXPECTED, to every digit."

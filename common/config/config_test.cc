@@ -285,6 +285,23 @@ TEST(ConfigTest, EvalEmaTauIsAFractionAndNotWithEvalTarget) {
   EXPECT_FLOAT_EQ(c->learner().eval_ema_tau(), 1e-4f);
   EXPECT_FLOAT_EQ(ParseConfig(kMinimal, "mem")->learner().eval_ema_tau(), 0.f);
 }
+// deploy/run.sh's config is default.pbtxt in lock-step: the same run, the same name (and so
+// the same run directory), with only the settings lock-step needs.
+TEST(ConfigTest, TheMainJobIsTheDefaultRunInLockStep) {
+  auto base = LoadConfig(SourceDir() + "/deploy/configs/default.pbtxt");
+  auto main = LoadConfig(SourceDir() + "/deploy/configs/main.pbtxt");
+  ASSERT_TRUE(base.ok()) << base.status().ToString();
+  ASSERT_TRUE(main.ok()) << main.status().ToString();
+  EXPECT_TRUE(main->run().lockstep());
+  ExperimentConfig m = *main;
+  m.mutable_run()->clear_lockstep();
+  m.mutable_replay()->set_chunk_length(base->replay().chunk_length());
+  m.mutable_replay()->set_error_buffer(base->replay().error_buffer());
+  m.mutable_learner()->clear_requests_in_flight();
+  m.mutable_actor()->clear_weights_poll_every();
+  m.mutable_actor()->clear_act_before_weights();
+  EXPECT_EQ(m.SerializeAsString(), base->SerializeAsString());
+}
 TEST(ConfigTest, ImprovementConfigsDifferFromTheFaithfulOnesOnlyInTheirOption) {
   struct Pair { const char* base; const char* variant; };
   for (Pair p : {Pair{"dcs_hint", "dcs_hint_dueling"}, Pair{"ccs_hint", "ccs_hint_dueling"},
