@@ -4,7 +4,7 @@ target_link_libraries(camrl_report PUBLIC camrl_status camrl_proto_config
   PRIVATE camrl_config camrl_run_cli camrl_plot nlohmann_json::nlohmann_json)
 
 add_library(camrl_report_cli reproduce_command.cc)
-target_link_libraries(camrl_report_cli PUBLIC camrl_cli_base PRIVATE camrl_report camrl_config camrl_run_cli)
+target_link_libraries(camrl_report_cli PUBLIC camrl_cli_base PRIVATE camrl_report camrl_config camrl_run_cli camrl_nn)
 
 camrl_add_test(report_test SOURCES report_test.cc
                LIBS camrl_report camrl_config nlohmann_json::nlohmann_json LABELS report)

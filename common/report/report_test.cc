@@ -306,6 +306,16 @@ TEST_F(ResultsTest, AFinishedRunCountsOnlyWhileItsConfigIsTheCatalogs) {
   write_config(c);
   EXPECT_EQ(ConfigDifference(e, o, archived.string()), "");
   EXPECT_EQ(ResultDir(o, e), archived.string());
+  // Runs made with another learner thread count (the archive's, made before threads
+  // existed, or another machine's) still count: threads change only float rounding.
+  RunnerOptions threaded = o;
+  threaded.learner_threads = 2;
+  EXPECT_EQ(EffectiveConfig(e, threaded, 117).learner().threads(), 2u);
+  EXPECT_EQ(EffectiveConfig(e, o, 117).learner().threads(), 0u);
+  EXPECT_EQ(ConfigDifference(e, threaded, archived.string()), "");
+  c.mutable_learner()->set_threads(1);
+  write_config(c);
+  EXPECT_EQ(ConfigDifference(e, o, archived.string()), "");
   // The catalog's budget changed since the run: it no longer counts, and runs again.
   c.mutable_learner()->set_total_updates(c.learner().total_updates() / 2);
   write_config(c);

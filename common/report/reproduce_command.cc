@@ -14,6 +14,7 @@
 #include "common/cli/commands.h"
 #include "common/cli/run_process.h"
 #include "common/config/config.h"
+#include "common/nn/thread_pool.h"
 #include "common/report/catalog.h"
 #include "common/report/figures.h"
 #include "common/report/report.h"
@@ -34,6 +35,7 @@ struct ReproduceArgs {
   std::string runs = "runs/reproduce";
   report::CatalogOptions catalog;  // --configs and the seeds of each table, with their defaults
   int jobs = 0;
+  int threads = 0;
   int domain_base = 100;
   long long max_updates = 0;
   int pose_epochs = 100;
@@ -90,7 +92,9 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   ro.data_dir = fs::absolute(a.data).lexically_normal().string();
   ro.runs_dir = a.runs;
   ro.archive_dir = (fs::path(a.out) / "runs").string();
-  ro.jobs = a.jobs > 0 ? a.jobs : std::max(1u, std::thread::hardware_concurrency() / 2);
+  const int cores = nn::AvailableCores();
+  ro.jobs = a.jobs > 0 ? a.jobs : std::max(1, cores / 2);
+  ro.learner_threads = a.threads > 0 ? a.threads : std::max(1, cores / ro.jobs);
   ro.domain_base = a.domain_base;
   ro.max_updates = a.max_updates;
   ro.stop = &g_signal;
@@ -170,6 +174,10 @@ void AddReproduceCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--configs", a->catalog.configs_dir, "the base experiment configs")->capture_default_str();
   cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores / 2)")->check(CLI::Range(1, 16));
+  cmd->add_option("--threads", a->threads,
+                  "learner threads of each experiment whose config leaves learner.threads on auto "
+                  "(default: cores / jobs)")
+      ->check(CLI::Range(1, 256));
   cmd->add_option("--seeds", a->catalog.seeds, "seeds of the hint rows")->capture_default_str()->check(CLI::Range(1, 10));
   cmd->add_option("--table2-seeds", a->catalog.table2_seeds, "seeds of every Table 2 (e_thres) row")
       ->capture_default_str()

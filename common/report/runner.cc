@@ -100,7 +100,10 @@ std::string ConfigDifference(const Experiment& e, const RunnerOptions& o, const 
   using google::protobuf::util::MessageDifferencer;
   // What decides the result; the domain, the data path, restart policy and security do not.
   if (!MessageDifferencer::Equivalent(had->env(), want.env())) return "env";
-  if (!MessageDifferencer::Equivalent(had->learner(), want.learner())) return "learner";
+  LearnerConfig had_learner = had->learner(), want_learner = want.learner();
+  had_learner.clear_threads();
+  want_learner.clear_threads();
+  if (!MessageDifferencer::Equivalent(had_learner, want_learner)) return "learner";
   if (!MessageDifferencer::Equivalent(had->replay(), want.replay())) return "replay";
   if (!MessageDifferencer::Equivalent(had->actor(), want.actor())) return "actor";
   if (had->run().actors() != want.run().actors()) return "run.actors";
@@ -155,6 +158,9 @@ ExperimentConfig EffectiveConfig(const Experiment& e, const RunnerOptions& o, in
   c.set_domain_id(static_cast<std::uint32_t>(domain));
   c.mutable_data()->set_dir(o.data_dir);
   c.mutable_data()->set_synthetic(false);
+  if (o.learner_threads > 0 && c.learner().threads() == 0) {
+    c.mutable_learner()->set_threads(static_cast<std::uint32_t>(o.learner_threads));
+  }
   if (o.max_updates > 0 && c.learner().total_updates() > static_cast<std::uint64_t>(o.max_updates)) {
     c.mutable_learner()->set_total_updates(static_cast<std::uint64_t>(o.max_updates));
     c.mutable_learner()->set_eval_every(

@@ -26,6 +26,10 @@ struct RunnerOptions {
   // experiment counts as finished even when runs_dir is gone (a new machine). "" = none.
   std::string archive_dir;
   int jobs = 1;
+  // > 0: learner.threads of every run whose config leaves it on auto, so that `jobs` runs
+  // at once share the cores instead of each taking them all. A thread count changes only
+  // float rounding, so it is not part of what makes a finished run current.
+  int learner_threads = 0;
   int domain_base = 100;  // experiment k of the list uses domain domain_base + k (<= 230)
   std::int64_t max_updates = 0;  // > 0 caps every run's budget (smoke tests only)
   double status_every_s = 30;    // period of the progress line
