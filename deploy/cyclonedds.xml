@@ -14,6 +14,15 @@
       <FragmentSize>65000B</FragmentSize>
     </General>
     <Internal>
+      <!-- Acknowledgements at once. Each write piggybacks a heartbeat, but by default it asks
+           the readers to answer only when the previous write was at least 80 ms (4/5 of the
+           100 ms interval) earlier, or the last answer-requesting heartbeat at least `min`
+           (5 ms) earlier. A writer that waits for the ack of every chunk before the next
+           (replay.flow_counts_staged) writes sooner, so its ack waited for the periodic
+           heartbeat: 25 ms apart while a large sample is unacknowledged, the first skipped
+           as too close to the piggybacked one, so 50 ms per chunk. With min 0 a write that
+           leaves a large sample unacknowledged always asks, and the ack takes a round trip. -->
+      <HeartbeatInterval min="0 ms">100 ms</HeartbeatInterval>
       <SocketReceiveBufferSize min="${CAMRL_DDS_RCVBUF:-default}"/>
       <Watermarks>
         <WhcHigh>4MB</WhcHigh>
