@@ -3,6 +3,11 @@
 add_library(camrl_status status.cc)
 target_include_directories(camrl_status PUBLIC ${CMAKE_SOURCE_DIR})
 
+# This process's CPU use, published by every role in its stats (process_cpu.h).
+add_library(camrl_process_cpu process_cpu.cc)
+target_include_directories(camrl_process_cpu PUBLIC ${CMAKE_SOURCE_DIR})
+camrl_add_test(process_cpu_test SOURCES process_cpu_test.cc LIBS camrl_process_cpu Threads::Threads LABELS unit)
+
 add_library(camrl_cli_base cli/exit.cc)
 target_link_libraries(camrl_cli_base PUBLIC camrl_status CLI11::CLI11)
 

@@ -16,7 +16,7 @@ add_library(camrl_transport
   flow_channel.cc)
 target_link_libraries(camrl_transport
   PUBLIC camrl_messages camrl_status Threads::Threads
-  PRIVATE camrl_idl_dds CycloneDDS::ddsc)
+  PRIVATE camrl_idl_dds CycloneDDS::ddsc camrl_process_cpu)
 target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${CMAKE_SOURCE_DIR}")
 
 add_library(camrl_transport_cli bench_transport_command.cc bench_transport.cc)

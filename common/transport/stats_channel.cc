@@ -3,6 +3,7 @@
 #include <map>
 #include <mutex>
 
+#include "common/process_cpu.h"
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
 #include "common/transport/validate.h"
@@ -18,6 +19,8 @@ struct StatsPublisher::Impl {
   std::string role;
   std::uint32_t id = 0;
   Entity writer;
+  std::mutex cpu_mu;
+  ProcessCpuMeter cpu;  // guarded by cpu_mu
 };
 
 StatsPublisher::StatsPublisher(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
@@ -43,6 +46,10 @@ Status StatsPublisher::Publish(const std::vector<std::pair<std::string, double>>
       std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now().time_since_epoch())
           .count());
   stats.values = values;
+  {
+    std::lock_guard<std::mutex> lock(impl_->cpu_mu);
+    stats.values.emplace_back("cpu_percent", impl_->cpu.Sample());
+  }
   std::vector<camrl_wire_StatValue> wire_values;
   camrl_wire_RoleStats wire;
   ToWire(stats, &wire_values, &wire);

@@ -1,5 +1,6 @@
 // Per-role statistics (topic "camrl_stats"): RELIABLE + KEEP_LAST 1 per (role, id), so a
-// monitor always sees each process's latest counters and gauges.
+// monitor always sees each process's latest counters and gauges. Every message also carries
+// "cpu_percent": the publishing process's CPU use since its previous message.
 #ifndef CAMRL_COMMON_TRANSPORT_STATS_CHANNEL_H_
 #define CAMRL_COMMON_TRANSPORT_STATS_CHANNEL_H_
 
@@ -22,7 +23,11 @@ class StatsPublisher {
                                                           std::uint32_t id);
   ~StatsPublisher();
 
-  // Publishes `values` under this role and id, stamped with the steady clock.
+  // Publishes `values` under this role and id, stamped with the steady clock, with
+  // "cpu_percent" added: percent of one core the whole process used since the previous
+  // Publish (or since Create), all threads, user + system (process_cpu.h); -1 unknown.
+  // Roles publish once per stats interval, so that is the interval's CPU use. A process
+  // with two publishers reports its whole CPU use in each.
   Status Publish(const std::vector<std::pair<std::string, double>>& values);
 
   struct Impl;

@@ -122,6 +122,22 @@ TEST(TransportTest, PartitionsIsolateExperiments) {
   EXPECT_EQ(pub->matched_subscribers(), 1);
 }
 
+TEST(TransportTest, EveryStatsMessageCarriesThePublishersCpuUse) {
+  Participant a = Join(Experiment("cpu")), b = Join(Experiment("cpu"));
+  auto sub = Must(StatsSubscriber::Create(b));
+  auto pub = Must(StatsPublisher::Create(a, "replay", 0));
+  for (int i = 0; i < 20 && !sub->Latest("replay", 0); ++i) {
+    ASSERT_TRUE(pub->Publish({{"size", 3.0}}).ok());
+    std::this_thread::sleep_for(milliseconds(50));
+  }
+  auto s = sub->Latest("replay", 0);
+  ASSERT_TRUE(s.has_value());
+  EXPECT_EQ(s->Get("size"), 3.0);
+  const double cpu = s->Get("cpu_percent", -2);
+  EXPECT_GE(cpu, 0);   // measured, not missing (-2) or unknown (-1)
+  EXPECT_LT(cpu, 400);  // this test process is far from four busy cores
+}
+
 TEST(TransportTest, SubscriberRejectsWrongArchitecture) {
   Participant a = Join(Experiment("a")), b = Join(Experiment("a"));
   auto sub = Must(WeightsSubscriber::Create(b, {1234}));
