@@ -19,6 +19,9 @@ std::string Fmt(const char* format, double a, double b = 0, double c = 0) {
   return buf;
 }
 
+// "  cpu 180%", or nothing when the publisher did not say.
+std::string Cpu(double percent) { return percent >= 0 ? Fmt("  cpu %.0f%%", percent) : std::string(); }
+
 std::string Age(bool stale, double age_s) {
   return stale ? "  [STALE: silent for " + cli::FormatSeconds(age_s) + "]" : "";
 }
@@ -115,6 +118,7 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
       }
       l.best_score = r.Get("best_score", -1);
       l.best_update = r.Get("best_update", -1);
+      l.cpu_percent = r.Get("cpu_percent", -1);
     } else if (r.role == "replay") {
       ReplayView& p = out.replay;
       p.present = true;
@@ -133,6 +137,7 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
       p.staging_capacity = r.Get("staging_capacity");
       p.accepting = r.Get("flow_accepting", 1) > 0.5;
       p.chunks_rejected = r.Get("chunks_rejected");
+      p.cpu_percent = r.Get("cpu_percent", -1);
       if (have_flow_ && !stale) {  // a dead replay's last flow state says nothing
         p.accepting = flow_accepting_;
         p.staged = flow_staged_;
@@ -154,6 +159,7 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
       a.weights_version = r.Get("weights_version");
       a.flow_blocked_s = r.Get("flow_blocked_s");
       a.write_timeouts = r.Get("write_timeouts");
+      a.cpu_percent = r.Get("cpu_percent", -1);
       a.final = r.Get("final") > 0.5;
       out.actors.push_back(a);
     }
@@ -178,7 +184,7 @@ std::string FormatText(const MonitorSnapshot& s) {
   if (l.present) {
     t += "learner  upd " + cli::FormatCount(l.updates) + "/" + cli::FormatCount(l.total_updates) + Fmt("  %.1f/s", l.updates_per_s) +
          Fmt("  loss %.4g  mean Q %.3g", l.loss, l.mean_q) + "  weights v" + cli::FormatCount(l.weights_version) +
-         "  ETA " + cli::FormatSeconds(l.eta_s) + Age(l.stale, l.age_s) + "\n";
+         "  ETA " + cli::FormatSeconds(l.eta_s) + Cpu(l.cpu_percent) + Age(l.stale, l.age_s) + "\n";
     if (l.has_eval) {
       t += "         last eval @" + cli::FormatCount(l.eval_update) +
            Fmt(l.eval_dcs ? ": tilt %.2f pan %.2f deg" : ": position %.2f zoom %.2f px", l.eval_a, l.eval_b) +
@@ -197,7 +203,8 @@ std::string FormatText(const MonitorSnapshot& s) {
          Fmt(" (%.0f%%)", p.capacity > 0 ? 100 * p.size / p.capacity : 0) +
          (p.insert_rate >= 0 ? Fmt("  inserts %.0f/s", p.insert_rate) : std::string("  inserts ?/s")) +
          "  inserted " + cli::FormatCount(p.inserted) + "  sampled " + cli::FormatCount(p.sampled) +
-         (p.accepting ? "  accepting chunks" : "  NOT accepting chunks (credit withheld)") + Age(p.stale, p.age_s) +
+         (p.accepting ? "  accepting chunks" : "  NOT accepting chunks (credit withheld)") + Cpu(p.cpu_percent) +
+         Age(p.stale, p.age_s) +
          "\n";
     t += "         rate limiter: inserts blocked " + cli::FormatCount(p.insert_waits) + Fmt(" (%.1f s)", p.insert_blocked_s) +
          "  samples blocked " + cli::FormatCount(p.sample_waits) + Fmt(" (%.1f s)", p.sample_blocked_s) + "  staged " +
@@ -212,18 +219,18 @@ std::string FormatText(const MonitorSnapshot& s) {
   } else {
     const bool cont = s.actors.front().continuous;
     char h[200];
-    std::snprintf(h, sizeof(h), "actor  %8s %10s %9s %8s %10s %7s %8s %4s %9s\n", "steps/s", "env steps", "episodes",
-                  "ep err", "ep reward", cont ? "sigma" : "eps", "weights", "lag", "flow wait");
+    std::snprintf(h, sizeof(h), "actor  %8s %10s %9s %8s %10s %7s %8s %4s %9s %5s\n", "steps/s", "env steps",
+                  "episodes", "ep err", "ep reward", cont ? "sigma" : "eps", "weights", "lag", "flow wait", "cpu");
     t += h;
     for (const ActorView& a : s.actors) {
       char row[240];
-      std::snprintf(row, sizeof(row), "%5u  %8.0f %10s %9s %8s %10.3f %7s %8s %4s %8.1fs%s%s\n", a.id, a.steps_per_s,
+      std::snprintf(row, sizeof(row), "%5u  %8.0f %10s %9s %8s %10.3f %7s %8s %4s %8.1fs %5s%s%s\n", a.id, a.steps_per_s,
                     cli::FormatCount(a.env_steps).c_str(), cli::FormatCount(a.episodes).c_str(),
                     a.episode_error >= 0 ? Fmt("%.4f", a.episode_error).c_str() : "-", a.episode_reward,
                     a.exploration >= 0 ? Fmt("%.3f", a.exploration).c_str() : "-",
                     ("v" + cli::FormatCount(a.weights_version)).c_str(),
                     a.version_lag >= 0 ? cli::FormatCount(a.version_lag).c_str() : "-", a.flow_blocked_s,
-                    a.final ? "  [stopped]" : "", a.final ? "" : Age(a.stale, a.age_s).c_str());
+                    a.cpu_percent >= 0 ? Fmt("%.0f%%", a.cpu_percent).c_str() : "-", a.final ? "  [stopped]" : "", a.final ? "" : Age(a.stale, a.age_s).c_str());
       t += row;
     }
   }
@@ -246,7 +253,7 @@ std::string FormatJson(const MonitorSnapshot& s) {
   if (l.present) {
     json jl = {{"updates", l.updates}, {"total_updates", l.total_updates}, {"updates_per_s", l.updates_per_s},
                {"loss", l.loss}, {"mean_q", l.mean_q}, {"weights_version", l.weights_version},
-               {"eta_s", l.eta_s}, {"age_s", l.age_s}, {"stale", l.stale}};
+               {"eta_s", l.eta_s}, {"cpu_percent", l.cpu_percent}, {"age_s", l.age_s}, {"stale", l.stale}};
     if (l.has_eval) {
       jl["eval"] = {{"update", l.eval_update}, {"unit", l.eval_dcs ? "deg" : "px"},
                     {l.eval_dcs ? "tilt_deg" : "position_px", l.eval_a},
@@ -267,7 +274,8 @@ std::string FormatJson(const MonitorSnapshot& s) {
                    {"insert_blocked_s", p.insert_blocked_s}, {"sample_waits", p.sample_waits},
                    {"sample_blocked_s", p.sample_blocked_s}, {"staged", p.staged},
                    {"staging_capacity", p.staging_capacity}, {"accepting", p.accepting},
-                   {"chunks_rejected", p.chunks_rejected}, {"age_s", p.age_s}, {"stale", p.stale}};
+                   {"chunks_rejected", p.chunks_rejected}, {"cpu_percent", p.cpu_percent}, {"age_s", p.age_s},
+                   {"stale", p.stale}};
   } else {
     j["replay"] = nullptr;
   }
@@ -278,7 +286,7 @@ std::string FormatJson(const MonitorSnapshot& s) {
                       {"episode_reward", a.episode_reward}, {a.continuous ? "noise_sigma" : "epsilon", a.exploration},
                       {"weights_version", a.weights_version}, {"version_lag", a.version_lag},
                       {"flow_blocked_s", a.flow_blocked_s}, {"write_timeouts", a.write_timeouts},
-                      {"final", a.final}, {"age_s", a.age_s}, {"stale", a.stale}});
+                      {"cpu_percent", a.cpu_percent}, {"final", a.final}, {"age_s", a.age_s}, {"stale", a.stale}});
   }
   j["actors"] = actors;
   return j.dump();

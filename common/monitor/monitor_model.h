@@ -14,6 +14,8 @@
 //   learner updates, total_updates, updates_per_s, loss, mean_q, weights_version,
 //           eval_update + eval_tilt_deg/eval_pan_deg | eval_position_px/eval_zoom_px +
 //           eval_final_error, best_score, best_update
+//   every   cpu_percent: the process's CPU use over its last stats interval, in percent of
+//           one core (so 180 = nearly two cores), -1 unknown (a publisher that predates it)
 // A publisher whose stats stop changing for `stale_after_s` is shown as stale (crashed,
 // stopped, or cut off); its last figures stay visible.
 #ifndef CAMRL_COMMON_MONITOR_MONITOR_MODEL_H_
@@ -39,6 +41,7 @@ struct ActorView {
   double weights_version = 0;
   double version_lag = -1;     // learner's version - this actor's (>= 0); -1 without a learner
   double flow_blocked_s = 0, write_timeouts = 0;
+  double cpu_percent = -1;     // -1 unknown
   bool final = false;          // published its last stats (stopped cleanly)
   double age_s = 0;            // since its stats last changed
   bool stale = false;
@@ -52,6 +55,7 @@ struct ReplayView {
   double staged = 0, staging_capacity = 0;
   bool accepting = true;
   double chunks_rejected = 0;
+  double cpu_percent = -1;
   double age_s = 0;
   bool stale = false;
 };
@@ -64,6 +68,7 @@ struct LearnerView {
   bool has_eval = false, eval_dcs = true;
   double eval_update = 0, eval_a = 0, eval_b = 0, eval_final_error = 0;
   double best_score = -1, best_update = -1;
+  double cpu_percent = -1;
   double age_s = 0;
   bool stale = false;
 };

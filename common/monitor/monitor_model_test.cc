@@ -23,17 +23,17 @@ std::vector<RoleStats> Experiment(double t, double inserted, double actor0_steps
   return {
       Stats("actor", 0, t, {{"env_steps", actor0_steps}, {"steps_per_s", 400}, {"episodes", 12},
                             {"mean_final_error", 0.25}, {"mean_episode_reward", -3.5}, {"epsilon", 0.8},
-                            {"weights_version", 7}, {"flow_blocked_s", 0.5}}),
+                            {"weights_version", 7}, {"flow_blocked_s", 0.5}, {"cpu_percent", 5}}),
       Stats("actor", 1, t, {{"env_steps", 10}, {"steps_per_s", 0}, {"episodes", 0}, {"epsilon", 0.9},
                             {"weights_version", 9}}),
       Stats("learner", 0, t, {{"updates", 500}, {"total_updates", 1500}, {"updates_per_s", 50}, {"loss", 0.02},
                               {"mean_q", 1.5}, {"weights_version", 10}, {"eval_update", 400},
                               {"eval_tilt_deg", 3.25}, {"eval_pan_deg", 4.5}, {"eval_final_error", 0.1},
-                              {"best_score", 7.75}, {"best_update", 400}}),
+                              {"best_score", 7.75}, {"best_update", 400}, {"cpu_percent", 180}}),
       Stats("replay", 0, t, {{"size", 3000}, {"capacity", 6000}, {"transitions_inserted", inserted},
                              {"transitions_sampled", 16000}, {"insert_waits", 2}, {"insert_blocked_s", 0.3},
                              {"sample_waits", 5}, {"sample_blocked_s", 1.25}, {"chunks_staged", 1},
-                             {"staging_capacity", 64}, {"flow_accepting", 1}}),
+                             {"staging_capacity", 64}, {"flow_accepting", 1}, {"cpu_percent", 6.4}}),
   };
 }
 
@@ -56,6 +56,16 @@ TEST(MonitorModel, ReportsEveryRoleFromItsStats) {
   EXPECT_EQ(s.replay.size, 3000);
   EXPECT_EQ(s.replay.sample_waits, 5);
   EXPECT_EQ(s.replay.insert_rate, -1);  // one observation: no rate yet
+}
+
+TEST(MonitorModel, ReportsEachProcesssCpuUse) {
+  MonitorModel m("exp", 208);
+  m.Observe(Experiment(100, 3000, 1500), 0);
+  const MonitorSnapshot s = m.Snapshot(0);
+  EXPECT_EQ(s.learner.cpu_percent, 180);
+  EXPECT_EQ(s.replay.cpu_percent, 6.4);
+  EXPECT_EQ(s.actors[0].cpu_percent, 5);
+  EXPECT_EQ(s.actors[1].cpu_percent, -1);  // a publisher that does not say
 }
 
 TEST(MonitorModel, WeightsLagIsTheLearnersVersionMinusTheActors) {
@@ -157,6 +167,23 @@ TEST(MonitorFormat, TextShowsEveryFigure) {
   EXPECT_EQ(t.find('\033'), std::string::npos);  // escape codes are the terminal's business
 }
 
+TEST(MonitorFormat, TextShowsEachProcesssCpuInItsRow) {
+  MonitorModel m("exp", 208);
+  m.Observe(Experiment(100, 3000, 1500), 0);
+  const std::string t = FormatText(m.Snapshot(0));
+  auto line_with = [&t](const std::string& start) {
+    const std::size_t at = t.find("\n" + start);
+    return at == std::string::npos ? std::string() : t.substr(at + 1, t.find('\n', at + 1) - at - 1);
+  };
+  EXPECT_NE(line_with("learner  upd").find("cpu 180%"), std::string::npos) << t;
+  EXPECT_NE(line_with("replay   size").find("cpu 6%"), std::string::npos) << t;
+  const std::string header = line_with("actor  ");
+  EXPECT_EQ(header.substr(header.size() - 3), "cpu") << header;
+  const std::string actor0 = line_with("    0  "), actor1 = line_with("    1  ");
+  EXPECT_EQ(actor0.substr(actor0.size() - 5), "   5%") << actor0;
+  EXPECT_EQ(actor1.substr(actor1.size() - 5), "    -") << actor1;
+}
+
 TEST(MonitorFormat, TextSaysWhatToDoWhenNothingIsHeard) {
   MonitorModel m("nobody", 209);
   const std::string t = FormatText(m.Snapshot(3));
@@ -177,6 +204,10 @@ TEST(MonitorFormat, JsonIsOneLineWithActorsReplayAndLearner) {
   EXPECT_EQ(j["replay"]["size"], 3000);
   EXPECT_EQ(j["learner"]["updates"], 500);
   EXPECT_EQ(j["learner"]["eval"]["pan_deg"], 4.5);
+  EXPECT_EQ(j["learner"]["cpu_percent"], 180);
+  EXPECT_EQ(j["replay"]["cpu_percent"], 6.4);
+  EXPECT_EQ(j["actors"][0]["cpu_percent"], 5);
+  EXPECT_EQ(j["actors"][1]["cpu_percent"], -1);
 }
 
 TEST(MonitorFormat, JsonMarksAbsentRolesNull) {
