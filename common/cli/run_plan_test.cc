@@ -99,6 +99,26 @@ TEST(RunProgress, SummarizesEveryRoleAndEstimatesTheEta) {
   EXPECT_NE(line.find("eps 0.500"), std::string::npos) << line;
 }
 
+TEST(RunProgress, ShowsWhereTheCoresGoWithTheActorsSummed) {
+  transport::RoleStats learner{"learner", 0, 0, {{"updates", 10}, {"cpu_percent", 180.4}}};
+  transport::RoleStats replay{"replay", 0, 0, {{"transitions_inserted", 100}, {"cpu_percent", 6}}};
+  transport::RoleStats a0{"actor", 0, 0, {{"env_steps", 50}, {"cpu_percent", 3}}};
+  transport::RoleStats a1{"actor", 1, 0, {{"env_steps", 50}, {"cpu_percent", 2.2}}};
+  RunProgress p = SummarizeStats({a0, a1, learner, replay}, 10, 100);
+  EXPECT_DOUBLE_EQ(p.learner_cpu, 180.4);
+  EXPECT_DOUBLE_EQ(p.actors_cpu, 5.2);
+  const std::string line = FormatProgress(p);
+  EXPECT_NE(line.find(" | cpu L 180% R 6% A 5% | ETA"), std::string::npos) << line;
+}
+
+TEST(RunProgress, LeavesOutTheCpuOfProcessesThatDoNotSayIt) {
+  transport::RoleStats replay{"replay", 0, 0, {{"transitions_inserted", 100}, {"cpu_percent", 7}}};
+  transport::RoleStats a0{"actor", 0, 0, {{"env_steps", 50}}};
+  const std::string line = FormatProgress(SummarizeStats({a0, replay}, 10, 100));
+  EXPECT_NE(line.find(" | cpu R 7% | ETA"), std::string::npos) << line;
+  EXPECT_EQ(FormatProgress(SummarizeStats({a0}, 10, 100)).find("cpu"), std::string::npos);
+}
+
 TEST(RunProgress, FallsBackToActorStepsWithoutReplayStats) {
   transport::RoleStats a0{"actor", 0, 0, {{"env_steps", 700}}};
   RunProgress p = SummarizeStats({a0}, 1, 100);

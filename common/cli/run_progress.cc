@@ -1,6 +1,8 @@
 #include "common/cli/run_progress.h"
 
+#include <algorithm>
 #include <cstdio>
+#include <utility>
 
 #include "common/cli/progress.h"
 
@@ -27,14 +29,17 @@ RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, doubl
         p.eval_a = p.eval_dcs ? r.Get("eval_tilt_deg") : r.Get("eval_position_px");
         p.eval_b = p.eval_dcs ? r.Get("eval_pan_deg") : r.Get("eval_zoom_px");
       }
+      p.learner_cpu = r.Get("cpu_percent", -1);
     } else if (r.role == "replay") {
       p.have_replay = true;
       p.env_steps = r.Get("transitions_inserted");
       p.chunks_rejected = r.Get("chunks_rejected");
+      p.replay_cpu = r.Get("cpu_percent", -1);
     } else if (r.role == "actor") {
       ++p.actors_seen;
       actor_steps += r.Get("env_steps");
       p.actor_steps_per_s += r.Get("steps_per_s");
+      if (const double cpu = r.Get("cpu_percent", -1); cpu >= 0) p.actors_cpu = std::max(0.0, p.actors_cpu) + cpu;
       if (r.Get("episodes") > 0) {
         error_sum += r.Get("mean_final_error");
         ++error_n;
@@ -84,6 +89,14 @@ std::string FormatProgress(const RunProgress& p) {
     std::snprintf(b, sizeof(b), " | rejected %.0f", p.chunks_rejected);
     line += b;
   }
+  std::string cpu;
+  for (const auto& [letter, percent] : {std::pair<const char*, double>{"L", p.learner_cpu}, {"R", p.replay_cpu},
+                                        {"A", p.actors_cpu}}) {
+    if (percent < 0) continue;
+    std::snprintf(b, sizeof(b), " %s %.0f%%", letter, percent);
+    cpu += b;
+  }
+  if (!cpu.empty()) line += " | cpu" + cpu;
   line += " | ETA " + FormatSeconds(p.eta_s);
   return line;
 }

@@ -27,13 +27,16 @@ struct RunProgress {
   bool eval_dcs = true;
   double eval_a = 0, eval_b = 0, eval_update = 0;
   double eta_s = -1;           // -1 unknown
+  // CPU use over each process's last stats interval, in percent of one core (cpu_percent);
+  // the actors' is their sum. -1 unknown.
+  double learner_cpu = -1, replay_cpu = -1, actors_cpu = -1;
 };
 
 RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, double elapsed_s,
                            double total_updates);
 
 // "  3m05s | env 12.3k | upd 4.5k/20k 45.1/s | eps 0.82 | loss 0.0123 | ep err 0.081 |
-//  eval@4000 3.1/4.6 deg | ETA 5m48s"
+//  eval@4000 3.1/4.6 deg | cpu L 180% R 6% A 5% | ETA 5m48s"
 std::string FormatProgress(const RunProgress& p);
 
 }  // namespace camrl::cli
