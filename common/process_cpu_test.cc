@@ -2,7 +2,8 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
+#include <time.h>
+
 #include <chrono>
 #include <thread>
 #include <vector>
@@ -32,21 +33,37 @@ TEST(ProcessCpuMeter, EachSampleCoversTheTimeSinceThePreviousOne) {
   EXPECT_DOUBLE_EQ(meter.Sample(), 300);  // three cores' worth in 1 s
 }
 
-TEST(ProcessCpuMeter, SeesABusyThreadAndAnIdleProcess) {
+double ProcessCpuClockS() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + static_cast<double>(t.tv_nsec) * 1e-9;
+}
+
+double SteadyS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// Against the kernel's other per-process clock, so the test holds on a loaded machine too,
+// where a busy thread gets only part of a core.
+TEST(ProcessCpuMeter, AgreesWithTheProcessCpuClockForABusyThread) {
   ProcessCpuMeter meter;
-  std::atomic<bool> stop{false};
-  std::thread spin([&] {
+  const double cpu0 = ProcessCpuClockS(), wall0 = SteadyS();
+  std::thread spin([] {
+    const double until = ProcessCpuClockS() + 0.2;
     volatile double x = 0;
-    while (!stop.load()) x = x + 1;
+    while (ProcessCpuClockS() < until) x = x + 1;
   });
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  stop.store(true);
   spin.join();
-  // One spinning thread is 100% of a core on an idle machine; on a loaded one it still gets
-  // a fair share of its time.
-  EXPECT_GT(meter.Sample(), 20);
+  const double expected = 100 * (ProcessCpuClockS() - cpu0) / (SteadyS() - wall0);
+  const double measured = meter.Sample();
+  EXPECT_GT(expected, 1);
+  EXPECT_NEAR(measured, expected, 0.15 * expected + 1);
+}
+
+TEST(ProcessCpuMeter, AnIdleProcessUsesAlmostNothing) {
+  ProcessCpuMeter meter;
   std::this_thread::sleep_for(std::chrono::milliseconds(300));
-  EXPECT_LT(meter.Sample(), 20);
+  EXPECT_LT(meter.Sample(), 10);
 }
 
 }  // namespace
