@@ -230,7 +230,8 @@ std::string FormatText(const MonitorSnapshot& s) {
                     a.exploration >= 0 ? Fmt("%.3f", a.exploration).c_str() : "-",
                     ("v" + cli::FormatCount(a.weights_version)).c_str(),
                     a.version_lag >= 0 ? cli::FormatCount(a.version_lag).c_str() : "-", a.flow_blocked_s,
-                    a.cpu_percent >= 0 ? Fmt("%.0f%%", a.cpu_percent).c_str() : "-", a.final ? "  [stopped]" : "", a.final ? "" : Age(a.stale, a.age_s).c_str());
+                    a.cpu_percent >= 0 ? Fmt("%.0f%%", a.cpu_percent).c_str() : "-", a.final ? "  [stopped]" : "",
+                    a.final ? "" : Age(a.stale, a.age_s).c_str());
       t += row;
     }
   }
