@@ -16,8 +16,6 @@
       <FragmentSize>65000B</FragmentSize>
     </General>
     <Internal>
-      <!-- As in cyclonedds.xml: every write of unacknowledged data asks for the ack at once. -->
-      <HeartbeatInterval min="0 ms">100 ms</HeartbeatInterval>
       <SocketReceiveBufferSize min="${CAMRL_DDS_RCVBUF:-default}"/>
       <Watermarks>
         <WhcHigh>4MB</WhcHigh>

@@ -14,15 +14,13 @@
       <FragmentSize>65000B</FragmentSize>
     </General>
     <Internal>
-      <!-- Acknowledgements at once. Each write piggybacks a heartbeat, but by default it asks
-           the readers to answer only when the previous write was at least 80 ms (4/5 of the
-           100 ms interval) earlier, or the last answer-requesting heartbeat at least `min`
-           (5 ms) earlier. A writer that waits for the ack of every chunk before the next
-           (replay.flow_counts_staged) writes sooner, so its ack waited for the periodic
-           heartbeat: 25 ms apart while a large sample is unacknowledged, the first skipped
-           as too close to the piggybacked one, so 50 ms per chunk. With min 0 a write that
-           leaves a large sample unacknowledged always asks, and the ack takes a round trip. -->
-      <HeartbeatInterval min="0 ms">100 ms</HeartbeatInterval>
+      <!-- Not set here: HeartbeatInterval min="0 ms". A writer that waits for the ack of every
+           chunk (replay.flow_counts_staged) waits 50 ms for it by default, because the
+           heartbeat piggybacked on a write that follows the previous one within 80 ms does
+           not ask for an answer and the second 25 ms periodic one does. min 0 makes every
+           such write ask (ack p50 0.15 ms), but then the replay's staging queue under
+           flow_counts_staged reached 5-18 chunks in a multi-process test where it stays at 3
+           with this file, so the option would lose what it is for (docs/DEPLOY.md). -->
       <SocketReceiveBufferSize min="${CAMRL_DDS_RCVBUF:-default}"/>
       <Watermarks>
         <WhcHigh>4MB</WhcHigh>
