@@ -93,7 +93,11 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
   ro.runs_dir = a.runs;
   ro.archive_dir = (fs::path(a.out) / "runs").string();
   const int cores = nn::AvailableCores();
-  ro.jobs = a.jobs > 0 ? a.jobs : std::max(1, cores / 2);
+  // One single-threaded experiment per core finishes a table sooner than fewer experiments
+  // with more learner threads each: two 5,000-update DCS runs took 60 s as 2 jobs x 1 thread
+  // and 72 s as 1 job x 2 threads on 2 cores, since a threaded learner loses time whenever
+  // its actor or replay takes one of its cores.
+  ro.jobs = a.jobs > 0 ? a.jobs : std::min(16, cores);
   ro.learner_threads = a.threads > 0 ? a.threads : std::max(1, cores / ro.jobs);
   ro.domain_base = a.domain_base;
   ro.max_updates = a.max_updates;
@@ -173,7 +177,7 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("--runs", a->runs, "one run directory per experiment (resume state lives here)")
       ->capture_default_str();
   cmd->add_option("--configs", a->catalog.configs_dir, "the base experiment configs")->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores / 2)")->check(CLI::Range(1, 16));
+  cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores, each learner on one thread)")->check(CLI::Range(1, 16));
   cmd->add_option("--threads", a->threads,
                   "learner threads of each experiment whose config leaves learner.threads on auto "
                   "(default: cores / jobs)")
