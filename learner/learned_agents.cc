@@ -1,6 +1,10 @@
 // The learned-agent hook of `camrl eval` (common/env/agent.h): "dqn" and "ddpg" read the
 // learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one.
 #include "common/env/agent.h"
+
+#include <cstdlib>
+
+#include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
 #include "learner/pose_training.h"
 
@@ -15,9 +19,31 @@ StatusOr<std::string> CheckpointArg(const AgentArgs& args, const char* agent) {
   return args.checkpoint;
 }
 
+// A DDQN checkpoint's kind follows from its action count: DCS has 5 actions, CCS 7.
+StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path) {
+  CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, checkpoint::LoadCheckpointFile(path));
+  if (state.algorithm == "pose") return CheckpointAgent{"pose-regression", EnvKind::kDcs};
+  if (state.algorithm == "ddpg") return CheckpointAgent{"ddpg", EnvKind::kCcsCont};
+  if (state.algorithm != "ddqn" || state.networks.empty()) {
+    return InvalidArgumentError(path + ": a '" + state.algorithm + "' checkpoint with " +
+                                std::to_string(state.networks.size()) + " networks; no agent reads it");
+  }
+  const std::string& signature = state.networks.front().signature;
+  const std::string key = "outputs=";
+  std::size_t at = signature.find(key);
+  int outputs = at == std::string::npos ? 0 : std::atoi(signature.c_str() + at + key.size());
+  for (EnvKind kind : {EnvKind::kDcs, EnvKind::kCcs}) {
+    if (outputs == NumDiscreteActions(kind)) return CheckpointAgent{"dqn", kind};
+  }
+  return InvalidArgumentError(path + ": network '" + signature + "' has " + std::to_string(outputs) +
+                              " actions; dcs has " + std::to_string(NumDiscreteActions(EnvKind::kDcs)) +
+                              ", ccs " + std::to_string(NumDiscreteActions(EnvKind::kCcs)));
+}
+
 }  // namespace
 
 void AddLearnedAgents(AgentRegistry* registry) {
+  registry->SetCheckpointInspector(InspectCheckpoint);
   registry->Add("dqn", "greedy Double-DQN network from --checkpoint (dcs, ccs)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "dqn"));

@@ -48,6 +48,21 @@ Outcome RunCamrl(const std::vector<std::string>& args) {
   return out;
 }
 
+// Runs `camrl <args>` and returns its stdout (stderr dropped) and exit code.
+Outcome RunCamrlStdout(const std::vector<std::string>& args, std::string* out) {
+  std::string cmd = "'" + CamrlBin() + "'";
+  for (const std::string& a : args) cmd += " '" + a + "'";
+  cmd += " 2>/dev/null </dev/null";
+  Outcome o;
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (p == nullptr) return o;
+  char buf[4096];
+  for (std::size_t n; (n = std::fread(buf, 1, sizeof buf, p)) > 0;) out->append(buf, n);
+  const int status = ::pclose(p);
+  o.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : 128 + WTERMSIG(status);
+  return o;
+}
+
 std::string Joined(const Outcome& o) {
   std::string s;
   for (const auto& l : o.stderr_lines) s += "\n  " + l;
@@ -151,7 +166,7 @@ class BadCheckpointTest : public BadInputTest {
  protected:
   Outcome EvalDqn(const std::string& checkpoint) {
     return RunCamrl({"eval", "--env", "dcs", "--agent", "dqn", "--checkpoint", checkpoint, "--data", TinyData(),
-                     "--persons-train", "1-3", "--persons-test", "4", "--episodes", "5"});
+                     "--persons-train", "1-3", "--episodes", "5"});
   }
   std::string SaveDdqn(int outputs, const std::string& name) {
     nn::DdqnOptions o;
@@ -192,6 +207,81 @@ TEST_F(BadCheckpointTest, CorruptOrTruncatedCheckpointIsNamed) {
   ExpectOneClearLine(EvalDqn(truncated), {truncated, "corrupt"});
   const std::string missing = dir_ + "/absent.ckpt";
   ExpectOneClearLine(EvalDqn(missing), {missing, "cannot open"});
+}
+
+// An option that is accepted must do something: a checkpoint picks the agent it holds, and
+// an option that has no effect with the others given is refused, naming itself.
+TEST_F(BadCheckpointTest, EvalWithOnlyACheckpointEvaluatesTheAgentItHolds) {
+  const std::string path = SaveDdqn(5, "dcs.ckpt");
+  std::string out;
+  const Outcome o = RunCamrlStdout({"eval", "--checkpoint", path, "--data", TinyData(), "--persons-train", "1-3",
+                                    "--episodes", "5"}, &out);
+  EXPECT_EQ(o.exit_code, 0) << out;
+  EXPECT_NE(out.find("env dcs  agent dqn"), std::string::npos) << out;
+}
+
+TEST_F(BadCheckpointTest, ACheckpointIsNeverSilentlyLeftUnused) {
+  const std::string dcs = SaveDdqn(5, "dcs.ckpt");
+  const std::string ccs = SaveDdqn(7, "ccs.ckpt");
+  const std::vector<std::string> data = {"--data", TinyData(), "--persons-train", "1-3", "--episodes", "5"};
+  auto eval = [&](std::vector<std::string> args) {
+    args.insert(args.begin(), "eval");
+    args.insert(args.end(), data.begin(), data.end());
+    return RunCamrl(args);
+  };
+  ExpectOneClearLine(eval({"--agent", "stay", "--checkpoint", dcs}), {"'stay' reads no checkpoint", dcs});
+  ExpectOneClearLine(eval({"--agent", "oracle", "--checkpoint", dcs}), {"'oracle' reads no checkpoint"});
+  ExpectOneClearLine(eval({"--checkpoint", ccs, "--env", "dcs"}), {ccs, "holds a ccs agent", "--env dcs"});
+  ExpectOneClearLine(RunCamrl({"render", "--checkpoint", ccs, "--env", "dcs", "--data", TinyData(), "--out",
+                               dir_ + "/render"}),
+                     {ccs, "holds a ccs agent"});
+  ExpectOneClearLine(RunCamrl({"render", "--agent", "stay", "--checkpoint", dcs, "--data", TinyData(), "--out",
+                               dir_ + "/render"}),
+                     {"'stay' reads no checkpoint"});
+  ExpectOneClearLine(RunCamrl({"control", "--checkpoint", ccs, "--env", "ccs", "--video", dir_ + "/v.avi", "--out",
+                               dir_ + "/o.avi"}),
+                     {"--env goes with --agent stay"});
+}
+
+TEST_F(BadInputTest, EvalRefusesOptionsThatHaveNoEffect) {
+  const std::vector<std::string> base = {"eval", "--data", TinyData(), "--episodes", "5"};
+  auto eval = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return RunCamrl(args);
+  };
+  ExpectOneClearLine(eval({"--persons-test", "4"}), {"--persons-test has no effect with --split train"});
+  ExpectOneClearLine(eval({"--split", "test", "--persons-train", "1"}), {"--persons-train has no effect"});
+  ExpectOneClearLine(eval({"--face-centre", "code"}), {"--face-centre", "dcs has none"});
+  ExpectOneClearLine(eval({"--reward", "clipped", "--a-r", "0.3"}), {"--a-p and --a-r", "clipped"});
+}
+
+// CLI11 refuses these itself: the message line, then its "Run with --help" hint.
+TEST_F(BadInputTest, OptionsThatOnlyQualifyAnotherNeedIt) {
+  const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {
+      {{"monitor", "--experiment", "x", "--once", "--refresh", "2"}, "--refresh excludes --once"},
+      {{"monitor", "--experiment", "x", "--once", "--exit-when-done"}, "--once excludes --exit-when-done"},
+      {{"monitor", "--experiment", "x", "--settle", "1"}, "--settle requires --once"},
+      {{"monitor", "--experiment", "x", "--record-every", "5"}, "--record-every requires --record"},
+      {{"monitor", "--experiment", "x", "--json", "--plain"}, "--json excludes --plain"},
+      {{"plot", dir_, "--out", dir_ + "/p.png", "--keys", "replay/size"}, "--keys requires --services"},
+      {{"reproduce", "table4", "--list", "--jobs", "2"}, "--jobs excludes --list"},
+      {{"reproduce", "table4", "--report-only", "--threads", "2"}, "--threads excludes --report-only"},
+      {{"render", "--agent", "stay", "--data", TinyData(), "--out", dir_ + "/r", "--split", "test", "--persons", "1"},
+       "--split excludes --persons"},
+  };
+  for (const auto& [args, needle] : cases) {
+    SCOPED_TRACE(needle);
+    const Outcome o = RunCamrl(args);
+    EXPECT_NE(o.exit_code, 0) << Joined(o);
+    ASSERT_GE(o.stderr_lines.size(), 1u) << Joined(o);
+    EXPECT_LE(o.stderr_lines.size(), 2u) << Joined(o);
+    EXPECT_NE(o.stderr_lines[0].find(needle), std::string::npos) << Joined(o);
+  }
+  ExpectOneClearLine(RunCamrl({"bench", "transport", "--parts", "weights", "--writers", "2"}),
+                     {"--writers shapes the ingest part"});
+  ExpectOneClearLine(RunCamrl({"bench", "transport", "--parts", "ingest", "--weights-bytes", "1000"}),
+                     {"--weights-bytes shapes the weights part"});
 }
 
 }  // namespace

@@ -80,15 +80,30 @@ Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent) {
                               agent + "' has none to pick");
 }
 
+Status RefuseCheckpointArg(const AgentArgs& args, const std::string& agent) {
+  if (args.checkpoint.empty()) return Status::Ok();
+  return InvalidArgumentError("agent '" + agent + "' reads no checkpoint; drop --checkpoint, or drop --agent " +
+                              "to evaluate what " + args.checkpoint + " holds");
+}
+
+StatusOr<CheckpointAgent> AgentRegistry::InspectCheckpoint(const std::string& path) const {
+  if (!inspector_) {
+    return FailedPreconditionError("this camrl has no learned agents built in to read " + path);
+  }
+  return inspector_(path);
+}
+
 void AddBuiltinAgents(AgentRegistry* registry) {
   registry->Add("stay", "never moves (the paper's Stay baseline)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "stay"));
+                  CAMRL_RETURN_IF_ERROR(RefuseCheckpointArg(args, "stay"));
                   return MakeStayAgent();
                 });
   registry->Add("oracle", "greedy on the true error (an upper bound; uses the true state)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "oracle"));
+                  CAMRL_RETURN_IF_ERROR(RefuseCheckpointArg(args, "oracle"));
                   return MakeOracleAgent();
                 });
 }

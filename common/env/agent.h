@@ -50,7 +50,18 @@ struct AgentArgs {
 // For the factory of an agent that loads no learner checkpoint: InvalidArgument when
 // args.network (`--network`) is set, since `agent` has no network to pick.
 Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent);
+// For the factory of an agent that reads no file: InvalidArgument when args.checkpoint
+// (`--checkpoint`) is set, so a checkpoint is never silently left unused.
+Status RefuseCheckpointArg(const AgentArgs& args, const std::string& agent);
 using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;
+
+// What a checkpoint file holds, as far as choosing its agent goes: the registry name of the
+// agent that reads it and the env kind it was trained on.
+struct CheckpointAgent {
+  std::string agent;
+  EnvKind kind = EnvKind::kDcs;
+};
+using CheckpointInspector = std::function<StatusOr<CheckpointAgent>(const std::string& path)>;
 
 // The agents a command offers, by name. Not a global: a command builds its own.
 class AgentRegistry {
@@ -63,12 +74,19 @@ class AgentRegistry {
   // "stay: never moves\noracle: ..." for --help.
   std::string Help() const;
 
+  // Set by the component that registers the learned agents.
+  void SetCheckpointInspector(CheckpointInspector inspector) { inspector_ = std::move(inspector); }
+  // The agent and env kind of the checkpoint at `path`, so that a command given only
+  // --checkpoint runs what the file holds. Unimplemented when no learned agents are built in.
+  StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path) const;
+
  private:
   struct Entry {
     std::string help;
     AgentFactory factory;
   };
   std::map<std::string, Entry> entries_;
+  CheckpointInspector inspector_;
 };
 
 // Adds "stay" and "oracle".

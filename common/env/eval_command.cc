@@ -13,7 +13,7 @@ namespace {
 
 struct EvalArgs {
   std::string env = "dcs";
-  std::string agent = "stay";
+  std::string agent;  // empty: what --checkpoint holds, else stay
   std::string split = "train";
   std::string data;
   std::string persons_train = "01-10";
@@ -24,7 +24,50 @@ struct EvalArgs {
   std::string face_centre = "box";
   env::EvalOptions options;
   bool json = false;
+  // Options that only matter with some values of others: given explicitly where they have
+  // no effect, they are refused rather than ignored.
+  bool env_given = false;
+  bool persons_train_given = false;
+  bool persons_test_given = false;
+  bool face_centre_given = false;
+  bool hint_terms_given = false;
 };
+
+// The agent to run and the kind it runs on: --agent as given, else the agent a checkpoint
+// holds (its kind too, unless --env names the same one), else Stay.
+Status ChooseAgent(const env::AgentRegistry& registry, EvalArgs* args, env::EnvKind* kind) {
+  if (!args->agent.empty()) return Status::Ok();
+  if (args->checkpoint.empty()) {
+    args->agent = "stay";
+    return Status::Ok();
+  }
+  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, registry.InspectCheckpoint(args->checkpoint));
+  if (args->env_given && held.kind != *kind) {
+    return InvalidArgumentError(args->checkpoint + " holds a " + env::EnvKindName(held.kind) +
+                                " agent; it cannot be evaluated on --env " + args->env);
+  }
+  args->agent = held.agent;
+  *kind = held.kind;
+  return Status::Ok();
+}
+
+Status RefuseUnusedOptions(const EvalArgs& args, env::EnvKind kind) {
+  if (args.persons_train_given && args.split != "train") {
+    return InvalidArgumentError("--persons-train has no effect with --split " + args.split +
+                                "; give --persons-" + args.split);
+  }
+  if (args.persons_test_given && args.split != "test") {
+    return InvalidArgumentError("--persons-test has no effect with --split " + args.split +
+                                "; give --persons-" + args.split);
+  }
+  if (args.face_centre_given && kind == env::EnvKind::kDcs) {
+    return InvalidArgumentError("--face-centre is the camera's goal in ccs and ccs-cont; dcs has none");
+  }
+  if (args.hint_terms_given && args.options.env.reward.kind != env::RewardKind::kHint) {
+    return InvalidArgumentError("--a-p and --a-r are terms of the hint reward; --reward is " + args.reward);
+  }
+  return Status::Ok();
+}
 
 Status RunEval(EvalArgs args) {
   CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, env::ParseEnvKind(args.env));
@@ -40,6 +83,8 @@ Status RunEval(EvalArgs args) {
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
+  CAMRL_RETURN_IF_ERROR(ChooseAgent(registry, &args, &kind));
+  CAMRL_RETURN_IF_ERROR(RefuseUnusedOptions(args, kind));
   env::AgentArgs agent_args;
   agent_args.kind = kind;
   agent_args.checkpoint = args.checkpoint;
@@ -82,9 +127,10 @@ void AddEvalCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "eval", "Evaluate an agent with the paper's protocol (fixed initial states, greedy agent)");
   cmd->footer("Agents:\n" + registry.Help());
-  cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
-  cmd->add_option("--agent", args->agent, "agent name (see below)")->capture_default_str();
-  cmd->add_option("--checkpoint", args->checkpoint, "checkpoint file for a learned agent");
+  cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont (default: the checkpoint's, else dcs)");
+  cmd->add_option("--agent", args->agent,
+                  "agent name (see below; default: the one --checkpoint holds, else stay)");
+  cmd->add_option("--checkpoint", args->checkpoint, "checkpoint file of a learned agent (picks the agent and env)");
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the learner checkpoint to evaluate: online | target | "
                   "ema (default: the one the checkpoint names, i.e. the one model selection evaluated)");
@@ -108,7 +154,14 @@ void AddEvalCommand(CLI::App& app) {
                   "authors' whole-pixel centre); a run's config says env.face_centre")
       ->capture_default_str();
   cmd->add_flag("--json", args->json, "print one JSON object as the last line of stdout");
-  cmd->callback([args] { ExitOnError("eval", RunEval(*args)); });
+  cmd->callback([args, cmd] {
+    args->env_given = cmd->count("--env") > 0;
+    args->persons_train_given = cmd->count("--persons-train") > 0;
+    args->persons_test_given = cmd->count("--persons-test") > 0;
+    args->face_centre_given = cmd->count("--face-centre") > 0;
+    args->hint_terms_given = cmd->count("--a-p") + cmd->count("--a-r") > 0;
+    ExitOnError("eval", RunEval(*args));
+  });
 }
 
 }  // namespace camrl::cli

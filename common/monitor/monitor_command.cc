@@ -173,23 +173,31 @@ void AddMonitorCommand(CLI::App& app) {
   cmd->add_option("--config", args->config, "Take the experiment name and domain from this config")
       ->check(CLI::ExistingFile);
   cmd->add_option("--domain", args->domain, "DDS domain id (default: the config's, else 0)")->check(CLI::Range(0, 230));
-  cmd->add_option("--refresh", args->refresh_s, "Seconds between refreshes")->capture_default_str();
-  cmd->add_flag("--once", args->once, "Print one snapshot once every role was heard (plus --settle) and exit");
-  cmd->add_flag("--json", args->json, "One JSON line per snapshot instead of the text view");
-  cmd->add_flag("--plain", args->plain, "Plain blocks even on a terminal (no cursor movement)");
-  cmd->add_flag("--exit-when-done", args->exit_when_done,
-                "Exit when the experiment stops (stop requested, or every process silent for --stale-after)");
+  // Options that shape the live view refuse --once (one snapshot, no view), and the ones
+  // that only qualify another need it, so nothing given is silently left unused.
+  CLI::Option* refresh = cmd->add_option("--refresh", args->refresh_s, "Seconds between refreshes")->capture_default_str();
+  CLI::Option* once =
+      cmd->add_flag("--once", args->once, "Print one snapshot once every role was heard (plus --settle) and exit");
+  CLI::Option* json = cmd->add_flag("--json", args->json, "One JSON line per snapshot instead of the text view");
+  CLI::Option* plain = cmd->add_flag("--plain", args->plain, "Plain blocks even on a terminal (no cursor movement)");
+  CLI::Option* exit_when_done = cmd->add_flag(
+      "--exit-when-done", args->exit_when_done,
+      "Exit when the experiment stops (stop requested, or every process silent for --stale-after)");
   cmd->add_option("--settle", args->settle_s, "With --once: seconds to wait after every role was heard")
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(once);
+  once->excludes(refresh)->excludes(plain)->excludes(exit_when_done);
+  json->excludes(plain);
   cmd->add_option("--timeout", args->timeout_s,
                   "Fail when nothing is heard within this many seconds (default 10 with --once, else wait forever)");
-  cmd->add_option("--record", args->record_dir,
+  CLI::Option* record = cmd->add_option("--record", args->record_dir,
                   "Also keep every process's stats over time in DIR/services.csv and TensorBoard scalars in "
                   "DIR/services/ (what `camrl run` writes into its run directory; for deployments without it, "
                   "e.g. docker-compose or several hosts)");
   cmd->add_option("--record-every", args->record_every_s, "Seconds between --record rows")
       ->check(CLI::Range(0.1, 3600.0))
-      ->capture_default_str();
+      ->capture_default_str()
+      ->needs(record);
   cmd->add_option("--stale-after", args->stale_after_s, "Seconds of silence after which a process is shown as stale")
       ->capture_default_str();
   cmd->callback([args] { ExitOnError("monitor", RunMonitor(*args)); });

@@ -17,6 +17,7 @@ namespace {
 struct ControlArgs {
   std::string checkpoint;
   std::string agent;  // "stay" (a baseline), else from the checkpoint
+  bool env_given = false;
   std::string env = "ccs-cont";  // only with --agent stay
   std::string video;
   std::string out;
@@ -42,6 +43,9 @@ StatusOr<std::unique_ptr<env::Agent>> LoadCameraAgent(const ControlArgs& a, env:
     return registry.Create("stay", args);
   }
   if (!a.agent.empty()) return InvalidArgumentError("give either --checkpoint or --agent stay, not both");
+  if (a.env_given) {
+    return InvalidArgumentError("--env goes with --agent stay; a checkpoint knows its own env");
+  }
   CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, checkpoint::LoadCheckpointFile(a.checkpoint));
   std::string name;
   if (state.algorithm == "ddpg") {
@@ -131,7 +135,10 @@ void AddControlCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--track", args->options.track_csv,
                   "CSV file of the window per frame (frame pixels and video pixels)");
-  cmd->callback([args] { ExitOnError("control", RunControl(*args)); });
+  cmd->callback([args, cmd] {
+    args->env_given = cmd->count("--env") > 0;
+    ExitOnError("control", RunControl(*args));
+  });
 }
 
 }  // namespace camrl::cli

@@ -26,6 +26,7 @@ struct RenderArgs {
   std::string agent;  // empty: dqn (dcs, ccs) / ddpg (ccs-cont) from --checkpoint
   std::string checkpoint;
   std::string network;  // --network: a role of the learner checkpoint (empty: the one it names)
+  bool env_given = false;
   int episodes = 3;
   std::string out;
   std::string data;
@@ -37,12 +38,20 @@ struct RenderArgs {
   render::PictureOptions pictures;
 };
 
-StatusOr<std::string> AgentName(const RenderArgs& a, env::EnvKind kind) {
+// The agent to draw: --agent as given, else the one --checkpoint holds, whose env kind also
+// replaces *kind unless --env named another (then the command refuses).
+StatusOr<std::string> AgentName(const RenderArgs& a, const env::AgentRegistry& registry, env::EnvKind* kind) {
   if (!a.agent.empty()) return a.agent;
   if (a.checkpoint.empty()) {
     return InvalidArgumentError("give --checkpoint FILE (a trained agent) or --agent stay|oracle");
   }
-  return std::string(env::IsContinuous(kind) ? "ddpg" : "dqn");
+  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, registry.InspectCheckpoint(a.checkpoint));
+  if (a.env_given && held.kind != *kind) {
+    return InvalidArgumentError(a.checkpoint + " holds a " + env::EnvKindName(held.kind) +
+                                " agent; it cannot act on --env " + a.env);
+  }
+  *kind = held.kind;
+  return held.agent;
 }
 
 // With --synthetic, writes the synthetic set into `dir` unless one of `persons` is there.
@@ -86,7 +95,7 @@ Status RunRender(RenderArgs a) {
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
-  CAMRL_ASSIGN_OR_RETURN(std::string agent_name, AgentName(a, kind));
+  CAMRL_ASSIGN_OR_RETURN(std::string agent_name, AgentName(a, registry, &kind));
   env::AgentArgs agent_args;
   agent_args.kind = kind;
   agent_args.checkpoint = a.checkpoint;
@@ -162,9 +171,9 @@ void AddRenderCommand(CLI::App& app) {
   cmd->footer("Episode k starts from the initial state of episode k of `camrl eval --seed S`.\n"
               "Writes OUT/episode_NNN.png, OUT/episode_NNN_frame.png (CCS), OUT/episode_NNN.avi and\n"
               "OUT/episode_NNN.csv (state, action, error per step).\n"
-              "Agents (--agent; default from --checkpoint: dqn for dcs/ccs, ddpg for ccs-cont):\n" +
+              "Agents (--agent; default: the one --checkpoint holds, on the env it was trained on):\n" +
               registry.Help());
-  cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
+  cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont (default: the checkpoint's, else dcs)");
   cmd->add_option("--checkpoint", args->checkpoint, "trained agent: a run's best.ckpt or ckpt-<step>.pb");
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the checkpoint: online | target | ema (default: the "
@@ -176,8 +185,9 @@ void AddRenderCommand(CLI::App& app) {
       ->required();
   cmd->add_flag("--synthetic", args->synthetic,
                 "if --data holds none of the split's persons, write the synthetic set there first");
-  cmd->add_option("--split", args->split, "train (persons 01-10) | test (11-15)")->capture_default_str();
-  cmd->add_option("--persons", args->persons, "persons instead of the split's, e.g. 1-3 or 11,12");
+  CLI::Option* split =
+      cmd->add_option("--split", args->split, "train (persons 01-10) | test (11-15)")->capture_default_str();
+  cmd->add_option("--persons", args->persons, "persons instead of the split's, e.g. 1-3 or 11,12")->excludes(split);
   cmd->add_option("--seed", args->seed, "seed of the initial states (as camrl eval)")->capture_default_str();
   cmd->add_option("--steps-per-strip", args->pictures.steps_per_strip, "tiles per row of the strip")
       ->capture_default_str();
@@ -187,7 +197,10 @@ void AddRenderCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--video", args->video_ext, "video container: avi (Motion-JPEG) | mp4 (MPEG-4)")
       ->capture_default_str();
-  cmd->callback([args] { ExitOnError("render", RunRender(*args)); });
+  cmd->callback([args, cmd] {
+    args->env_given = cmd->count("--env") > 0;
+    ExitOnError("render", RunRender(*args));
+  });
 }
 
 }  // namespace camrl::cli

@@ -324,8 +324,8 @@ Status RunBaselines(const std::vector<Table>& tables, const RunnerOptions& o, co
         const bool is_test = std::string(split) == "test";
         if (is_test && !ctx.test_present) continue;
         std::vector<std::string> args = {"eval", "--env", row.env_kind, "--split", split, "--data", o.data_dir,
-                                          "--persons-train", ctx.train_persons, "--persons-test", ctx.test_persons,
-                                          "--json"};
+                                          std::string("--persons-") + split,
+                                          is_test ? ctx.test_persons : ctx.train_persons, "--json"};
         args.insert(args.end(), agent.begin(), agent.end());
         CAMRL_ASSIGN_OR_RETURN(std::string line,
                                run_child(args, (dir / (key + "-" + split + ".log")).string()));

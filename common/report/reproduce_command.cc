@@ -172,13 +172,13 @@ void AddReproduceCommand(CLI::App& app) {
   cmd->add_option("target", a->target, "table2 | table3 | table4 | table5 | table6 | all")
       ->required()
       ->check(CLI::IsMember(report::Targets()));
-  cmd->add_option("--data", a->data, "HPID-layout data directory (real, or `camrl dataset synth` output)");
-  cmd->add_option("--out", a->out, "where the tables and figures go")->capture_default_str();
-  cmd->add_option("--runs", a->runs, "one run directory per experiment (resume state lives here)")
+  CLI::Option* data_opt = cmd->add_option("--data", a->data, "HPID-layout data directory (real, or `camrl dataset synth` output)");
+  CLI::Option* out_opt = cmd->add_option("--out", a->out, "where the tables and figures go")->capture_default_str();
+  CLI::Option* runs_opt = cmd->add_option("--runs", a->runs, "one run directory per experiment (resume state lives here)")
       ->capture_default_str();
   cmd->add_option("--configs", a->catalog.configs_dir, "the base experiment configs")->capture_default_str();
-  cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores, each learner on one thread)")->check(CLI::Range(1, 16));
-  cmd->add_option("--threads", a->threads,
+  CLI::Option* jobs_opt = cmd->add_option("--jobs", a->jobs, "experiments at once (default: cores, each learner on one thread)")->check(CLI::Range(1, 16));
+  CLI::Option* threads_opt = cmd->add_option("--threads", a->threads,
                   "learner threads of each experiment whose config leaves learner.threads on auto "
                   "(default: cores / jobs)")
       ->check(CLI::Range(1, 256));
@@ -194,17 +194,22 @@ void AddReproduceCommand(CLI::App& app) {
                   "the same run; the row is the mean of all of them)")
       ->capture_default_str()
       ->check(CLI::Range(1, 10));
-  cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
+  CLI::Option* domain_base_opt = cmd->add_option("--domain-base", a->domain_base, "DDS domain of the first experiment (one domain each)")
       ->capture_default_str()
       ->check(CLI::Range(0, 230));
-  cmd->add_option("--max-updates", a->max_updates, "cap every run's updates (smoke tests; not the paper's budget)")
+  CLI::Option* max_updates_opt = cmd->add_option("--max-updates", a->max_updates, "cap every run's updates (smoke tests; not the paper's budget)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--only", a->only, "run only experiments whose id contains one of these comma-separated parts");
-  cmd->add_option("--pose-epochs", a->pose_epochs, "train-pose epochs of the pose-regression row")
+  CLI::Option* pose_epochs_opt = cmd->add_option("--pose-epochs", a->pose_epochs, "train-pose epochs of the pose-regression row")
       ->capture_default_str()
       ->check(CLI::Range(1, 1000));
-  cmd->add_flag("--report-only", a->report_only, "write the tables from what has finished; run nothing");
-  cmd->add_flag("--list", a->list, "print the experiments and exit");
+  CLI::Option* report_only =
+      cmd->add_flag("--report-only", a->report_only, "write the tables from what has finished; run nothing");
+  CLI::Option* list = cmd->add_flag("--list", a->list, "print the experiments and exit");
+  // What only running needs refuses --report-only and --list; what only a report needs
+  // refuses --list, so no option given is silently left unused.
+  for (CLI::Option* o : {jobs_opt, threads_opt, domain_base_opt}) o->excludes(report_only)->excludes(list);
+  for (CLI::Option* o : {data_opt, out_opt, runs_opt, max_updates_opt, pose_epochs_opt, report_only}) o->excludes(list);
   cmd->callback([a, cmd] {
     std::string command = "deploy/reproduce.sh " + a->target + (a->data.empty() ? "" : " --data " + a->data);
     if (a->max_updates > 0) command += " --max-updates " + std::to_string(a->max_updates);

@@ -43,10 +43,12 @@ class ReproduceTest : public ::testing::Test {
     src_ = src != nullptr ? src : CAMRL_TEST_SOURCE_DIR;
   }
   void TearDown() override { fs::remove_all(dir_); }
+  // --report-only runs nothing, so it takes none of the options that shape running.
   std::string Reproduce(const std::string& extra) {
+    const std::string running = extra == "--report-only" ? "" : " --domain-base 196 --jobs 1";
     return std::string(CAMRL_TEST_BIN) + " reproduce table4 --only dcs-ddqn-hint-s1 --max-updates 200 --pose-epochs 1" +
            " --configs " + src_ + "/deploy/configs --data " + (dir_ / "data").string() + " --runs " +
-           (dir_ / "runs").string() + " --out " + (dir_ / "results").string() + " --domain-base 196 --jobs 1 " + extra;
+           (dir_ / "runs").string() + " --out " + (dir_ / "results").string() + running + " " + extra;
   }
   fs::path dir_;
   std::string src_;

@@ -54,12 +54,13 @@ void AddPlotCommand(CLI::App& app) {
               "RUN_DIR/services.csv");
   cmd->add_option("run_dir", args->run_dir, "run directory holding metrics.csv")->required();
   cmd->add_option("--out", args->out, "output PNG file")->required();
-  cmd->add_flag("--services", args->services,
-                "Draw RUN_DIR/services.csv instead: each service's stats over the learner's updates");
+  CLI::Option* services = cmd->add_flag(
+      "--services", args->services, "Draw RUN_DIR/services.csv instead: each service's stats over the learner's updates");
   cmd->add_option("--keys", args->keys,
                   "With --services: role/key panels, comma-separated (default "
                   "replay/chunks_staged,replay/size,actor/steps_per_s,learner/updates_per_s)")
-      ->delimiter(',');
+      ->delimiter(',')
+      ->needs(services);
   cmd->callback([args] { ExitOnError("plot", RunPlot(*args)); });
 }
 

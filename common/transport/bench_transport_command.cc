@@ -37,6 +37,8 @@ struct Flags {
   std::string child_netns;             // helpers in this network namespace
   std::string child_role;              // internal: run as a helper process
   std::vector<std::string> child_args;
+  std::vector<std::string> ingest_flags_given;   // flags that shape the ingest part only
+  std::vector<std::string> weights_flags_given;  // the same for the weights part
 };
 
 Status Run(const Flags& f) {
@@ -54,6 +56,12 @@ Status Run(const Flags& f) {
       else if (p == "sampling") o.run_sampling = true;
       else return InvalidArgumentError("--parts: unknown part '" + p + "' (ingest, weights, sampling)");
     }
+  }
+  if (!o.run_ingest && !f.ingest_flags_given.empty()) {
+    return InvalidArgumentError(f.ingest_flags_given.front() + " shapes the ingest part, which --parts leaves out");
+  }
+  if (!o.run_weights && !f.weights_flags_given.empty()) {
+    return InvalidArgumentError(f.weights_flags_given.front() + " shapes the weights part, which --parts leaves out");
   }
   // Progress with an ETA from the benchmark's own schedule: each ingest round runs ours and
   // ddsperf for ingest_seconds plus about 2 s of process start-up and discovery; weights and
@@ -225,7 +233,13 @@ void AddBenchTransportCommand(CLI::App& app) {
                   "network namespace, i.e. across a link (root; see deploy/bench_netns.sh)");
   cmd->add_option("--child", f->child_role, "Internal: run as the benchmark's helper process")->group("");
   cmd->add_option("--child-arg", f->child_args, "Internal: helper process argument")->group("");
-  cmd->callback([f] { ExitOnError("bench transport", Run(*f)); });
+  cmd->callback([f, cmd] {
+    for (const char* name : {"--rounds", "--seconds", "--writers", "--chunk-length", "--no-ddsperf", "--no-acked"}) {
+      if (cmd->count(name) > 0) f->ingest_flags_given.push_back(name);
+    }
+    if (cmd->count("--weights-bytes") > 0) f->weights_flags_given.push_back("--weights-bytes");
+    ExitOnError("bench transport", Run(*f));
+  });
 }
 
 }  // namespace camrl::cli
