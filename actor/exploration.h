@@ -1,4 +1,4 @@
-// Exploration schedules of the actors (SPEC.md section 5) and the estimate of the GLOBAL
+// Exploration schedules of the actors (the paper's) and the estimate of the GLOBAL
 // environment step they are indexed by.
 //
 // The paper anneals epsilon from 1.0 to 0.1 over the first 95,000 environment steps of its

@@ -3,7 +3,7 @@
 // A frame is 64x64 pixels, 3 channels, uint8, row-major HWC in OpenCV's BGR order: this
 // is what travels over DDS and what the replay stores (12,288 bytes). A network input is
 // the same layout as float with the paper's per-channel mean [109, 114, 131] (B, G, R)
-// subtracted (SPEC.md section 1).
+// subtracted (the paper's data preparation).
 #ifndef CAMRL_COMMON_FRAME_H_
 #define CAMRL_COMMON_FRAME_H_
 

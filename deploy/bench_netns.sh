@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Transport figures across a network link beside loopback, in one run (issue 7 item 5):
+# Transport figures across a network link beside loopback, in one run:
 #   1. `camrl bench transport` on loopback (all processes on this host), then
 #   2. the same benchmark across a veth link between two network namespaces, "host A"
 #      (the replay-like reader, the weights publisher, the sample requester) and "host B"

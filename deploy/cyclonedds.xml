@@ -1,5 +1,5 @@
 <?xml version="1.0" encoding="UTF-8"?>
-<!-- camrl's Cyclone DDS 0.10 configuration (see /work/shared/DDS-NOTES.md for the measurements).
+<!-- camrl's Cyclone DDS 0.10 configuration (docs/DEPLOY.md gives the measurements behind it).
      The transport sets CYCLONEDDS_URI=file://<this file> when the user has not set it
      (common/transport/dds_config.h), and CAMRL_DDS_RCVBUF to min(4 MiB, net.core.rmem_max)
      because a socket-buffer minimum above rmem_max makes participant creation fail.

@@ -9,7 +9,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 if [[ $# -eq 0 ]]; then
   echo "usage: deploy/reproduce.sh table2|table3|table4|table5|table6|all --data DIR [options]" >&2
-  echo "       (--data: the real HPID, e.g. ../shared/hpid, or a set from 'camrl dataset synth --out DIR')" >&2
+  echo "       (--data: the real HPID (Head Pose Image Database) directory, or a set from 'camrl dataset synth --out DIR')" >&2
   exit 2
 fi
 if [[ ! -x build/bin/camrl ]]; then

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Load and soak benchmark (issue 6 item 6): 16 actors against one replay and one learner on
+# Load and soak benchmark: 16 actors against one replay and one learner on
 # this machine for --duration seconds (default 600), then the same learner with no actors,
 # fed by a replay restored from the soak's own snapshot (pre-filled, samples_per_insert 0),
 # for --baseline seconds. Prints:

@@ -1,4 +1,4 @@
-// The learner service loop (issue 4 item 3), independent of the transport: batches come
+// The learner service loop, independent of the transport: batches come
 // from a BatchSource (the replay over DDS in production, an in-process replay in tests),
 // weights, stats and the final stop go out through a ServiceLink.
 //

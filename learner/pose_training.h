@@ -1,4 +1,4 @@
-// The pose-regression baseline of the paper (SPEC.md section 5, Table 4 "Pose regression"):
+// The pose-regression baseline of the paper (Table 4, "Pose regression"):
 //
 //   TrainPoseRegressor   supervised training of nn::PoseRegressor (the shared CNN with two
 //                        linear outputs) on the DCS face crops: every subject's 7 tilts x 13

@@ -1,4 +1,4 @@
-// Restoring a replay snapshot (issue 6 item 2): the table, the caller's extra state and the
+// Restoring a replay snapshot: the table, the caller's extra state and the
 // rate limiter's counts come back, and a sampler that was blocked before the restore is
 // served at once after it. Bounded waits: a hang fails the test instead of hanging it.
 #include <unistd.h>

@@ -1,4 +1,4 @@
-// Fault injection (issue 6 item 4): in the middle of a short `camrl run` (tiny synthetic
+// Fault injection: in the middle of a short `camrl run` (tiny synthetic
 // set, a few thousand updates), SIGKILL an actor, the learner or the replay; `camrl run`'s
 // default restart policy starts it again. Each test asserts that the run completes with
 // its evaluation table, that the learner's update counter never goes back by more than

@@ -1,4 +1,4 @@
-// Chunk accounting of a run (issue 6 item 4): where every trajectory chunk of every actor
+// Chunk accounting of a run: where every trajectory chunk of every actor
 // went, from two independent sets of counters:
 //   - each actor's ledger file (<run_dir>/accounting/actor-<i>.ledger, written by `camrl
 //     actor --ledger`, kept in a file mapping that survives SIGKILL): chunks it handed to

@@ -53,7 +53,7 @@ StatusOr<RunPlan> MakeRunPlan(const std::string& config_path, const RunOverrides
                                 "pass --data DIR");
   }
   c.mutable_data()->set_dir(plan.data_dir);
-  // A restarted replay restores its snapshot (issue 6 item 2): give it one by default.
+  // A restarted replay restores its snapshot: give it one by default.
   if (c.replay().snapshot_path().empty()) {
     c.mutable_replay()->set_snapshot_path((fs::path(plan.run_dir) / "replay.snapshot").string());
   }

@@ -1,5 +1,5 @@
 // The HPID loader: scans PersonNN folders strictly, decodes the JPEGs on a few threads and
-// prepares each pose as SPEC.md section 1 says.
+// prepares each pose as the paper's data preparation says.
 #include "common/data/dataset.h"
 
 #include <algorithm>

@@ -1,5 +1,5 @@
 // The Head Pose Image Database (HPID, "Pointing'04") in memory, prepared as the paper's
-// authors prepared it (SPEC.md section 1), and the loader that reads it from disk.
+// authors prepared it (the paper's data preparation), and the loader that reads it from disk.
 //
 // On disk (hpid/ABOUT.md):  ROOT/PersonNN/personNNSII<tilt><pan>.jpg  (384x288 JPEG)
 //                           ROOT/PersonNN/personNNSII<tilt><pan>.txt  (face box)

@@ -1,4 +1,4 @@
-// The three simulators of the paper (SPEC.md sections 2-4) behind one interface:
+// The three simulators of the paper behind one interface:
 //   dcs       Drone Control Simulator: 5 discrete actions, 50-step episodes, state (tilt, pan)
 //   ccs       Camera Control Simulator, 7 discrete actions, 100-step episodes
 //   ccs-cont  the same camera with a continuous action in [-1, 1]^3
@@ -74,7 +74,7 @@ struct StepResult {
   bool done = false; // the episode has reached its length
 };
 
-// The paper's error of a state (SPEC.md sections 2, 3).
+// The paper's error of a state in DCS and CCS.
 float DcsError(int tilt, int pan);
 float CcsError(int cx, int cy, int z, float fx, float fy);
 constexpr int kCcsFrameSide = 512;
@@ -120,7 +120,7 @@ class Env {
   int episode_length() const { return episode_length_; }
 
   // Starts an episode; the initial state is a function of `episode_seed` alone (DCS:
-  // subject, tilt, pan uniform; CCS: subject, pose, paste offset, z, cx, cy, SPEC.md 3).
+  // subject, tilt, pan uniform; CCS: subject, pose, paste offset, z, cx, cy, as the paper's CCS).
   virtual void Reset(std::uint64_t episode_seed) = 0;
   // Applies the action and returns the reward and error. After `done` the next call must be
   // Reset (stepping a finished episode is a programming error).

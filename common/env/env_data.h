@@ -4,7 +4,7 @@
 // DCS uses the 64x64 face crops of the 7 x 13 grid (tilt -60..+60, pan -90..+90).
 // CCS uses the 256x256 scenes of the 5 x 7 grid (tilt -30..+30, pan -45..+45), each with
 // its background colour (the per-channel mean of the 5x5 patch at rows/cols 5..9) painted
-// over its left 5 columns and bottom 2 rows, as the authors' code does (SPEC.md section 3).
+// over its left 5 columns and bottom 2 rows, as the authors' code does (the paper's CCS).
 #ifndef CAMRL_COMMON_ENV_ENV_DATA_H_
 #define CAMRL_COMMON_ENV_ENV_DATA_H_
 
@@ -20,12 +20,12 @@
 
 namespace camrl::env {
 
-// DCS grid (SPEC.md section 2).
+// DCS grid (the paper's DCS).
 constexpr int kDcsTilts[7] = {-60, -30, -15, 0, 15, 30, 60};
 constexpr int kDcsPans[13] = {-90, -75, -60, -45, -30, -15, 0, 15, 30, 45, 60, 75, 90};
 constexpr int kDcsNumTilts = 7;
 constexpr int kDcsNumPans = 13;
-// CCS poses (SPEC.md section 3).
+// CCS poses (the paper's CCS).
 constexpr int kCcsTilts[5] = {-30, -15, 0, 15, 30};
 constexpr int kCcsPans[7] = {-45, -30, -15, 0, 15, 30, 45};
 constexpr int kCcsNumPoses = 5 * 7;
@@ -59,7 +59,7 @@ struct EnvData {
 
 // Where the CCS face centre (fx, fy) lies in the 256x256 scene.
 enum class FaceCentre {
-  // SPEC.md section 3: the centre of the annotated box scaled by (256/384, 256/288), which
+  // the paper's CCS: the centre of the annotated box scaled by (256/384, 256/288), which
   // is fractional (the default).
   kBox,
   // The authors' preprocessing (exp0_preprocess_dataset.py): the box's corners c -+ int(s/2),

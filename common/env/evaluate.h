@@ -1,4 +1,4 @@
-// The paper's evaluation protocol (SPEC.md section 5): a fixed set of initial states (a
+// The paper's evaluation protocol: a fixed set of initial states (a
 // function of the seed and the episode number only, so every agent meets the same ones),
 // a greedy agent, the state after the last step as the result.
 //

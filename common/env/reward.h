@@ -1,4 +1,4 @@
-// The paper's rewards (SPEC.md section 4), computed from the error e_t after action t and
+// The paper's rewards, computed from the error e_t after action t and
 // the error e_{t-1} before it.
 //   plain:   r = 1 - e_t
 //   clipped: r = 0 if e_t > e_thres, else 1 - e_t / e_thres   (plain == clipped, e_thres 1)

@@ -1,4 +1,4 @@
-// Multi-process tests of `camrl monitor` (issue 8 item 1): against a real tiny `camrl run`
+// Multi-process tests of `camrl monitor`: against a real tiny `camrl run`
 // on its own DDS domain (208), and with no experiment at all (domain 209).
 #include <gtest/gtest.h>
 

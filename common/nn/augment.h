@@ -1,5 +1,5 @@
 // Random-shift data augmentation of uint8 frames (DrQ, Kostrikov et al. 2020; RAD, Laskin
-// et al. 2020): beyond the paper, aimed at its train/test gap (SPEC.md section 7).
+// et al. 2020): beyond the paper, aimed at its train/test gap (the future work the paper names).
 //
 // A frame shifted by (dy, dx) is out(y, x) = in(clamp(y + dy), clamp(x + dx)) with
 // coordinates clamped to [0, 63]: DrQ's "pad by replicating the edge, then crop 64x64 at a

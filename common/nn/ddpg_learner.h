@@ -1,4 +1,4 @@
-// DDPG update rule (Lillicrap et al.; SPEC.md section 5), transport-independent.
+// DDPG update rule (Lillicrap et al.), transport-independent.
 //
 // Per Update(batch), by default all gradients taken at the same parameters (before either
 // step; with critic_steps_first, keras-rl's order, see DdpgOptions):

@@ -1,4 +1,4 @@
-// Double-DQN update rule (van Hasselt et al.; SPEC.md section 5), transport-independent.
+// Double-DQN update rule (van Hasselt et al.), transport-independent.
 //
 // Per Update(batch): y = r + discount * Q_target(s', argmax_a Q_online(s', a)); loss =
 // Huber(Q_online(s, a_taken) - y) averaged over the batch; one optimizer step on the online

@@ -1,4 +1,4 @@
-// The paper's networks (SPEC.md section 5, Table 1) and what they share.
+// The paper's networks (the paper's Table 1) and what they share.
 //
 // Trunk: conv 5x5/2,16 -> [BN] -> act -> maxpool 2 -> [dropout]      (15x15x16)
 //        conv 3x3,32   -> [BN] -> act -> maxpool 2 -> [dropout]      (6x6x32)
@@ -139,7 +139,7 @@ class QNetwork : public Network {
 struct ActorCriticOptions {
   int action_dims = 3;               // CCS continuous: (dx, dy, dz) in [-1, 1]
   TrunkOptions trunk;
-  float output_init_stddev = 1e-3f;  // N(0, 0.001) init of both last layers (SPEC.md)
+  float output_init_stddev = 1e-3f;  // N(0, 0.001) init of both last layers (the paper's)
   // Twin critics (TD3, Fujimoto et al. 2018; beyond the paper, off by default): a second
   // critic head of the same shape on the same trunk. The signature gains ",critic=twin",
   // so checkpoints of the two kinds never load into each other; the plain-critic network

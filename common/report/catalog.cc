@@ -28,7 +28,7 @@ std::string Trim(const std::string& s) {
 }
 
 // The learner settings in which the authors' code departs from the paper's text for DDPG
-// (SPEC section 5), plus `extra` learner fields.
+// (the paper's), plus `extra` learner fields.
 std::string AuthorsCodeDdpg(const std::string& extra = "") {
   return "learner { gamma: 0.1 total_updates: 50000 activation: \"relu\" " +
          (extra.empty() ? "" : extra + " ") + "}";
@@ -214,7 +214,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   CAMRL_ASSIGN_OR_RETURN(Row ddpg, b.Seeded("DDPG hint", "ccs-ddpg-hint", "ccs_cont_hint.pbtxt", "", seeds,
                                             {27.37, 11.66}, {24.27, 11.42}));
   // The authors' code trains DDPG with gamma 0.1 for 50,000 updates, and its networks use
-  // ReLU, where the paper says 0.95, 100,000 and ELU (SPEC section 5): both are run, with the
+  // ReLU, where the paper says 0.95, 100,000 and ELU: both are run, with the
   // same seeds.
   // The paper's text says the actor and critic share the trunk; in the authors' Keras model
   // sharing means both losses train it (see the ccs-ddpg-hint-code row below). This row is
@@ -230,7 +230,7 @@ StatusOr<Table> Table5(Builder& b, int seeds) {
   // The authors' Keras model also lets the actor's policy gradient train the shared trunk
   // (its actor model's weights include the shared layers; rl_control/models.py), which the
   // row above does not: this row adds that, so it is the authors' code in every setting
-  // SPEC.md and the code name.
+  // the paper and the authors' code name.
   CAMRL_ASSIGN_OR_RETURN(Row ddpg_code_trunk,
                          b.Seeded(kDdpgAuthorsCodeRow,
                                   "ccs-ddpg-hint-code", "ccs_cont_hint.pbtxt",

@@ -1,4 +1,4 @@
-// What `camrl reproduce` runs: the paper's Tables 2-6 (../shared/SPEC.md section 6) as rows
+// What `camrl reproduce` runs: the paper's Tables 2-6 as rows
 // of experiments, each experiment one `camrl run` of a config from deploy/configs patched
 // with the row's settings, plus the rows that are evaluations only (Stay, pose regression).
 // Improvement rows (beyond the paper) are extra rows; the faithful rows never change.
@@ -22,7 +22,7 @@ struct Pair {
 
 enum class RowKind { kRun, kStay, kPoseRegression };
 
-// Table 5's DDPG row that follows the authors' code in every setting SPEC.md and the code
+// Table 5's DDPG row that follows the authors' code in every setting the paper and the authors' code
 // name (gamma 0.1, 50k updates, ReLU, the actor also training the shared trunk); the DDPG
 // figures (4 and 7) draw it.
 inline constexpr char kDdpgAuthorsCodeRow[] =

@@ -80,7 +80,7 @@ Status Reproduce(const ReproduceArgs& a, const std::string& command) {
     return Status::Ok();
   }
   if (a.data.empty()) {
-    return InvalidArgumentError("--data DIR is required: the real HPID (e.g. ../shared/hpid) or a synthetic set made "
+    return InvalidArgumentError("--data DIR is required: the real Head Pose Image Database directory or a synthetic set made "
                                 "by `camrl dataset synth --out DIR`");
   }
   if (!fs::is_directory(a.data)) {

@@ -10,7 +10,7 @@ exp2_camera_control_cont.py and rl_control/models.py), read from their text, not
 
 - data: persons of --data, both series, each (person, series) a subject; the 256x256 image,
   the face box scaled with it and truncated to int; poses tilt -30..30, pan -45..45;
-- simulator: SPEC.md section 3, continuous: the window centre and half-size move by 20 * a,
+- simulator: the paper's CCS, continuous: the window centre and half-size move by 20 * a,
   the sum truncated to int, then the zoom and the centre clamped; 100 steps; hint reward with
   e_thres 0.2, a_p 0.5, a_r 0.2; BGR observation minus [109, 114, 131];
 - network: conv 5x5/2 16, conv 3x3 32, conv 3x3 64, each batch norm (Keras: momentum 0.99,
