@@ -20,7 +20,8 @@
 #
 # This file is written in the YAML subset tests/compose_yaml.h reads (no anchors), and
 # tests/compose_test.cc runs every command and health check below outside containers.
-name: camrl
+# It has no top-level `name:`, which Debian 12's docker-compose 1.29 refuses; the project
+# name comes from COMPOSE_PROJECT_NAME in .env beside it, which 1.29 and Compose v2 both read.
 
 networks:
   camrl:
