@@ -3,7 +3,7 @@
 add_library(camrl_actor exploration.cc chunk_builder.cc policy.cc actor.cc)
 target_link_libraries(camrl_actor
   PUBLIC camrl_status camrl_env camrl_nn camrl_transport camrl_proto_config
-  PRIVATE camrl_env_config camrl_checkpoint Threads::Threads)
+  PRIVATE camrl_env_config camrl_config_trunk camrl_checkpoint Threads::Threads)
 
 add_library(camrl_actor_cli actor_command.cc)
 target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base camrl_cli_experiment

@@ -17,6 +17,7 @@
 #include "actor/chunk_builder.h"
 #include "actor/exploration.h"
 #include "actor/policy.h"
+#include "common/config/trunk_options.h"
 #include "common/env/env_config.h"
 #include "common/env/vec_env.h"
 #include "common/frame.h"
@@ -187,7 +188,7 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   CAMRL_ASSIGN_OR_RETURN(o.env, env::EnvOptionsFromConfig(config));
   o.chunk_length = static_cast<int>(config.replay().chunk_length());
   if (o.chunk_length < 1) return InvalidArgumentError("replay.chunk_length: must be at least 1");
-  CAMRL_ASSIGN_OR_RETURN(o.trunk, TrunkOptionsFromConfig(config.learner()));
+  CAMRL_ASSIGN_OR_RETURN(o.trunk, config::TrunkOptionsFromConfig(config.learner()));
   o.exploration = config.actor();
   o.lockstep = config.run().lockstep();
   o.flow_counts_staged = config.replay().flow_counts_staged();

@@ -21,10 +21,6 @@
 
 namespace camrl::actor {
 
-// The network the learner trains for `config` (same signature, so weights load). Mirrors
-// the learner's reading of learner.activation / learner.regularisation.
-StatusOr<nn::TrunkOptions> TrunkOptionsFromConfig(const LearnerConfig& learner);
-
 class ActorPolicy {
  public:
   // kind: the env kind (discrete action count or continuous dims follow from it).

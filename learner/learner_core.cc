@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/config/config.h"
+#include "common/config/trunk_options.h"
 #include "common/nn/augment.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "common/nn/thread_pool.h"
@@ -11,31 +12,6 @@
 
 namespace camrl::learner {
 namespace {
-
-StatusOr<nn::TrunkOptions> TrunkFromConfig(const LearnerConfig& l) {
-  nn::TrunkOptions trunk;
-  if (l.activation() == "elu") {
-    trunk.activation = nn::Activation::kElu;
-  } else if (l.activation() == "relu") {
-    trunk.activation = nn::Activation::kRelu;
-  } else {
-    return InvalidArgumentError("learner.activation: unknown value '" + l.activation() + "'");
-  }
-  const std::string& r = l.regularisation();
-  if (r == "batchnorm") {
-    trunk.regularization = nn::Regularization::kBatchNorm;
-  } else if (r == "none") {
-    trunk.regularization = nn::Regularization::kNone;
-  } else if (r == "dropout") {
-    trunk.regularization = nn::Regularization::kDropout;
-  } else if (r == "batchnorm+dropout") {
-    trunk.regularization = nn::Regularization::kBatchNormDropout;
-  } else {
-    return InvalidArgumentError("learner.regularisation: unknown value '" + r + "'");
-  }
-  trunk.dropout_rate = l.dropout();
-  return trunk;
-}
 
 StatusOr<nn::OptimizerOptions> OptimizerFromConfig(const LearnerConfig& l, float lr) {
   nn::OptimizerOptions o;
@@ -107,7 +83,7 @@ StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config) 
     return InvalidArgumentError("learner.algorithm: ddqn needs a discrete env.kind, not '" +
                                 config.env().kind() + "'");
   }
-  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, config::TrunkOptionsFromConfig(l));
   o.network.trunk.threads = LearnerThreads(config, nn::AvailableCores());
   o.network.dueling = l.dueling();
   CAMRL_ASSIGN_OR_RETURN(o.optimizer, OptimizerFromConfig(l, l.lr()));
@@ -125,7 +101,7 @@ StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config) 
     return InvalidArgumentError("learner.algorithm: ddpg needs env.kind ccs-cont, not '" +
                                 config.env().kind() + "'");
   }
-  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, TrunkFromConfig(l));
+  CAMRL_ASSIGN_OR_RETURN(o.network.trunk, config::TrunkOptionsFromConfig(l));
   o.network.trunk.threads = LearnerThreads(config, nn::AvailableCores());
   CAMRL_ASSIGN_OR_RETURN(o.actor_optimizer, OptimizerFromConfig(l, l.lr()));
   CAMRL_ASSIGN_OR_RETURN(o.critic_optimizer, OptimizerFromConfig(l, l.critic_lr()));
