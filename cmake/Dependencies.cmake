@@ -18,3 +18,10 @@ foreach(m core imgproc imgcodecs videoio)
   find_library(OpenCV_${m}_LIB opencv_${m} REQUIRED)
   target_link_libraries(camrl_opencv INTERFACE ${OpenCV_${m}_LIB})
 endforeach()
+
+# OpenCV's DNN module, for the ONNX agent only (common/onnx): it runs exported models with
+# an inference engine camrl did not write. Kept apart from camrl_opencv so that nothing
+# else links it.
+find_library(OpenCV_dnn_LIB opencv_dnn REQUIRED)
+add_library(camrl_opencv_dnn INTERFACE)
+target_link_libraries(camrl_opencv_dnn INTERFACE camrl_opencv ${OpenCV_dnn_LIB})

@@ -19,6 +19,7 @@ camrl_add_test(progress_test SOURCES cli/progress_test.cc LIBS camrl_progress LA
 add_subdirectory(data)
 add_subdirectory(env)
 add_subdirectory(nn)
+add_subdirectory(onnx)
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(tb)

@@ -19,3 +19,4 @@ endfunction()
 camrl_proto_library(camrl_proto_config config.proto)          # experiment configuration
 camrl_proto_library(camrl_proto_checkpoint checkpoint.proto)  # checkpoints, weights (camrl_checkpoint only)
 camrl_proto_library(camrl_proto_tb_event tb_event.proto)      # TensorBoard events (camrl_tb only)
+camrl_proto_library(camrl_proto_onnx onnx.proto)              # ONNX models (camrl_onnx_model only)

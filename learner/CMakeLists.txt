@@ -14,8 +14,18 @@ add_library(camrl_pose_cli pose_command.cc)
 target_link_libraries(camrl_pose_cli PUBLIC camrl_cli_base PRIVATE camrl_pose camrl_data camrl_progress)
 
 # The AddLearnedAgents hook (common/env/agent.h): "dqn", "ddpg", "pose-regression".
+# "onnx" too: an exported model run by OpenCV DNN (common/onnx).
 add_library(camrl_learned_agents learned_agents.cc)
-target_link_libraries(camrl_learned_agents PUBLIC camrl_env PRIVATE camrl_network_agents camrl_pose)
+target_link_libraries(camrl_learned_agents PUBLIC camrl_env PRIVATE camrl_network_agents camrl_pose camrl_onnx_agent)
+
+# `camrl export`: a learner checkpoint's greedy policy as an ONNX model (no OpenCV).
+add_library(camrl_onnx_export onnx_export.cc)
+target_link_libraries(camrl_onnx_export PUBLIC camrl_network_agents camrl_onnx_model camrl_env camrl_nn
+  PRIVATE camrl_checkpoint)
+target_compile_definitions(camrl_onnx_export PRIVATE CAMRL_VERSION="${PROJECT_VERSION}")
+
+add_library(camrl_export_cli export_command.cc)
+target_link_libraries(camrl_export_cli PUBLIC camrl_cli_base PRIVATE camrl_onnx_export)
 
 # The service logic, transport-free: batches in through BatchSource, outputs through
 # ServiceLink (learner_service.h). Uses the DDS-free message structs only.
@@ -39,3 +49,29 @@ camrl_add_test(pose_test
   SOURCES pose_training_test.cc
   LIBS camrl_pose camrl_data camrl_env
   LABELS learner)
+
+# The exporter checked against OpenCV DNN (outputs on real env frames, the evaluation
+# protocol, bad files); tiny checkpoints are made in the test.
+camrl_add_test(onnx_export_test
+  SOURCES onnx_export_test.cc
+  LIBS camrl_onnx_export camrl_onnx_agent camrl_network_agents camrl_checkpoint camrl_env camrl_data LABELS onnx)
+if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(onnx_export_test PRIVATE CAMRL_ONNX_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    CAMRL_ONNX_TEST_BIN="${CMAKE_BINARY_DIR}/bin/camrl")
+  add_dependencies(onnx_export_test camrl)
+endif()
+
+# The exported files pass ONNX's own checker (python3-onnx; skipped without it). The
+# fixture program writes a DQN, a dueling and a DDPG model; the script also exports the
+# committed DDPG checkpoint through bin/camrl.
+if(CAMRL_BUILD_TESTS)
+  add_executable(camrl_onnx_fixture onnx_fixture.cc)
+  target_link_libraries(camrl_onnx_fixture PRIVATE camrl_onnx_export camrl_nn)
+  set_target_properties(camrl_onnx_fixture PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+  add_test(NAME onnx_checker_test
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/onnx_checker_test.sh
+            $<TARGET_FILE:camrl_onnx_fixture> $<TARGET_FILE:camrl>
+            ${CMAKE_SOURCE_DIR}/tests/data/ccs_cont_hint_g01_synth.ckpt ${CMAKE_BINARY_DIR}/onnx_checker)
+  set_tests_properties(onnx_checker_test PROPERTIES SKIP_RETURN_CODE 77 LABELS onnx TIMEOUT 120)
+  add_dependencies(camrl_onnx_fixture camrl)
+endif()

@@ -1,6 +1,8 @@
 // The learned-agent hook of `camrl eval` (common/env/agent.h): "dqn" and "ddpg" read the
-// learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one.
+// learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one;
+// "onnx" runs the model of `camrl export` named by --model with OpenCV DNN.
 #include "common/env/agent.h"
+#include "common/onnx/onnx_agent.h"
 #include "learner/network_agents.h"
 #include "learner/pose_training.h"
 
@@ -8,6 +10,7 @@ namespace camrl::env {
 namespace {
 
 StatusOr<std::string> CheckpointArg(const AgentArgs& args, const char* agent) {
+  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, agent));
   if (args.checkpoint.empty()) {
     return InvalidArgumentError(std::string("agent ") + agent +
                                 " needs --checkpoint FILE (a run's best.ckpt or ckpt-<step>.pb)");
@@ -34,6 +37,21 @@ void AddLearnedAgents(AgentRegistry* registry) {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "pose-regression"));
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "pose-regression"));
                   return learner::LoadPoseRegressionAgent(path, args.kind);
+                });
+  registry->Add("onnx", "an exported model (camrl export) from --model, run by OpenCV DNN (its env from the model)",
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  if (args.model.empty()) {
+                    return InvalidArgumentError("agent onnx needs --model FILE (written by camrl export)");
+                  }
+                  if (!args.checkpoint.empty()) {
+                    return InvalidArgumentError("agent onnx reads --model, not --checkpoint (export it with "
+                                                "camrl export, or use --agent dqn|ddpg)");
+                  }
+                  if (!args.network.empty()) {
+                    return InvalidArgumentError("--network picks a network of a learner checkpoint; pass it to "
+                                                "camrl export instead (agent onnx has one network)");
+                  }
+                  return onnx_model::LoadOnnxAgent(args.model, args.kind);
                 });
 }
 

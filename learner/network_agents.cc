@@ -86,11 +86,18 @@ StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorit
                                     const std::string& network) {
   EvalState out;
   CAMRL_ASSIGN_OR_RETURN(out.state, checkpoint::LoadCheckpointFile(path));
-  const nn::LearnerState& state = out.state;
-  if (state.algorithm != algorithm) {
-    return InvalidArgumentError(path + ": checkpoint of algorithm '" + state.algorithm +
+  if (out.state.algorithm != algorithm) {
+    return InvalidArgumentError(path + ": checkpoint of algorithm '" + out.state.algorithm +
                                 "', expected '" + algorithm + "'");
   }
+  CAMRL_ASSIGN_OR_RETURN(out.network, SelectEvalNetwork(out.state, path, network));
+  return out;
+}
+
+}  // namespace
+
+StatusOr<std::size_t> SelectEvalNetwork(const nn::LearnerState& state, const std::string& path,
+                                        const std::string& network) {
   auto it = state.extra.find(kEvalNetworkKey);
   const std::string named = it == state.extra.end() ? "online" : it->second;
   const std::string role = network.empty() ? named : network;
@@ -102,17 +109,12 @@ StatusOr<EvalState> LoadEvalNetwork(const std::string& path, const char* algorit
   }
   std::string roles;
   for (std::size_t i = 0; i < state.networks.size(); ++i) {
-    if (state.networks[i].role == role) {
-      out.network = i;
-      return out;
-    }
+    if (state.networks[i].role == role) return i;
     roles += (roles.empty() ? "" : ", ") + state.networks[i].role;
   }
   return InvalidArgumentError(path + ": checkpoint has no '" + role + "' network (it has: " +
                               roles + ")");
 }
-
-}  // namespace
 
 QNetworkAgent::QNetworkAgent(nn::QNetwork* net, std::string name)
     : net_(net), name_(std::move(name)) {}

@@ -72,6 +72,13 @@ inline constexpr char kEvalNetworkKey[] = "eval_network";
 // The role of the evaluation-only moving average among a checkpoint's networks.
 inline constexpr char kEmaRole[] = "ema";
 
+// The index into state.networks of the network to act with: the one
+// state.extra[kEvalNetworkKey] names (online by default) or, when `network` is not empty, the
+// one with that role. Errors name `path` (the file `state` came from): an unknown role, or a
+// role the checkpoint does not have (listing those it has).
+StatusOr<std::size_t> SelectEvalNetwork(const nn::LearnerState& state, const std::string& path,
+                                        const std::string& network);
+
 // Loads a learner checkpoint file (best.ckpt, ckpt-<step>.pb) and returns the greedy agent
 // of the network its extra[kEvalNetworkKey] names (the online one by default), or, when
 // `network` is not empty, of the network with that role ("online", "target" or kEmaRole;

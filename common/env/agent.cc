@@ -80,15 +80,23 @@ Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent) {
                               agent + "' has none to pick");
 }
 
+Status RefuseModelArg(const AgentArgs& args, const std::string& agent) {
+  if (args.model.empty()) return Status::Ok();
+  return InvalidArgumentError("--model is an exported ONNX model for agent onnx; agent '" + agent +
+                              "' does not use one");
+}
+
 void AddBuiltinAgents(AgentRegistry* registry) {
   registry->Add("stay", "never moves (the paper's Stay baseline)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "stay"));
+                  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, "stay"));
                   return MakeStayAgent();
                 });
   registry->Add("oracle", "greedy on the true error (an upper bound; uses the true state)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "oracle"));
+                  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, "oracle"));
                   return MakeOracleAgent();
                 });
 }

@@ -45,11 +45,15 @@ struct AgentArgs {
   EnvKind kind = EnvKind::kDcs;
   std::string checkpoint;  // --checkpoint PATH (empty when not given)
   std::string network;     // --network ROLE of a learner checkpoint (empty: the one it names)
+  std::string model;       // --model PATH of an exported ONNX model (empty when not given)
   std::uint64_t seed = 0;  // --seed
 };
 // For the factory of an agent that loads no learner checkpoint: InvalidArgument when
 // args.network (`--network`) is set, since `agent` has no network to pick.
 Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent);
+// For the factory of every agent but "onnx": InvalidArgument when args.model (`--model`) is
+// set, so a model given to the wrong agent is not silently ignored.
+Status RefuseModelArg(const AgentArgs& args, const std::string& agent);
 using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;
 
 // The agents a command offers, by name. Not a global: a command builds its own.

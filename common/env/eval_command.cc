@@ -20,6 +20,7 @@ struct EvalArgs {
   std::string persons_test = "11-15";
   std::string checkpoint;
   std::string network;
+  std::string model;
   std::string reward = "hint";
   std::string face_centre = "box";
   env::EvalOptions options;
@@ -44,6 +45,7 @@ Status RunEval(EvalArgs args) {
   agent_args.kind = kind;
   agent_args.checkpoint = args.checkpoint;
   agent_args.network = args.network;
+  agent_args.model = args.model;
   agent_args.seed = args.options.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(args.agent, agent_args));
 
@@ -88,6 +90,8 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the learner checkpoint to evaluate: online | target | "
                   "ema (default: the one the checkpoint names, i.e. the one model selection evaluated)");
+  cmd->add_option("--model", args->model,
+                  "onnx: the exported model (camrl export); --env must be the env it was trained for");
   cmd->add_option("--split", args->split, "train | test")->capture_default_str();
   cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
       ->required();

@@ -7,7 +7,7 @@ target_link_libraries(camrl_render PUBLIC camrl_env camrl_status camrl_opencv)
 add_library(camrl_render_cli render_command.cc control_command.cc)
 target_link_libraries(camrl_render_cli
   PUBLIC camrl_cli_base
-  PRIVATE camrl_render camrl_env camrl_data camrl_checkpoint camrl_opencv
+  PRIVATE camrl_render camrl_env camrl_data camrl_checkpoint camrl_onnx_model camrl_opencv
           $<IF:$<TARGET_EXISTS:camrl_learned_agents>,camrl_learned_agents,camrl_no_learned_agents>)
 
 camrl_add_test(render_test SOURCES episode_pictures_test.cc

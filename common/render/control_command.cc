@@ -8,6 +8,7 @@
 #include "common/cli/commands.h"
 #include "common/env/agent.h"
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/onnx/onnx_model.h"
 #include "common/render/camera_control.h"
 #include "common/render/image_files.h"
 
@@ -16,7 +17,8 @@ namespace {
 
 struct ControlArgs {
   std::string checkpoint;
-  std::string agent;  // "stay" (a baseline), else from the checkpoint
+  std::string model;  // an exported agent (camrl export) instead of a checkpoint
+  std::string agent;  // "stay" (a baseline), else from the checkpoint or model
   std::string env = "ccs-cont";  // only with --agent stay
   std::string video;
   std::string out;
@@ -28,14 +30,38 @@ constexpr char kNeedCamera[] =
     "camrl control needs a camera checkpoint: DQN trained on ccs (7 actions) or DDPG trained on "
     "ccs-cont (e.g. runs/NAME/best.ckpt of deploy/configs/ccs_hint.pbtxt or ccs_cont_hint.pbtxt)";
 
-// The agent and the CCS kind it acts on, from the checkpoint's algorithm and network.
+constexpr char kNeedCameraModel[] =
+    "camrl control needs a camera model: camrl export of a ccs (DQN) or ccs-cont (DDPG) checkpoint";
+
+// The "onnx" agent of an exported model and the CCS kind it acts on, from its metadata.
+StatusOr<std::unique_ptr<env::Agent>> LoadCameraModel(const ControlArgs& a, const env::AgentRegistry& registry,
+                                                      env::EnvKind* kind) {
+  if (!a.agent.empty() || !a.checkpoint.empty()) {
+    return InvalidArgumentError("give one of --model, --checkpoint or --agent stay");
+  }
+  CAMRL_ASSIGN_OR_RETURN(onnx_model::OnnxModelInfo info, onnx_model::ReadOnnxModelInfo(a.model));
+  if (info.kind == env::EnvKind::kDcs) {
+    return InvalidArgumentError(a.model + ": a dcs (drone) model; " + kNeedCameraModel);
+  }
+  *kind = info.kind;
+  env::AgentArgs args;
+  args.kind = info.kind;
+  args.model = a.model;
+  return registry.Create("onnx", args);
+}
+
+// The agent and the CCS kind it acts on, from the checkpoint's algorithm and network (or the
+// model's metadata).
 StatusOr<std::unique_ptr<env::Agent>> LoadCameraAgent(const ControlArgs& a, env::EnvKind* kind) {
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
   env::AddLearnedAgents(&registry);
+  if (!a.model.empty()) return LoadCameraModel(a, registry, kind);
   env::AgentArgs args;
   if (a.checkpoint.empty()) {
-    if (a.agent != "stay") return InvalidArgumentError("give --checkpoint FILE (or --agent stay for the baseline)");
+    if (a.agent != "stay") {
+      return InvalidArgumentError("give --checkpoint FILE or --model FILE.onnx (or --agent stay for the baseline)");
+    }
     CAMRL_ASSIGN_OR_RETURN(*kind, env::ParseEnvKind(a.env));
     if (*kind == env::EnvKind::kDcs) return InvalidArgumentError("--env must be ccs or ccs-cont");
     args.kind = *kind;
@@ -119,6 +145,9 @@ void AddControlCommand(CLI::App& app) {
       "to 20 px). The trained agents saw a 256x256 person picture inside that frame: faces of a\n"
       "similar size (about 60-90 px wide after letterboxing) are what they know.");
   cmd->add_option("--checkpoint", args->checkpoint, "camera agent: best.ckpt of a ccs (DQN) or ccs-cont (DDPG) run");
+  cmd->add_option("--model", args->model,
+                  "camera agent exported by camrl export (ccs or ccs-cont), run by OpenCV DNN (instead of "
+                  "--checkpoint)");
   cmd->add_option("--agent", args->agent, "stay: the baseline that never moves (instead of --checkpoint)");
   cmd->add_option("--env", args->env, "with --agent stay: ccs | ccs-cont")->capture_default_str();
   cmd->add_option("--video", args->video, "input video file (anything OpenCV reads)")->required();

@@ -25,6 +25,7 @@ struct RenderArgs {
   std::string env = "dcs";
   std::string agent;  // empty: dqn (dcs, ccs) / ddpg (ccs-cont) from --checkpoint
   std::string checkpoint;
+  std::string model;    // --model: an exported agent (camrl export), run by agent onnx
   std::string network;  // --network: a role of the learner checkpoint (empty: the one it names)
   int episodes = 3;
   std::string out;
@@ -39,8 +40,9 @@ struct RenderArgs {
 
 StatusOr<std::string> AgentName(const RenderArgs& a, env::EnvKind kind) {
   if (!a.agent.empty()) return a.agent;
+  if (!a.model.empty()) return std::string("onnx");
   if (a.checkpoint.empty()) {
-    return InvalidArgumentError("give --checkpoint FILE (a trained agent) or --agent stay|oracle");
+    return InvalidArgumentError("give --checkpoint FILE or --model FILE.onnx (a trained agent) or --agent stay|oracle");
   }
   return std::string(env::IsContinuous(kind) ? "ddpg" : "dqn");
 }
@@ -91,6 +93,7 @@ Status RunRender(RenderArgs a) {
   agent_args.kind = kind;
   agent_args.checkpoint = a.checkpoint;
   agent_args.network = a.network;
+  agent_args.model = a.model;
   agent_args.seed = a.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(agent_name, agent_args));
 
@@ -166,6 +169,7 @@ void AddRenderCommand(CLI::App& app) {
               registry.Help());
   cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont")->capture_default_str();
   cmd->add_option("--checkpoint", args->checkpoint, "trained agent: a run's best.ckpt or ckpt-<step>.pb");
+  cmd->add_option("--model", args->model, "trained agent exported by camrl export (agent onnx, OpenCV DNN)");
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the checkpoint: online | target | ema (default: the "
                   "one it names, i.e. the one model selection evaluated)");
