@@ -14,11 +14,13 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
+  libopencv-dnn-dev           # agent onnx: exported models run by OpenCV DNN
   protobuf-compiler libprotobuf-dev
   libgtest-dev libgmock-dev
   libcli11-dev nlohmann-json3-dev
   iproute2 openssl procps
   python3                     # deploy/soak.sh report
+  python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
   clang libclang-rt-14-dev
 )
 

@@ -94,3 +94,10 @@ if(CAMRL_BUILD_TESTS)
                    $<TARGET_FILE:camrl_ddpg_update_dump> ${CMAKE_SOURCE_DIR})
   set_tests_properties(reference_update_crosscheck PROPERTIES SKIP_RETURN_CODE 77 LABELS reference TIMEOUT 300)
 endif()
+
+# A diagnostic, not a test: an exported model (OpenCV DNN) against camrl's inference of the
+# checkpoint it came from, on evaluation frames (docs/DEPLOY.md, "Deploying an exported agent").
+add_executable(camrl_onnx_probe onnx_probe.cc)
+target_link_libraries(camrl_onnx_probe PRIVATE camrl_network_agents camrl_onnx_agent camrl_env camrl_data camrl_nn
+  camrl_checkpoint CLI11::CLI11)
+set_target_properties(camrl_onnx_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
