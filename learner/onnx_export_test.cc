@@ -149,6 +149,8 @@ struct QCase {
   Regularization reg;
 };
 
+void PrintTo(const QCase& c, std::ostream* os) { *os << c.name; }
+
 class QNetworkExport : public ::testing::TestWithParam<QCase> {};
 
 TEST_P(QNetworkExport, OpenCvDnnComputesCamrlsQValuesOnEvalFrames) {
