@@ -38,7 +38,9 @@ void AddLearnedAgents(AgentRegistry* registry) {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "pose-regression"));
                   return learner::LoadPoseRegressionAgent(path, args.kind);
                 });
-  registry->Add("onnx", "exported model (camrl export) from --model, run by OpenCV DNN (dcs, ccs, ccs-cont: --env must be its env)",
+  registry->Add("onnx",
+                "exported model (camrl export) from --model, run by OpenCV DNN (dcs, ccs, ccs-cont: --env "
+                "must be its env)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   if (args.model.empty()) {
                     return InvalidArgumentError("agent onnx needs --model FILE (written by camrl export)");

@@ -207,9 +207,11 @@ StatusOr<std::unique_ptr<OnnxModelBuilder>> BuildQNetworkModel(const nn::QNetwor
     // mean is a Gemm with the constant (1/n) matrix, and the value stream's single unit is
     // written n times over (W_V tiled), which gives V in every column.
     const std::string a = g.Dense("advantage", h, 64, n);
-    const std::string mean_w = b->AddInitializer("advantage_mean/W", {n, n}, std::vector<float>(std::size_t(n) * n, 1.f / n));
+    const std::string mean_w =
+        b->AddInitializer("advantage_mean/W", {n, n}, std::vector<float>(std::size_t(n) * n, 1.f / n));
     const std::string mean_b = b->AddInitializer("advantage_mean/B", {n}, std::vector<float>(n, 0.f));
-    const std::string mean = b->AddNode("Gemm", {a, mean_w, mean_b}, "advantage_mean", {OnnxAttribute::Int("transB", 1)});
+    const std::string mean =
+        b->AddNode("Gemm", {a, mean_w, mean_b}, "advantage_mean", {OnnxAttribute::Int("transB", 1)});
     const std::string centred = b->AddNode("Sub", {a, mean}, "advantage_centred");
     const std::string v = g.Dense("value", h, 64, 1, nullptr, "", /*repeat=*/n);
     b->AddNode("Add", {centred, v}, onnx_model::kQValuesOutput);
