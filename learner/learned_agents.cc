@@ -1,10 +1,12 @@
 // The learned-agent hook of `camrl eval` (common/env/agent.h): "dqn" and "ddpg" read the
-// learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one.
+// learner checkpoint named by --checkpoint; "pose-regression" a `camrl train-pose` one;
+// "onnx" runs the model of `camrl export` named by --model with OpenCV DNN.
 #include "common/env/agent.h"
 
 #include <cstdlib>
 
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/onnx/onnx_agent.h"
 #include "learner/network_agents.h"
 #include "learner/pose_training.h"
 
@@ -12,6 +14,7 @@ namespace camrl::env {
 namespace {
 
 StatusOr<std::string> CheckpointArg(const AgentArgs& args, const char* agent) {
+  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, agent));
   if (args.checkpoint.empty()) {
     return InvalidArgumentError(std::string("agent ") + agent +
                                 " needs --checkpoint FILE (a run's best.ckpt or ckpt-<step>.pb)");
@@ -20,7 +23,11 @@ StatusOr<std::string> CheckpointArg(const AgentArgs& args, const char* agent) {
 }
 
 // A DDQN checkpoint's kind follows from its action count: DCS has 5 actions, CCS 7.
-StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path) {
+StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path, bool exported_model) {
+  if (exported_model) {
+    CAMRL_ASSIGN_OR_RETURN(onnx_model::OnnxModelInfo info, onnx_model::ReadOnnxModelInfo(path));
+    return CheckpointAgent{"onnx", info.kind};
+  }
   CAMRL_ASSIGN_OR_RETURN(nn::LearnerState state, checkpoint::LoadCheckpointFile(path));
   if (state.algorithm == "pose") return CheckpointAgent{"pose-regression", EnvKind::kDcs};
   if (state.algorithm == "ddpg") return CheckpointAgent{"ddpg", EnvKind::kCcsCont};
@@ -60,6 +67,23 @@ void AddLearnedAgents(AgentRegistry* registry) {
                   CAMRL_ASSIGN_OR_RETURN(std::string path, CheckpointArg(args, "pose-regression"));
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "pose-regression"));
                   return learner::LoadPoseRegressionAgent(path, args.kind);
+                });
+  registry->Add("onnx",
+                "exported model (camrl export) from --model, run by OpenCV DNN (dcs, ccs, ccs-cont: --env "
+                "must be its env)",
+                [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
+                  if (args.model.empty()) {
+                    return InvalidArgumentError("agent onnx needs --model FILE (written by camrl export)");
+                  }
+                  if (!args.checkpoint.empty()) {
+                    return InvalidArgumentError("agent onnx reads --model, not --checkpoint (export it with "
+                                                "camrl export, or use --agent dqn|ddpg)");
+                  }
+                  if (!args.network.empty()) {
+                    return InvalidArgumentError("--network picks a network of a learner checkpoint; pass it to "
+                                                "camrl export instead (agent onnx has one network)");
+                  }
+                  return onnx_model::LoadOnnxAgent(args.model, args.kind);
                 });
 }
 

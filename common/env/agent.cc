@@ -90,7 +90,20 @@ StatusOr<CheckpointAgent> AgentRegistry::InspectCheckpoint(const std::string& pa
   if (!inspector_) {
     return FailedPreconditionError("this camrl has no learned agents built in to read " + path);
   }
-  return inspector_(path);
+  return inspector_(path, false);
+}
+
+StatusOr<CheckpointAgent> AgentRegistry::InspectModel(const std::string& path) const {
+  if (!inspector_) {
+    return FailedPreconditionError("this camrl has no learned agents built in to read " + path);
+  }
+  return inspector_(path, true);
+}
+
+Status RefuseModelArg(const AgentArgs& args, const std::string& agent) {
+  if (args.model.empty()) return Status::Ok();
+  return InvalidArgumentError("--model is an exported ONNX model for agent onnx; agent '" + agent +
+                              "' does not use one");
 }
 
 void AddBuiltinAgents(AgentRegistry* registry) {
@@ -98,12 +111,14 @@ void AddBuiltinAgents(AgentRegistry* registry) {
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "stay"));
                   CAMRL_RETURN_IF_ERROR(RefuseCheckpointArg(args, "stay"));
+                  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, "stay"));
                   return MakeStayAgent();
                 });
   registry->Add("oracle", "greedy on the true error (an upper bound; uses the true state)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {
                   CAMRL_RETURN_IF_ERROR(RefuseNetworkArg(args, "oracle"));
                   CAMRL_RETURN_IF_ERROR(RefuseCheckpointArg(args, "oracle"));
+                  CAMRL_RETURN_IF_ERROR(RefuseModelArg(args, "oracle"));
                   return MakeOracleAgent();
                 });
 }

@@ -45,6 +45,7 @@ struct AgentArgs {
   EnvKind kind = EnvKind::kDcs;
   std::string checkpoint;  // --checkpoint PATH (empty when not given)
   std::string network;     // --network ROLE of a learner checkpoint (empty: the one it names)
+  std::string model;       // --model PATH of an exported ONNX model (empty when not given)
   std::uint64_t seed = 0;  // --seed
 };
 // For the factory of an agent that loads no learner checkpoint: InvalidArgument when
@@ -53,6 +54,9 @@ Status RefuseNetworkArg(const AgentArgs& args, const std::string& agent);
 // For the factory of an agent that reads no file: InvalidArgument when args.checkpoint
 // (`--checkpoint`) is set, so a checkpoint is never silently left unused.
 Status RefuseCheckpointArg(const AgentArgs& args, const std::string& agent);
+// For the factory of every agent but "onnx": InvalidArgument when args.model (`--model`) is
+// set, so a model given to the wrong agent is not silently ignored.
+Status RefuseModelArg(const AgentArgs& args, const std::string& agent);
 using AgentFactory = std::function<StatusOr<std::unique_ptr<Agent>>(const AgentArgs&)>;
 
 // What a checkpoint file holds, as far as choosing its agent goes: the registry name of the
@@ -61,7 +65,9 @@ struct CheckpointAgent {
   std::string agent;
   EnvKind kind = EnvKind::kDcs;
 };
-using CheckpointInspector = std::function<StatusOr<CheckpointAgent>(const std::string& path)>;
+// `exported_model`: the file is an exported model (--model) rather than a learner checkpoint.
+using CheckpointInspector =
+    std::function<StatusOr<CheckpointAgent>(const std::string& path, bool exported_model)>;
 
 // The agents a command offers, by name. Not a global: a command builds its own.
 class AgentRegistry {
@@ -79,6 +85,8 @@ class AgentRegistry {
   // The agent and env kind of the checkpoint at `path`, so that a command given only
   // --checkpoint runs what the file holds. Unimplemented when no learned agents are built in.
   StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path) const;
+  // The same for an exported model (--model): the agent that runs it and its env kind.
+  StatusOr<CheckpointAgent> InspectModel(const std::string& path) const;
 
  private:
   struct Entry {

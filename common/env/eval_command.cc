@@ -20,6 +20,7 @@ struct EvalArgs {
   std::string persons_test = "11-15";
   std::string checkpoint;
   std::string network;
+  std::string model;
   std::string reward = "hint";
   std::string face_centre = "box";
   env::EvalOptions options;
@@ -37,13 +38,18 @@ struct EvalArgs {
 // holds (its kind too, unless --env names the same one), else Stay.
 Status ChooseAgent(const env::AgentRegistry& registry, EvalArgs* args, env::EnvKind* kind) {
   if (!args->agent.empty()) return Status::Ok();
-  if (args->checkpoint.empty()) {
+  if (args->checkpoint.empty() && args->model.empty()) {
     args->agent = "stay";
     return Status::Ok();
   }
-  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, registry.InspectCheckpoint(args->checkpoint));
+  if (!args->checkpoint.empty() && !args->model.empty()) {
+    return InvalidArgumentError("give --checkpoint (a learner checkpoint) or --model (an exported one), not both");
+  }
+  const std::string& file = args->model.empty() ? args->checkpoint : args->model;
+  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, args->model.empty() ? registry.InspectCheckpoint(file)
+                                                                        : registry.InspectModel(file));
   if (args->env_given && held.kind != *kind) {
-    return InvalidArgumentError(args->checkpoint + " holds a " + env::EnvKindName(held.kind) +
+    return InvalidArgumentError(file + " holds a " + env::EnvKindName(held.kind) +
                                 " agent; it cannot be evaluated on --env " + args->env);
   }
   args->agent = held.agent;
@@ -89,6 +95,7 @@ Status RunEval(EvalArgs args) {
   agent_args.kind = kind;
   agent_args.checkpoint = args.checkpoint;
   agent_args.network = args.network;
+  agent_args.model = args.model;
   agent_args.seed = args.options.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(args.agent, agent_args));
 
@@ -134,6 +141,8 @@ void AddEvalCommand(CLI::App& app) {
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the learner checkpoint to evaluate: online | target | "
                   "ema (default: the one the checkpoint names, i.e. the one model selection evaluated)");
+  cmd->add_option("--model", args->model,
+                  "an exported model (camrl export), run by OpenCV DNN (picks the agent onnx and its env)");
   cmd->add_option("--split", args->split, "train | test")->capture_default_str();
   cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
       ->required();

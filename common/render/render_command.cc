@@ -25,6 +25,7 @@ struct RenderArgs {
   std::string env = "dcs";
   std::string agent;  // empty: dqn (dcs, ccs) / ddpg (ccs-cont) from --checkpoint
   std::string checkpoint;
+  std::string model;    // --model: an exported agent (camrl export), run by agent onnx
   std::string network;  // --network: a role of the learner checkpoint (empty: the one it names)
   bool env_given = false;
   int episodes = 3;
@@ -42,13 +43,15 @@ struct RenderArgs {
 // replaces *kind unless --env named another (then the command refuses).
 StatusOr<std::string> AgentName(const RenderArgs& a, const env::AgentRegistry& registry, env::EnvKind* kind) {
   if (!a.agent.empty()) return a.agent;
-  if (a.checkpoint.empty()) {
-    return InvalidArgumentError("give --checkpoint FILE (a trained agent) or --agent stay|oracle");
+  if (a.checkpoint.empty() && a.model.empty()) {
+    return InvalidArgumentError("give --checkpoint FILE or --model FILE.onnx (a trained agent) or --agent stay|oracle");
   }
-  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, registry.InspectCheckpoint(a.checkpoint));
+  const std::string& file = a.model.empty() ? a.checkpoint : a.model;
+  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, a.model.empty() ? registry.InspectCheckpoint(a.checkpoint)
+                                                                    : registry.InspectModel(a.model));
   if (a.env_given && held.kind != *kind) {
-    return InvalidArgumentError(a.checkpoint + " holds a " + env::EnvKindName(held.kind) +
-                                " agent; it cannot act on --env " + a.env);
+    return InvalidArgumentError(file + " holds a " + env::EnvKindName(held.kind) + " agent; it cannot act on --env " +
+                                a.env);
   }
   *kind = held.kind;
   return held.agent;
@@ -100,6 +103,7 @@ Status RunRender(RenderArgs a) {
   agent_args.kind = kind;
   agent_args.checkpoint = a.checkpoint;
   agent_args.network = a.network;
+  agent_args.model = a.model;
   agent_args.seed = a.seed;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<env::Agent> agent, registry.Create(agent_name, agent_args));
 
@@ -175,6 +179,7 @@ void AddRenderCommand(CLI::App& app) {
               registry.Help());
   cmd->add_option("--env", args->env, "dcs | ccs | ccs-cont (default: the checkpoint's, else dcs)");
   cmd->add_option("--checkpoint", args->checkpoint, "trained agent: a run's best.ckpt or ckpt-<step>.pb");
+  cmd->add_option("--model", args->model, "trained agent exported by camrl export (agent onnx, OpenCV DNN)");
   cmd->add_option("--network", args->network,
                   "dqn/ddpg: which network of the checkpoint: online | target | ema (default: the "
                   "one it names, i.e. the one model selection evaluated)");
