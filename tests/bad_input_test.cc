@@ -220,6 +220,17 @@ TEST_F(BadCheckpointTest, EvalWithOnlyACheckpointEvaluatesTheAgentItHolds) {
   EXPECT_NE(out.find("env dcs  agent dqn"), std::string::npos) << out;
 }
 
+TEST_F(BadCheckpointTest, AnExportedModelKnowsItsEnvAndOnlyOnnxTakesIt) {
+  const std::string model = dir_ + "/ccs.onnx";
+  ASSERT_EQ(RunCamrl({"export", "--checkpoint", SaveDdqn(7, "ccs.ckpt"), "--out", model}).exit_code, 0);
+  ExpectOneClearLine(RunCamrl({"eval", "--model", model, "--env", "dcs", "--data", TinyData(), "--persons-train",
+                               "1-3", "--episodes", "5"}),
+                     {model, "holds a ccs agent"});
+  ExpectOneClearLine(RunCamrl({"eval", "--agent", "stay", "--model", model, "--data", TinyData(), "--persons-train",
+                               "1-3", "--episodes", "5"}),
+                     {"--model", "'stay'"});
+}
+
 TEST_F(BadCheckpointTest, ACheckpointIsNeverSilentlyLeftUnused) {
   const std::string dcs = SaveDdqn(5, "dcs.ckpt");
   const std::string ccs = SaveDdqn(7, "ccs.ckpt");
