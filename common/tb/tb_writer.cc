@@ -133,4 +133,12 @@ Status TbWriter::Write(std::int64_t step, const std::vector<Scalar>& scalars) {
   return WriteRecord(e.SerializeAsString());
 }
 
+Status TbWriter::WriteSessionStart(std::int64_t step) {
+  Event e;
+  e.set_wall_time(WallTime());
+  e.set_step(step);
+  e.mutable_session_log()->set_status(SessionLog::START);
+  return WriteRecord(e.SerializeAsString());
+}
+
 }  // namespace camrl::tb

@@ -40,8 +40,14 @@ class TbWriter {
   TbWriter& operator=(TbWriter&& other) noexcept;
   ~TbWriter();
 
-  // Appends one Event with all `scalars` at `step` (wall time = now) and flushes.
+  // Appends one Event with all `scalars` at `step` (wall time = now) and flushes. Every
+  // value is written, 0.0 included (a value-less entry is not a scalar to TensorBoard).
   Status Write(std::int64_t step, const std::vector<Scalar>& scalars);
+  // Appends a SessionLog START at `step`: TensorBoard then drops what it has read of this
+  // directory's tags at `step` and after. For a writer that goes on from `step` after a
+  // restart, so that the steps the earlier life wrote after its last checkpoint do not get
+  // a second value; write it before the first values of the new life.
+  Status WriteSessionStart(std::int64_t step);
   const std::string& path() const { return path_; }
 
  private:
