@@ -32,7 +32,7 @@ target_link_libraries(camrl_learner_cli PUBLIC camrl_cli_base camrl_cli_experime
 camrl_add_test(learner_test
   SOURCES network_agents_test.cc learner_core_test.cc run_dir_test.cc eval_report_test.cc
           learner_service_test.cc
-  LIBS camrl_learner camrl_env camrl_config nlohmann_json::nlohmann_json
+  LIBS camrl_learner camrl_env camrl_config camrl_tb_event_check nlohmann_json::nlohmann_json
   LABELS learner)
 
 camrl_add_test(pose_test

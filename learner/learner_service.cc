@@ -168,7 +168,7 @@ Status LearnerService::SaveCheckpoint() {
   return Status::Ok();
 }
 
-Status LearnerService::EvaluateAndSelect(MetricsCsv* metrics) {
+Status LearnerService::EvaluateAndSelect(MetricsCsv::Row* row) {
   const double t0 = Seconds();
   StatusOr<env::EvalResult> r = core_->Evaluate(splits_.train, eval_options_);
   if (!r.ok()) return r.status().WithContext("evaluation");
@@ -194,20 +194,29 @@ Status LearnerService::EvaluateAndSelect(MetricsCsv* metrics) {
                  dcs ? "deg" : "px", r->mean_final_error, best ? "  (best so far: best.ckpt)" : "");
     std::fflush(options_.out);
   }
+  if (row == nullptr) return Status::Ok();
+  row->has_eval = true;
+  row->eval_score = score;
+  row->eval_a = a;
+  row->eval_b = b;
+  row->eval_mean_final_error = r->mean_final_error;
+  row->eval_mean_episode_reward = r->mean_episode_reward;
+  return Status::Ok();
+}
+
+MetricsCsv::Row LearnerService::TakeTrainRow() {
   MetricsCsv::Row row;
-  row.update = step;
-  row.env_steps = env_steps_;
-  row.loss = last_loss_;
-  row.mean_q = last_mean_q_;
-  row.updates_per_s = updates_per_s_;
-  row.has_eval = true;
-  row.eval_score = score;
-  row.eval_a = a;
-  row.eval_b = b;
-  row.eval_mean_final_error = r->mean_final_error;
-  row.eval_mean_episode_reward = r->mean_episode_reward;
-  row.wall_s = Seconds();
-  return metrics->Append(row);
+  row.update = core_->step();
+  row.has_train = acc_n_ > 0;
+  if (row.has_train) {
+    row.env_steps = env_steps_;
+    row.loss = acc_loss_ / acc_n_;
+    row.mean_q = acc_q_ / acc_n_;
+    row.updates_per_s = updates_per_s_;
+  }
+  acc_loss_ = acc_q_ = 0;
+  acc_n_ = 0;
+  return row;
 }
 
 StatValues LearnerService::Stats(const BatchSource& source) const {
@@ -270,6 +279,7 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
   if (!life_warning.empty()) std::fprintf(options_.err, "camrl learner: warning: %s\n", life_warning.c_str());
   weights_version_ = std::max(weights_version_, (life - 1) << transport::kWeightsLifeShift);
   CAMRL_ASSIGN_OR_RETURN(MetricsCsv metrics, MetricsCsv::Open(Join(options_.run_dir, "metrics.csv")));
+  metrics.StartLife(core_->step() + 1);
   CAMRL_RETURN_IF_ERROR(Publish(link));
 
   const std::int64_t total = static_cast<std::int64_t>(config_.learner().total_updates());
@@ -341,19 +351,17 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
     ++acc_n_;
     const std::int64_t step = core_->step();
     if (step % publish_every == 0) CAMRL_RETURN_IF_ERROR(Publish(link));
-    if (step % metrics_every == 0) {
-      MetricsCsv::Row row;
-      row.update = step;
-      row.env_steps = env_steps_;
-      row.loss = acc_loss_ / acc_n_;
-      row.mean_q = acc_q_ / acc_n_;
-      row.updates_per_s = updates_per_s_;
+    // One metrics row per step at most, so that every TensorBoard tag has one value per
+    // step: an evaluation due at the end of an interval goes into that interval's row.
+    // The last update is always evaluated (the final table is drawn from best.ckpt), and
+    // here rather than after the loop so that it too shares the last row.
+    const bool eval_due = (eval_every > 0 && step % eval_every == 0) || step == total;
+    if (step % metrics_every == 0 || eval_due) {
+      MetricsCsv::Row row = TakeTrainRow();
+      if (eval_due) CAMRL_RETURN_IF_ERROR(EvaluateAndSelect(&row));
       row.wall_s = Seconds();
       CAMRL_RETURN_IF_ERROR(metrics.Append(row));
-      acc_loss_ = acc_q_ = 0;
-      acc_n_ = 0;
     }
-    if (eval_every > 0 && step % eval_every == 0) CAMRL_RETURN_IF_ERROR(EvaluateAndSelect(&metrics));
     if (ckpt_every > 0 && step % ckpt_every == 0) CAMRL_RETURN_IF_ERROR(SaveCheckpoint());
   }
 
@@ -371,8 +379,16 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
     }
     return RunOutcome::kStopped;
   }
-  if (last_eval_update_ != core_->step() || best_update_ < 0) {
-    CAMRL_RETURN_IF_ERROR(EvaluateAndSelect(&metrics));
+  // Reached only without an update in this life (resumed at total_updates), or when no
+  // evaluation so far gave a usable score. A step whose evaluation is already in
+  // metrics.csv gets no second row.
+  if (last_eval_update_ != core_->step()) {
+    MetricsCsv::Row row = TakeTrainRow();
+    CAMRL_RETURN_IF_ERROR(EvaluateAndSelect(&row));
+    row.wall_s = Seconds();
+    CAMRL_RETURN_IF_ERROR(metrics.Append(row));
+  } else if (best_update_ < 0) {
+    CAMRL_RETURN_IF_ERROR(EvaluateAndSelect(nullptr));
   }
   if (core_->step() != last_checkpoint_step_) CAMRL_RETURN_IF_ERROR(SaveCheckpoint());
   link->PublishStats(Stats(*source));

@@ -69,7 +69,7 @@ struct ServiceOptions {
   bool quiet = false;                   // no progress lines and no final table on `out`
   std::FILE* out = stdout;              // progress and the final table
   std::FILE* err = stderr;              // warnings
-  int metrics_every = 100;              // updates per metrics.csv row (plus one per eval)
+  int metrics_every = 100;              // updates per metrics.csv row (plus evaluations between)
   double progress_every_s = 5.0;        // progress line period
   double stats_every_s = 1.0;           // stats publication period
   double waiting_every_s = 5.0;         // "waiting for samples" message period, at most
@@ -106,7 +106,12 @@ class LearnerService {
   Status Resume();
   nn::LearnerState SnapshotWithExtra() const;
   Status Publish(ServiceLink* link);
-  Status EvaluateAndSelect(MetricsCsv* metrics);
+  // Evaluates on the train split, saves best.ckpt on a new best and, when `row` is not
+  // null, fills its eval columns.
+  Status EvaluateAndSelect(MetricsCsv::Row* row);
+  // A metrics row at the current step with the means of the updates since the previous
+  // row (no train columns when there were none), which it then forgets.
+  MetricsCsv::Row TakeTrainRow();
   Status SaveCheckpoint();
   Status FinalReport();
   StatValues Stats(const BatchSource& source) const;

@@ -2,12 +2,15 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 
 #include <nlohmann/json.hpp>
 
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/tb/event_file_check.h"
 #include "learner/test_support.h"
 
 namespace camrl::learner {
@@ -91,6 +94,28 @@ class LearnerServiceTest : public ::testing::Test {
     return life;
   }
 
+  // Every value of metrics.csv against the run directory's TensorBoard events (read down
+  // to the wire): the same values, zeros included, and one per tag and step.
+  void ExpectEventsMatchMetricsCsv() {
+    auto want = tb::ExpectedFromMetricsCsv((fs::path(dir_) / "metrics.csv").string());
+    ASSERT_TRUE(want.ok()) << want.status().ToString();
+    auto got = tb::ReadEventScalars(dir_);
+    ASSERT_TRUE(got.ok()) << got.status().ToString();
+    EXPECT_EQ(got->size(), want->size());
+    const std::vector<std::string> problems = tb::CompareScalars(*want, *got);
+    EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems);
+  }
+
+  // The update column of metrics.csv.
+  std::vector<std::int64_t> MetricsUpdates() {
+    std::ifstream in(fs::path(dir_) / "metrics.csv");
+    std::vector<std::int64_t> updates;
+    std::string line;
+    std::getline(in, line);  // header
+    while (std::getline(in, line)) updates.push_back(std::stoll(line.substr(0, line.find(','))));
+    return updates;
+  }
+
   int CountLines(const std::string& name) {
     std::ifstream in(fs::path(dir_) / name);
     int n = 0;
@@ -130,8 +155,11 @@ TEST_F(LearnerServiceTest, TrainsToTotalUpdatesAndWritesTheRunDirectory) {
     EXPECT_TRUE(fs::exists(fs::path(dir_) / f)) << f;
   }
   EXPECT_FALSE(fs::exists(fs::path(dir_) / "ckpt-25.pb"));  // only the newest 2 kept
-  // Header + 6 interval rows + 3 evaluation rows (20, 40, 60).
-  EXPECT_EQ(CountLines("metrics.csv"), 1 + 6 + 3);
+  // Header + 6 interval rows; the evaluations at 20, 40 and 60 are in their interval's row
+  // (with the interval's mean loss and Q), not rows of their own.
+  EXPECT_EQ(CountLines("metrics.csv"), 1 + 6);
+  EXPECT_EQ(MetricsUpdates(), (std::vector<std::int64_t>{10, 20, 30, 40, 50, 60}));
+  ExpectEventsMatchMetricsCsv();
 
   std::ifstream in(fs::path(dir_) / "eval.json");
   auto j = nlohmann::json::parse(in);
@@ -149,6 +177,31 @@ TEST_F(LearnerServiceTest, TrainsToTotalUpdatesAndWritesTheRunDirectory) {
   ASSERT_TRUE(best.ok());
   EXPECT_EQ(best->learner_step, service->best_update());
   EXPECT_EQ(best->extra.at("best_update"), std::to_string(service->best_update()));
+}
+
+// Evaluations between intervals (25, 50) and at a last update that ends none (55) get a row
+// of their own, with the means since the previous row: still one row, and one value per
+// TensorBoard tag, per update.
+TEST_F(LearnerServiceTest, EvaluationsOffTheMetricsIntervalGetOneRowEach) {
+  auto service = MakeService(
+      "name: \"svc\" env { kind: \"dcs\" } "
+      "learner { batch: 8 total_updates: 55 eval_every: 25 eval_episodes: 10 checkpoint_every: 100 }");
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  EXPECT_EQ(MetricsUpdates(), (std::vector<std::int64_t>{10, 20, 25, 30, 40, 50, 55}));
+  ExpectEventsMatchMetricsCsv();
+  auto want = tb::ExpectedFromMetricsCsv((fs::path(dir_) / "metrics.csv").string());
+  ASSERT_TRUE(want.ok());
+  int evals = 0, zeros = 0;
+  for (const tb::ExpectedScalar& w : *want) {
+    evals += w.tag == "eval/score";
+    zeros += std::strtod(w.text.c_str(), nullptr) == 0.0;
+  }
+  EXPECT_EQ(evals, 3);
+  EXPECT_GE(zeros, 1);  // updates_per_s before the first second has passed, at least
 }
 
 TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
@@ -176,6 +229,40 @@ TEST_F(LearnerServiceTest, InterruptSavesACheckpointAndARestartResumesFromIt) {
   ASSERT_FALSE(life.versions.empty());
   EXPECT_GT(life.versions.front(), 34u);
   EXPECT_TRUE(fs::exists(fs::path(dir_) / "eval.json"));
+  // The second life goes on from 33: no update gets a second row.
+  EXPECT_EQ(MetricsUpdates(), (std::vector<std::int64_t>{10, 20, 30, 40, 50, 60}));
+  ExpectEventsMatchMetricsCsv();
+}
+
+// A learner that dies after its last checkpoint (here: at 25, having written rows up to 30)
+// writes the steps after that checkpoint again. metrics.csv keeps both lives' rows; the
+// new life's SessionLog START at 26 makes TensorBoard drop the first life's values from 26
+// on, so each tag still has one value per step.
+TEST_F(LearnerServiceTest, ARestartedLearnerTellsTensorBoardToDropTheOrphanedSteps) {
+  RunFirstLifeInterruptedAfter(33);
+  ASSERT_TRUE(fs::remove(fs::path(dir_) / "ckpt-33.pb"));  // as if it died before saving it
+  ASSERT_TRUE(fs::exists(fs::path(dir_) / "ckpt-25.pb"));
+  const Life life = RunNextLife();
+  ASSERT_TRUE(life.ok);
+  EXPECT_EQ(life.served, 60 - 25);
+  EXPECT_EQ(MetricsUpdates(), (std::vector<std::int64_t>{10, 20, 30, 30, 40, 50, 60}));
+  ExpectEventsMatchMetricsCsv();
+  // On the wire: a START per life, the second at 26.
+  std::vector<std::int64_t> starts;
+  for (const auto& f : fs::directory_iterator(dir_)) {
+    if (f.path().filename().string().rfind("events.out.tfevents.", 0) != 0) continue;
+    std::ifstream in(f.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    auto records = tb::ParseRecords(bytes);
+    ASSERT_TRUE(records.ok()) << records.status().ToString();
+    for (const std::string& r : *records) {
+      auto e = tb::DecodeEventWire(r);
+      ASSERT_TRUE(e.ok()) << e.status().ToString();
+      if (e->session_start) starts.push_back(e->step);
+    }
+  }
+  std::sort(starts.begin(), starts.end());
+  EXPECT_EQ(starts, (std::vector<std::int64_t>{1, 26}));
 }
 
 // A checkpoint whose bookkeeping numbers are NaN, huge or negative (a hostile or corrupt

@@ -162,10 +162,13 @@ const char* MetricsCsv::Header() {
 
 std::string MetricsCsv::Format(const Row& r) {
   char buf[512];
-  int n = std::snprintf(buf, sizeof buf, "%lld,%llu,%.6g,%.6g,%.2f,",
-                        static_cast<long long>(r.update),
-                        static_cast<unsigned long long>(r.env_steps), r.loss, r.mean_q,
-                        r.updates_per_s);
+  int n = std::snprintf(buf, sizeof buf, "%lld,", static_cast<long long>(r.update));
+  if (r.has_train) {
+    n += std::snprintf(buf + n, sizeof buf - n, "%llu,%.6g,%.6g,%.2f,",
+                       static_cast<unsigned long long>(r.env_steps), r.loss, r.mean_q, r.updates_per_s);
+  } else {
+    n += std::snprintf(buf + n, sizeof buf - n, ",,,,");
+  }
   if (r.has_eval) {
     n += std::snprintf(buf + n, sizeof buf - n, "%.4f,%.4f,%.4f,%.6f,", r.eval_score, r.eval_a,
                        r.eval_b, r.eval_mean_final_error);
@@ -188,12 +191,24 @@ Status MetricsCsv::Append(const Row& row) {
   return Status::Ok();
 }
 
+void MetricsCsv::StartLife(std::int64_t step) {
+  if (tb_ == nullptr) return;
+  Status st = tb_->WriteSessionStart(step);
+  if (!st.ok()) {
+    std::fprintf(stderr, "camrl learner: warning: TensorBoard events disabled: %s\n", st.message().c_str());
+    tb_.reset();
+  }
+}
+
 void MetricsCsv::WriteTensorBoard(const Row& r) {
   if (tb_ == nullptr) return;
-  std::vector<tb::Scalar> s = {{"train/loss", r.loss},
-                               {"train/mean_q", r.mean_q},
-                               {"train/updates_per_s", r.updates_per_s},
-                               {"train/env_steps", static_cast<double>(r.env_steps)}};
+  std::vector<tb::Scalar> s;
+  if (r.has_train) {
+    s = {{"train/loss", r.loss},
+         {"train/mean_q", r.mean_q},
+         {"train/updates_per_s", r.updates_per_s},
+         {"train/env_steps", static_cast<double>(r.env_steps)}};
+  }
   if (r.has_eval) {
     s.push_back({"eval/score", r.eval_score});
     s.push_back({"eval/a", r.eval_a});
@@ -201,6 +216,7 @@ void MetricsCsv::WriteTensorBoard(const Row& r) {
     s.push_back({"eval/mean_final_error", r.eval_mean_final_error});
     s.push_back({"eval/mean_episode_reward", r.eval_mean_episode_reward});
   }
+  if (s.empty()) return;
   Status st = tb_->Write(r.update, s);
   if (!st.ok()) {
     std::fprintf(stderr, "camrl learner: warning: TensorBoard events disabled: %s\n",

@@ -1,6 +1,6 @@
 // The learner's run directory:
 //   config.pbtxt      the effective config (config::ToText)
-//   metrics.csv       one row per metrics interval and per evaluation (MetricsCsv)
+//   metrics.csv       one row per metrics interval and evaluation, one per update at most (MetricsCsv)
 //   events.out.tfevents.*  the same scalars for TensorBoard (common/tb, best effort)
 //   ckpt-<step>.pb    periodic checkpoints, the newest `keep` kept (SaveStepCheckpoint)
 //   best.ckpt         the checkpoint of the best train-split evaluation so far
@@ -67,11 +67,15 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
 //   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s,
 //   eval_mean_episode_reward (the greedy agent's episode reward on the train split: Figs. 3-4)
 // where eval_a/eval_b are tilt/pan error (degrees) on DCS and position/zoom error (pixels)
-// on CCS; the eval columns are empty on rows without an evaluation.
-// Every row also goes to a TensorBoard event file in the same directory (tags train/loss,
-// train/mean_q, train/updates_per_s, train/env_steps, and eval/score, eval/a, eval/b,
-// eval/mean_final_error on evaluation rows). That file is best effort: a failure to open or
-// write it prints one warning to stderr and disables it; the CSV is what must not fail.
+// on CCS; the eval columns are empty on rows without an evaluation, and the train columns
+// (env_steps, loss, mean_q, updates_per_s) on rows without one (Row::has_train).
+// Every row also goes to a TensorBoard event file in the same directory, at the row's update
+// as the step (tags train/loss, train/mean_q, train/updates_per_s, train/env_steps, and on
+// evaluation rows eval/score, eval/a, eval/b, eval/mean_final_error,
+// eval/mean_episode_reward); every value is written, zeros included. So that each tag has
+// one value per step, callers write one row per update (LearnerService puts an evaluation
+// into the row of its update) and mark each start of a learner (StartLife). The event file is best effort: a failure to open or write it
+// prints one warning to stderr and disables it; the CSV is what must not fail.
 class MetricsCsv {
  public:
   // Appends to `path` (a resumed run keeps its rows), writing the header into a new file.
@@ -84,6 +88,7 @@ class MetricsCsv {
 
   struct Row {
     std::int64_t update = 0;
+    bool has_train = true;  // false: no update since the previous row, no train columns
     std::uint64_t env_steps = 0;
     double loss = 0, mean_q = 0, updates_per_s = 0;
     bool has_eval = false;
@@ -95,6 +100,13 @@ class MetricsCsv {
   static std::string Format(const Row& row);
   // Appends and flushes one row.
   Status Append(const Row& row);
+  // Marks the start of a learner's life in this directory that goes on after update
+  // `step - 1` (its checkpoint's, or 0); call once, before the life's first Append.
+  // TensorBoard takes the first life's mark as the start of the run and each later one as a
+  // restart: it forgets what it has of the earlier lives from `step` on, which the new life
+  // writes again, so that no tag gets two values at one step. metrics.csv keeps every row;
+  // there an update that goes back marks a restart.
+  void StartLife(std::int64_t step);
 
  private:
   MetricsCsv(std::FILE* file, std::string path) : file_(file), path_(std::move(path)) {}

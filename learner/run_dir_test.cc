@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "common/nn/checkpoint/checkpoint.h"
+#include "common/tb/event_file_check.h"
 #include "learner/learner_core.h"
 #include "learner/test_support.h"
 
@@ -164,11 +165,15 @@ TEST_F(RunDirTest, MetricsCsvAlsoWritesEveryRowAsTensorBoardEvents) {
     ASSERT_TRUE(m.ok());
     MetricsCsv::Row row;
     row.update = 100;
-    row.loss = 0.5;
+    row.loss = 0.5;  // mean_q, updates_per_s and env_steps are 0: written all the same
     ASSERT_TRUE(m->Append(row).ok());
     row.update = 200;
     row.has_eval = true;
-    row.eval_a = 5;
+    row.eval_a = 5;  // eval_score, eval_b, ... 0
+    ASSERT_TRUE(m->Append(row).ok());
+    row.update = 250;  // an evaluation with no update since the previous row
+    row.has_train = false;
+    row.eval_a = 0;
     ASSERT_TRUE(m->Append(row).ok());
   }
   std::vector<std::string> events;
@@ -180,10 +185,29 @@ TEST_F(RunDirTest, MetricsCsvAlsoWritesEveryRowAsTensorBoardEvents) {
   const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   auto records = tb::ParseRecords(bytes);
   ASSERT_TRUE(records.ok()) << records.status().ToString();
-  ASSERT_EQ(records->size(), 3u);  // file_version + one per row
+  ASSERT_EQ(records->size(), 4u);  // file_version + one per row
   EXPECT_NE((*records)[1].find("train/loss"), std::string::npos);
   EXPECT_EQ((*records)[1].find("eval/a"), std::string::npos);
   EXPECT_NE((*records)[2].find("eval/a"), std::string::npos);
+  EXPECT_EQ((*records)[3].find("train/"), std::string::npos);
+  for (std::size_t i = 1; i < records->size(); ++i) {
+    auto wire = tb::DecodeEventWire((*records)[i]);
+    ASSERT_TRUE(wire.ok()) << wire.status().ToString();
+    for (const tb::WireValue& v : wire->values) EXPECT_TRUE(v.has_simple_value) << i << " " << v.tag;
+  }
+
+  // Every cell of the CSV is a value of the events, zeros included (4 + 9 + 5 of them).
+  auto want = tb::ExpectedFromMetricsCsv((fs::path(dir_) / "metrics.csv").string());
+  ASSERT_TRUE(want.ok()) << want.status().ToString();
+  EXPECT_EQ(want->size(), 4u + 9u + 5u);
+  auto got = tb::ReadEventScalars(dir_);
+  ASSERT_TRUE(got.ok()) << got.status().ToString();
+  const std::vector<std::string> problems = tb::CompareScalars(*want, *got);
+  EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems);
+  std::ifstream csv((fs::path(dir_) / "metrics.csv").string());
+  std::string line;
+  for (int i = 0; i < 4; ++i) std::getline(csv, line);
+  EXPECT_EQ(line.rfind("250,,,,,", 0), 0u) << line;  // no train columns
 }
 
 }  // namespace

@@ -74,9 +74,10 @@ TEST(Lockstep, TheSameConfigTrainsTheSameNetworkTwice) {
   const std::string dir = MakeTempDir("lockstep");
   const std::string first = RunOnce(dir, "first", 214);
   const std::string second = RunOnce(dir, "second", 214);
-  // 300 updates in rows of 100 plus two evaluations: the losses, mean Qs and evaluation
-  // errors of both runs, to every printed digit.
-  ASSERT_GE(std::count(first.begin(), first.end(), '\n'), 6) << first;
+  // 300 updates in rows of 100, plus the evaluation at 150 (the one at 300 shares its
+  // interval's row): the losses, mean Qs and evaluation errors of both runs, to every
+  // printed digit.
+  ASSERT_GE(std::count(first.begin(), first.end(), '\n'), 5) << first;
   EXPECT_EQ(first, second);
   // Update k sampled a replay of exactly min_size_to_sample + k - 1 = 99 + k transitions.
   EXPECT_NE(first.find("\n300,399,"), std::string::npos) << first;

@@ -1,7 +1,6 @@
 #include "common/tb/plot.h"
 
 #include <algorithm>
-#include <array>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -201,7 +200,6 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
     if (col(need) < 0) return InvalidArgumentError(source + ":1: header has no column '" + need + "'");
   }
   MetricsSeries s;
-  std::vector<std::array<double, 3>> eval_rows;  // update, loss, mean_q
   int n = 1;
   while (std::getline(in, line)) {
     ++n;
@@ -218,10 +216,22 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
       }
       return Status::Ok();
     };
-    double u, loss, q;
+    double u;
     CAMRL_RETURN_IF_ERROR(num(c_update, &u));
-    CAMRL_RETURN_IF_ERROR(num(c_loss, &loss));
-    CAMRL_RETURN_IF_ERROR(num(c_q, &q));
+    // A row without train columns (an evaluation with no update since the previous row)
+    // adds no training point, nor does a second row at the same update: files written
+    // before evaluations shared their interval's row repeat the update in an evaluation
+    // row that carries a single batch's loss, and the first row's interval mean is the one
+    // the curve is made of.
+    const bool repeat = !s.update.empty() && s.update.back() == u;
+    if ((!f[c_loss].empty() || !f[c_q].empty()) && !repeat) {
+      double loss, q;
+      CAMRL_RETURN_IF_ERROR(num(c_loss, &loss));
+      CAMRL_RETURN_IF_ERROR(num(c_q, &q));
+      s.update.push_back(u);
+      s.loss.push_back(loss);
+      s.mean_q.push_back(q);
+    }
     if (!f[c_a].empty() || !f[c_b].empty()) {
       double a, b;
       CAMRL_RETURN_IF_ERROR(num(c_a, &a));
@@ -234,18 +244,6 @@ StatusOr<MetricsSeries> ParseMetricsCsv(const std::string& text, const std::stri
       if (c_er >= 0 && !f[c_er].empty()) CAMRL_RETURN_IF_ERROR(num(c_er, &er));
       s.eval_final_error.push_back(fe);
       s.eval_episode_reward.push_back(er);
-      eval_rows.push_back({u, loss, q});
-    } else {
-      s.update.push_back(u);
-      s.loss.push_back(loss);
-      s.mean_q.push_back(q);
-    }
-  }
-  if (s.update.empty()) {  // only evaluation rows: their loss/Q are all there is
-    for (const auto& r : eval_rows) {
-      s.update.push_back(r[0]);
-      s.loss.push_back(r[1]);
-      s.mean_q.push_back(r[2]);
     }
   }
   if (s.update.empty()) return InvalidArgumentError(source + ": no data rows after the header");

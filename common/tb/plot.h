@@ -16,9 +16,10 @@
 namespace camrl::tb {
 
 struct MetricsSeries {
-  // One entry per training row (eval columns empty). Evaluation rows repeat the loss of a
-  // single batch rather than the interval mean, so they are left out, unless the file has
-  // no training rows at all.
+  // One entry per row with train columns (the means over the updates since the previous
+  // row), evaluation rows included. A second row at the same update is left out: in files
+  // written before an evaluation shared its interval's row, the evaluation row repeated the
+  // update with the loss of a single batch rather than the interval mean.
   std::vector<double> update, loss, mean_q;
   // One entry per evaluation row (eval_a not empty). The mean final error (the paper's e)
   // and the greedy episode reward are optional columns: NaN where the file lacks them.

@@ -28,10 +28,15 @@ std::string Csv() {
 TEST(ParseMetricsCsvTest, SplitsTrainingAndEvaluationRows) {
   auto s = ParseMetricsCsv(Csv(), "m.csv");
   ASSERT_TRUE(s.ok()) << s.status().ToString();
-  ASSERT_EQ(s->update.size(), 3u);  // evaluation rows are not training points
+  // The evaluation row at 400 has its interval's means; the one at 200 repeats an update
+  // already plotted (an older file's separate evaluation row), so only its eval counts.
+  ASSERT_EQ(s->update.size(), 4u);
   EXPECT_DOUBLE_EQ(s->loss[0], 2.39576);
+  EXPECT_DOUBLE_EQ(s->loss[1], 0.542766);
   EXPECT_DOUBLE_EQ(s->update[2], 300);
   EXPECT_DOUBLE_EQ(s->mean_q[2], 1.52929);
+  EXPECT_DOUBLE_EQ(s->update[3], 400);
+  EXPECT_DOUBLE_EQ(s->loss[3], 0.0213301);
   ASSERT_EQ(s->eval_update.size(), 2u);
   EXPECT_DOUBLE_EQ(s->eval_update[1], 400);
   EXPECT_DOUBLE_EQ(s->eval_a[0], 8.28);
@@ -44,6 +49,15 @@ TEST(ParseMetricsCsvTest, UsesEvaluationRowsForLossWhenThereAreNoOthers) {
   ASSERT_EQ(s->update.size(), 1u);
   EXPECT_DOUBLE_EQ(s->loss[0], 0.25);
   EXPECT_EQ(s->eval_a.size(), 1u);
+}
+
+TEST(ParseMetricsCsvTest, AnEvaluationRowWithoutTrainColumnsAddsOnlyAnEvaluation) {
+  auto s = ParseMetricsCsv(std::string(kHeader) + "100,1,0.5,1,0,,,,,1\n150,,,,,9,3,4,0.1,2\n", "m.csv");
+  ASSERT_TRUE(s.ok()) << s.status().ToString();
+  ASSERT_EQ(s->update.size(), 1u);
+  EXPECT_DOUBLE_EQ(s->loss[0], 0.5);
+  ASSERT_EQ(s->eval_a.size(), 1u);
+  EXPECT_DOUBLE_EQ(s->eval_a[0], 3);
 }
 
 TEST(ParseMetricsCsvTest, NamesTheLineAndColumnOfABadNumber) {
