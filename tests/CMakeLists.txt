@@ -41,7 +41,7 @@ endif()
 camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
                LIBS camrl_run_cli LABELS run)
 camrl_add_test(run_services_log_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_services_log_test.cc
-               LIBS camrl_services_log camrl_tb camrl_proto_tb_event LABELS run)
+               LIBS camrl_services_log camrl_tb camrl_tb_event_check camrl_proto_tb_event LABELS run)
 
 # Issue 7: across hosts (network namespaces; need root, skip otherwise), DDS Security and
 # the container files. DDS domain ids 220-229.

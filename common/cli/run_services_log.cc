@@ -1,5 +1,6 @@
 #include "common/cli/run_services_log.h"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
@@ -91,7 +92,9 @@ std::size_t ServicesLog::Record(const std::vector<transport::RoleStats>& latest,
     }
     if (failed) NoteError(csv_path_ + ": write failed: " + std::strerror(errno));
     if (tb_ && !scalars.empty()) {
-      Status s = tb_->Write(step_, scalars);
+      auto [last, first] = last_step_.try_emplace(name, step_);
+      if (!first) last->second = std::max(step_, last->second + 1);
+      Status s = tb_->Write(last->second, scalars);
       if (!s.ok()) NoteError(s.ToString());
     }
   }

@@ -4,8 +4,14 @@
 //                            recorded (one row per value; a service that published nothing
 //                            new since the previous record adds no rows)
 //   <run_dir>/services/      TensorBoard scalars "replay/chunks_staged", "actor-1/steps_per_s",
-//                            "learner/updates_per_s", ..., at the learner's update count as the
-//                            step, so they line up with the learner's own curves
+//                            "learner/updates_per_s", ..., every value of services.csv (zeros
+//                            included) at the learner's update count as the step, so they
+//                            line up with the learner's own curves. A service recorded again
+//                            before the learner has moved on (while it waits for samples,
+//                            evaluates or after it finished) gets the step after its previous
+//                            one instead, so that no tag has two values at one step and the
+//                            steps never go back (not even when a restarted learner resumes
+//                            from an older checkpoint: this history really happened)
 // Writing is best effort: a failed write is counted and reported once, never fatal (the
 // run's training must not stop because its monitoring could not write).
 #ifndef CAMRL_COMMON_CLI_RUN_SERVICES_LOG_H_
@@ -60,6 +66,7 @@ class ServicesLog {
   std::unique_ptr<tb::TbWriter> tb_;  // null when its directory could not be created
   std::map<std::pair<std::string, std::uint32_t>, std::uint64_t> recorded_;  // -> time_ns
   std::int64_t step_ = 0;             // the learner's newest update count
+  std::map<std::string, std::int64_t> last_step_;  // service name -> step of its last event
   double wall_offset_s_ = 0;          // the file's last wall_s when it was opened
   std::uint64_t rows_ = 0;
   std::uint64_t write_errors_ = 0;

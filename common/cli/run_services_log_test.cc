@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "common/tb/event_file_check.h"
 #include "common/tb/tb_writer.h"
 #include "idl/tb_event.pb.h"
 
@@ -102,7 +103,46 @@ TEST_F(ServicesLogTest, WritesEachNewMessageOnceToTheCsvAndToTensorBoard) {
   EXPECT_FLOAT_EQ(events[3].summary().value(0).simple_value(), 41.5f);
   EXPECT_EQ(events[4].summary().value(0).tag(), "replay/chunks_staged");
   EXPECT_FLOAT_EQ(events[4].summary().value(0).simple_value(), 17.f);
-  EXPECT_EQ(events[4].step(), 1500);
+  // The learner is still at 1500, where the replay already has values: the step after.
+  EXPECT_EQ(events[4].step(), 1501);
+}
+
+// What TensorBoard needs to show every row: each value as a scalar on the wire (zeros
+// included) and one value per tag and step, also while the learner's count stands still
+// (waiting for samples, evaluating, finished) or goes back (a learner restarted from an
+// older checkpoint).
+TEST_F(ServicesLogTest, EveryRowIsAScalarEventAtAStepOfItsOwn) {
+  auto log = ServicesLog::Open(dir_);
+  ASSERT_TRUE(log.ok()) << log.status().ToString();
+  std::uint64_t t = 0;
+  auto record = [&](double updates, double rejected, double staged) {
+    ++t;
+    (*log)->Record({Stats("learner", 0, t, {{"updates", updates}, {"rejected_batches", 0}}),
+                    Stats("replay", 0, t, {{"chunks_rejected", rejected}, {"chunks_staged", staged}}),
+                    Stats("actor", 0, t, {{"final", 0}, {"steps_per_s", staged}})},
+                   static_cast<double>(t));
+  };
+  record(0, 0, 0);
+  record(0, 0, 3);
+  record(0, 0, 0);
+  record(200, 0, 5);
+  record(200, 0, 0);
+  record(150, 0, 2);  // a restarted learner
+  record(400, 0, 0);
+  EXPECT_EQ((*log)->write_errors(), 0u);
+
+  auto want = tb::ExpectedFromServicesCsv(dir_ + "/services.csv");
+  ASSERT_TRUE(want.ok()) << want.status().ToString();
+  ASSERT_EQ(want->size(), 7u * 6u);
+  auto got = tb::ReadEventScalars(dir_ + "/services");
+  ASSERT_TRUE(got.ok()) << got.status().ToString();  // also: field 2 on the wire, every value
+  const std::vector<std::string> problems = tb::CompareScalars(*want, *got);
+  EXPECT_TRUE(problems.empty()) << ::testing::PrintToString(problems);
+  std::vector<std::int64_t> replay_steps;
+  for (const tb::EventScalar& s : *got) {
+    if (s.tag == "replay/chunks_staged") replay_steps.push_back(s.step);
+  }
+  EXPECT_EQ(replay_steps, (std::vector<std::int64_t>{0, 1, 2, 200, 201, 202, 400}));
 }
 
 // ... and its clock goes on from the file's last row, so wall_s never runs backwards.
