@@ -36,6 +36,13 @@ if(CAMRL_BUILD_TESTS)
   add_dependencies(lockstep_test camrl)
 endif()
 
+# A real `camrl run`'s TensorBoard events against its CSV records (DDS domain 218).
+camrl_add_test(tensorboard_events_test SOURCES tensorboard_events_test.cc
+               LIBS camrl_test_harness camrl_tb_event_check LABELS multiprocess)
+if(CAMRL_BUILD_TESTS)
+  add_dependencies(tensorboard_events_test camrl)
+endif()
+
 # Unit tests of `camrl run`'s plan, progress line and services record (sources beside the
 # code in common/cli; registered here because tests/ is where the run tooling's tests are built).
 camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
