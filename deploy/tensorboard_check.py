@@ -16,8 +16,8 @@ Exit status 0 when everything matches, 1 with one line per problem otherwise, 2 
 arguments.
 
 TensorBoard needs no TensorFlow for this: its event-file reader falls back to its own
-stub. It does need its protos compiled; when tensorboard/compat/proto/summary_pb2.py is
-missing they are compiled into the tree with protoc (so point it at a scratch copy, e.g.
+stub. It does need its protos compiled: those without a _pb2.py are compiled into the
+tree with protoc (so point it at a scratch copy, e.g.
 `git -C TB_REPO archive HEAD tensorboard | tar -x -C /tmp/tb`). Run with a Python that has
 protobuf, absl and numpy (Debian: python3-protobuf python3-absl python3-numpy).
 
@@ -53,15 +53,18 @@ def fail_usage(message):
 
 
 def compile_protos(tree):
-    """Compiles TensorBoard's protos into `tree` unless already there."""
-    if os.path.exists(os.path.join(tree, "tensorboard", "compat", "proto", "summary_pb2.py")):
-        return
-    protos = sorted(glob.glob(os.path.join("tensorboard", "compat", "proto", "*.proto"), root_dir=tree))
-    protos += sorted(glob.glob(os.path.join("tensorboard", "plugins", "*", "plugin_data.proto"), root_dir=tree))
+    """Compiles those of TensorBoard's protos (its compat protos and its plugins') into
+    `tree` that have no generated _pb2.py there yet."""
+    protos = []
+    for pattern in ("tensorboard/compat/proto/*.proto", "tensorboard/plugins/*/*.proto"):
+        protos += sorted(glob.glob(pattern, root_dir=tree))
     if not protos:
         fail_usage(tree + ": no tensorboard/compat/proto/*.proto (not a TensorBoard source tree?)")
+    missing = [p for p in protos if not os.path.exists(os.path.join(tree, p[:-len(".proto")] + "_pb2.py"))]
+    if not missing:
+        return
     try:
-        subprocess.run(["protoc", "--python_out=.", *protos], cwd=tree, check=True)
+        subprocess.run(["protoc", "--python_out=.", *missing], cwd=tree, check=True)
     except (OSError, subprocess.CalledProcessError) as e:
         fail_usage("cannot compile TensorBoard's protos with protoc: %s" % e)
 
