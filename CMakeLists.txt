@@ -13,6 +13,7 @@ endif()
 option(CAMRL_PORTABLE "Build for a generic x86-64 CPU instead of -march=native" OFF)
 option(CAMRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAMRL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(CAMRL_PYTHON "Build the Python module (common/python) when pybind11 and Python 3 headers are found" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -21,6 +22,14 @@ if(NOT CAMRL_PORTABLE)
   add_compile_options(-march=native)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
+# Every library is position-independent so the Python module (common/python) can link the
+# same static libraries the binary does. -fno-semantic-interposition keeps GCC inlining and
+# calling directly across a library's own functions as it does for a position-independent
+# executable (Debian's default), so the binary's code is unchanged in speed.
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  add_compile_options(-fno-semantic-interposition)
+endif()
 set(CMAKE_C_FLAGS_RELEASE "-O3 -DNDEBUG")
 
 include(cmake/Dependencies.cmake)
@@ -54,6 +63,7 @@ add_subdirectory(common)
 add_subdirectory(replay)
 add_subdirectory(learner)
 add_subdirectory(actor)
+add_subdirectory(common/python)  # after learner: the module links its network agents
 add_subdirectory(tests)
 
 # The single user-facing executable: build/bin/camrl with subcommands.

@@ -22,6 +22,9 @@ PACKAGES=(
   python3                     # deploy/soak.sh report
   python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
   clang libclang-rt-14-dev
+  # The Python module (common/python) and its tests; python3-torch for examples/torch_dqn.py
+  # (about 400 MB installed with its 97 dependencies on a fresh machine, 88 MB to download).
+  pybind11-dev python3-dev python3-numpy python3-pytest python3-torch
 )
 
 missing=()
@@ -53,3 +56,4 @@ jobs=$(nproc)
 echo "setup.sh: building into $BUILD_DIR/ ($jobs jobs)"
 cmake --build "$BUILD_DIR" -j "$jobs"
 echo "setup.sh: done: $BUILD_DIR/bin/camrl"
+deploy/python_path.sh "$BUILD_DIR"
