@@ -8,7 +8,8 @@
 # directory on PYTHONPATH; it is skipped (exit 77) only when the module is not built.
 
 set(CAMRL_PYTHON_BUILT OFF)
-if(CAMRL_PYTHON)
+# Not in a CAMRL_FUZZ build: a sanitizer-instrumented extension does not load into Python.
+if(CAMRL_PYTHON AND NOT CAMRL_FUZZ)
   # Debian's interpreter first: the one setup.sh installs numpy, pytest and torch for
   # (a pyenv shim first on PATH is another interpreter; setup.sh says so).
   if(NOT DEFINED Python3_EXECUTABLE AND EXISTS /usr/bin/python3)
@@ -30,7 +31,8 @@ set(CAMRL_PYTHON_DIR ${CMAKE_BINARY_DIR}/python)
 
 if(CAMRL_PYTHON_BUILT)
   message(STATUS "camrl: Python module for ${Python3_EXECUTABLE} (${Python3_VERSION}) in ${CAMRL_PYTHON_DIR}/camrl")
-  pybind11_add_module(camrl_python MODULE camrl_module.cc)
+  # NO_EXTRAS: no LTO of the one binding file (the libraries it links are not LTO objects).
+  pybind11_add_module(camrl_python MODULE NO_EXTRAS camrl_module.cc)
   target_link_libraries(camrl_python PRIVATE camrl_env camrl_data camrl_network_agents camrl_pose camrl_checkpoint)
   set_target_properties(camrl_python PROPERTIES
     OUTPUT_NAME _camrl
@@ -71,7 +73,7 @@ if(CAMRL_BUILD_TESTS)
       TIMEOUT 300)
   else()
     add_test(NAME python_module
-             COMMAND sh -c "echo 'python_module: skipped: the camrl Python module was not built (pybind11-dev / python3-dev missing)'; exit 77")
+             COMMAND sh -c "echo 'python_module: skipped: this build has no Python module (pybind11-dev or python3-dev missing, CAMRL_PYTHON=OFF or CAMRL_FUZZ=ON)'; exit 77")
     set_tests_properties(python_module PROPERTIES SKIP_RETURN_CODE 77 LABELS python)
   endif()
 endif()
