@@ -855,7 +855,7 @@ PYBIND11_MODULE(_camrl, m) {
 
   py::class_<PyEnv>(m, "Env")
       .def(py::init<const std::string&, std::shared_ptr<Data>, const env::EnvOptions&, std::uint64_t, bool>(),
-           py::arg("kind"), py::arg("data"), py::arg("options"), py::arg("seed"), py::arg("terminate_at_end"))
+           py::arg("kind"), py::arg("data").none(false), py::arg("options"), py::arg("seed"), py::arg("terminate_at_end"))
       .def_property_readonly("kind", [](const PyEnv& e) { return env::EnvKindName(e.kind()); })
       .def_property_readonly("episode_length", &PyEnv::episode_length)
       .def("reset", &PyEnv::Reset, py::arg("seed") = py::none(), py::arg("episode_seed") = py::none())
@@ -867,7 +867,7 @@ PYBIND11_MODULE(_camrl, m) {
   py::class_<PyVecEnv>(m, "VecEnv")
       .def(py::init<const std::string&, std::shared_ptr<Data>, const env::EnvOptions&, int, std::uint64_t, bool,
                     bool>(),
-           py::arg("kind"), py::arg("data"), py::arg("options"), py::arg("num_envs"), py::arg("seed"),
+           py::arg("kind"), py::arg("data").none(false), py::arg("options"), py::arg("num_envs"), py::arg("seed"),
            py::arg("tensors"), py::arg("terminate_at_end"))
       .def_property_readonly("kind", [](const PyVecEnv& e) { return env::EnvKindName(e.kind()); })
       .def_property_readonly("num_envs", &PyVecEnv::size)
@@ -885,7 +885,7 @@ PYBIND11_MODULE(_camrl, m) {
   m.def("load_agent", &LoadAgent, py::arg("path"), py::arg("kind") = "", py::arg("network") = "");
   m.def("builtin_agent", &BuiltinAgent, py::arg("name"), py::arg("kind"));
 
-  m.def("evaluate", &Evaluate, py::arg("kind"), py::arg("data"), py::arg("agent"), py::arg("agent_name"),
+  m.def("evaluate", &Evaluate, py::arg("kind"), py::arg("data").none(false), py::arg("agent").none(false), py::arg("agent_name"),
         py::arg("options"), py::arg("episodes"), py::arg("seed"), py::arg("batch"), py::arg("split"),
         py::arg("split_label"));
 }

@@ -206,7 +206,23 @@ class CamrlEnv(_EnvBase):
                 episode_seed = _seed(options["episode_seed"], "episode_seed")
         if not _numpy_ok:
             _need_numpy()
-        return self._env.reset(None if seed is None else _seed(seed), episode_seed)
+        if seed is not None:
+            seed = _seed(seed)
+            if _gymnasium is not None:
+                super().reset(seed=seed)  # seeds self.np_random, as Gymnasium's env checker expects
+            else:
+                self._np_random, self._np_random_seed = None, seed
+        return self._env.reset(seed, episode_seed)
+
+    if _gymnasium is None:
+        @property
+        def np_random(self):
+            """A numpy Generator seeded by the last reset(seed=...) (for the caller's own draws;
+            the simulator's randomness is its episode seeds)."""
+            if getattr(self, "_np_random", None) is None:
+                import numpy as np
+                self._np_random = np.random.default_rng(getattr(self, "_np_random_seed", None))
+            return self._np_random
 
     def step(self, action):
         return self._env.step(action)
@@ -365,6 +381,24 @@ class CamrlVecEnv:
 
     def __repr__(self):
         return "<CamrlVecEnv %s x%d %r>" % (self.name, self.num_envs, self.data)
+
+
+GYMNASIUM_IDS = {"camrl/DCS-v0": "dcs", "camrl/CCS-v0": "ccs", "camrl/CCSCont-v0": "ccs-cont"}
+
+
+def _register_with_gymnasium():
+    """With gymnasium importable: gymnasium.make("camrl/DCS-v0", data=DIR, ...) and the rest."""
+    if _gymnasium is None:
+        return
+    try:
+        for gym_id, name in GYMNASIUM_IDS.items():
+            if gym_id not in _gymnasium.registry:
+                _gymnasium.register(id=gym_id, entry_point="camrl._envs:CamrlEnv", kwargs={"name": name})
+    except Exception:  # another gymnasium API: the envs still work without the registry
+        pass
+
+
+_register_with_gymnasium()
 
 
 def make(name, data=None, split="train", reward="hint", seed=None, **kwargs):
