@@ -65,6 +65,7 @@ def run_camrl(camrl_bin, *args, timeout=120):
 
 def camrl_eval_json(camrl_bin, data_dir, env, agent, *extra, split="train", episodes=500):
     """`camrl eval ... --json`: the JSON object of its last stdout line."""
+    persons = ("--persons-train", TRAIN) if split == "train" else ("--persons-test", TEST)
     out = run_camrl(camrl_bin, "eval", "--env", env, "--agent", agent, "--data", data_dir, "--split", split,
-                    "--persons-train", TRAIN, "--persons-test", TEST, "--episodes", episodes, "--json", *extra)
+                    *persons, "--episodes", episodes, "--json", *extra)
     return json.loads(out.strip().splitlines()[-1])

@@ -128,6 +128,10 @@ def test_bad_arguments_raise_with_the_cpp_message(data_dir, tmp_path):
         camrl.make("ccs-cont", data=data_dir, persons=TRAIN, action_bound=3)
     with pytest.raises(ValueError, match="split"):
         camrl.make("dcs", data=data_dir, split="val")
+    with pytest.raises(ValueError, match="persons_test has no effect with split 'train'"):
+        camrl.make("dcs", data=data_dir, persons_test="4")
+    with pytest.raises(ValueError, match="not both"):
+        camrl.make("dcs", data=data_dir, split="test", persons="4", persons_test="4")
     with pytest.raises(ValueError, match="persons"):
         camrl.make("dcs", data=data_dir, persons="0-99")
     with pytest.raises(ValueError, match="data="):

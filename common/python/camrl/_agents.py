@@ -82,8 +82,8 @@ class EvalResult(dict):
 
 
 def evaluate(env, agent, data=None, split="train", episodes=500, seed=DEFAULT_EVAL_SEED, *, batch=100,
-             reward="hint", e_thres=0.2, a_p=0.5, a_r=0.2, persons=None, persons_train="01-10",
-             persons_test="11-15", face_centre="box", episode_length=None, name=None):
+             reward="hint", e_thres=0.2, a_p=0.5, a_r=0.2, persons=None, persons_train=None,
+             persons_test=None, face_centre="box", episode_length=None, name=None):
     """The paper's evaluation protocol (common/env/evaluate.cc, what ``camrl eval`` runs):
     ``episodes`` episodes from fixed initial states (a function of ``seed`` and the episode
     number only), the agent greedy, the figures taken from the final states.

@@ -44,21 +44,30 @@ def _persons_text(persons):
     return ",".join(str(int(p)) for p in persons)
 
 
-def load_data(root, split="train", *, persons=None, persons_train="01-10", persons_test="11-15",
+def load_data(root, split="train", *, persons=None, persons_train=None, persons_test=None,
               dcs=True, ccs=True, face_centre="box"):
     """Loads the simulator images of one split from an HPID-layout directory, once, to share
     between envs (``make(..., data=camrl.load_data(DIR))``).
 
-    ``persons`` (e.g. ``"01-10"``, ``[1, 2, 3]``) overrides the split's persons, which are
-    ``persons_train`` / ``persons_test`` as for ``camrl eval``. ``dcs`` / ``ccs`` say which
+    ``persons`` (e.g. ``"01-10"``, ``[1, 2, 3]``) are the split's persons; or, as for
+    ``camrl eval``, ``persons_train`` (default ``"01-10"``) with split ``"train"`` and
+    ``persons_test`` (default ``"11-15"``) with split ``"test"``; the other split's option is
+    a ValueError, as in ``camrl eval``. ``dcs`` / ``ccs`` say which
     images to prepare (DCS face crops, CCS scenes); ``face_centre`` is ``"box"`` or ``"code"``.
     A missing directory raises FileNotFoundError; a directory without those persons, or
     with a bad file, ValueError naming it.
     """
     if split not in _SPLITS:
         raise ValueError("split must be 'train' or 'test', got %r" % (split,))
+    # As `camrl eval`: a persons option of the other split is a mistake, not ignored.
+    other, other_name = (persons_test, "test") if split == "train" else (persons_train, "train")
+    if other is not None:
+        raise ValueError("persons_%s has no effect with split %r; give persons_%s" % (other_name, split, split))
+    mine = persons_train if split == "train" else persons_test
+    if persons is not None and mine is not None:
+        raise ValueError("give persons or persons_%s, not both" % split)
     if persons is None:
-        persons = persons_train if split == "train" else persons_test
+        persons = mine if mine is not None else ("01-10" if split == "train" else "11-15")
     return _camrl.load_data(os.fspath(root), _persons_text(persons), bool(dcs), bool(ccs), face_centre)
 
 
@@ -143,7 +152,7 @@ class CamrlEnv(_EnvBase):
     metadata = {"render_modes": ["rgb_array"], "render_fps": 4}
 
     def __init__(self, name, data, *, split="train", reward="hint", seed=None, persons=None,
-                 persons_train="01-10", persons_test="11-15", episode_length=None, e_thres=0.2, a_p=0.5,
+                 persons_train=None, persons_test=None, episode_length=None, e_thres=0.2, a_p=0.5,
                  a_r=0.2, face_centre="box", action_bound=1.0, round_to_nearest=False,
                  episode_end="truncated", render_mode=None):
         _check_name(name)
@@ -268,7 +277,7 @@ class CamrlVecEnv:
     metadata = {"autoreset_mode": "same-step"}
 
     def __init__(self, name, data, num_envs, *, split="train", reward="hint", seed=None, persons=None,
-                 persons_train="01-10", persons_test="11-15", episode_length=None, e_thres=0.2, a_p=0.5,
+                 persons_train=None, persons_test=None, episode_length=None, e_thres=0.2, a_p=0.5,
                  a_r=0.2, face_centre="box", action_bound=1.0, round_to_nearest=False,
                  episode_end="truncated", tensors=False):
         _check_name(name)
