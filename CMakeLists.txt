@@ -13,6 +13,7 @@ endif()
 option(CAMRL_PORTABLE "Build for a generic x86-64 CPU instead of -march=native" OFF)
 option(CAMRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAMRL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
+option(CAMRL_DIAGNOSTICS "Build the diagnostic probes of tests/ (camrl_pin_probe, ...)" OFF)
 option(CAMRL_PYTHON "Build the Python module (common/python) when pybind11 and Python 3 headers are found" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -4,17 +4,21 @@ add_executable(camrl_test_rogue rogue_publisher.cc)
 target_link_libraries(camrl_test_rogue PRIVATE camrl_transport)
 set_target_properties(camrl_test_rogue PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-# A diagnostic, not a test: the untrained DDPG actor's commands per learner seed.
+# Diagnostics, not tests, built only with -DCAMRL_DIAGNOSTICS=ON (they answer one question
+# each about a result; nothing in the suite runs them).
+if(CAMRL_DIAGNOSTICS)
+# The untrained DDPG actor's commands per learner seed.
 add_executable(camrl_initial_actor_probe initial_actor_probe.cc)
 target_link_libraries(camrl_initial_actor_probe PRIVATE camrl_env camrl_data camrl_nn)
 set_target_properties(camrl_initial_actor_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
-# A diagnostic, not a test: a trained DDPG checkpoint's actor, critic and simulator at the
+# A trained DDPG checkpoint's actor, critic and simulator at the
 # final states of pinned-zoom episodes (docs/RESULTS.md, "What holds the pin").
 add_executable(camrl_pin_probe pin_probe.cc)
 target_link_libraries(camrl_pin_probe PRIVATE camrl_network_agents camrl_env camrl_data camrl_nn camrl_checkpoint
   camrl_replay_core CLI11::CLI11)
 set_target_properties(camrl_pin_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+endif()
 
 add_library(camrl_test_harness harness.cc cluster.cc)
 target_link_libraries(camrl_test_harness PUBLIC camrl_run_cli camrl_transport PRIVATE camrl_data)
@@ -102,9 +106,12 @@ if(CAMRL_BUILD_TESTS)
   set_tests_properties(reference_update_crosscheck PROPERTIES SKIP_RETURN_CODE 77 LABELS reference TIMEOUT 300)
 endif()
 
-# A diagnostic, not a test: an exported model (OpenCV DNN) against camrl's inference of the
-# checkpoint it came from, on evaluation frames (docs/DEPLOY.md, "Deploying an exported agent").
+# A diagnostic (-DCAMRL_DIAGNOSTICS=ON): an exported model (OpenCV DNN) against camrl's
+# inference of the checkpoint it came from, on evaluation frames (docs/DEPLOY.md, "Deploying
+# an exported agent").
+if(CAMRL_DIAGNOSTICS)
 add_executable(camrl_onnx_probe onnx_probe.cc)
 target_link_libraries(camrl_onnx_probe PRIVATE camrl_network_agents camrl_onnx_agent camrl_env camrl_data camrl_nn
   camrl_checkpoint CLI11::CLI11)
 set_target_properties(camrl_onnx_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+endif()
