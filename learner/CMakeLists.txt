@@ -33,7 +33,7 @@ add_library(camrl_learner
   learner_core.cc run_dir.cc eval_report.cc splits.cc learner_service.cc)
 target_link_libraries(camrl_learner
   PUBLIC camrl_network_agents camrl_env camrl_env_config camrl_nn camrl_checkpoint camrl_messages camrl_config
-         camrl_config_trunk camrl_data camrl_tb
+         camrl_config_trunk camrl_data camrl_progress camrl_tb
   PRIVATE nlohmann_json::nlohmann_json)
 
 add_library(camrl_learner_cli learner_command.cc dds_link.cc)

@@ -7,6 +7,7 @@
 #include <limits>
 #include <sstream>
 
+#include "common/cli/progress.h"
 #include "common/config/config.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
@@ -45,18 +46,6 @@ void EvalPair(const env::EvalResult& r, double* a, double* b) {
   const bool dcs = r.kind == env::EnvKind::kDcs;
   *a = dcs ? r.tilt_error_deg : r.position_error_px;
   *b = dcs ? r.pan_error_deg : r.zoom_error_px;
-}
-
-std::string Duration(double seconds) {
-  if (!std::isfinite(seconds) || seconds < 0) return "?";
-  const long s = static_cast<long>(seconds + 0.5);
-  char buf[48];
-  if (s >= 3600) {
-    std::snprintf(buf, sizeof buf, "%ldh%02ldm", s / 3600, (s / 60) % 60);
-  } else {
-    std::snprintf(buf, sizeof buf, "%ldm%02lds", s / 60, s % 60);
-  }
-  return buf;
 }
 
 }  // namespace
@@ -261,7 +250,7 @@ void LearnerService::PrintProgress() {
                "learner: update %" PRId64 "/%" PRIu64 "  %.1f upd/s  loss %.5f  mean Q %.3f  "
                "env steps %" PRIu64 "  last eval %s  ETA %s\n",
                step, total, updates_per_s_, last_loss_, last_mean_q_, env_steps_, eval.c_str(),
-               Duration(eta).c_str());
+               cli::FormatSeconds(eta).c_str());
   std::fflush(options_.out);
 }
 
@@ -432,7 +421,7 @@ Status LearnerService::FinalReport() {
   CAMRL_RETURN_IF_ERROR(WriteTextFile(Join(options_.run_dir, "eval.json"), EvalReportJson(report)));
   if (!options_.quiet) {
     std::fprintf(options_.out, "\n%s\nlearner: finished %" PRId64 " updates in %s; run directory %s\n",
-                 md.c_str(), core_->step(), Duration(Seconds()).c_str(), options_.run_dir.c_str());
+                 md.c_str(), core_->step(), cli::FormatSeconds(Seconds()).c_str(), options_.run_dir.c_str());
     std::fflush(options_.out);
   }
   report_ = std::move(report);

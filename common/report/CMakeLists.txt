@@ -1,7 +1,7 @@
 # common/report: `camrl reproduce` (the paper's tables and figures through the real system).
 add_library(camrl_report catalog.cc runner.cc report.cc figures.cc)
 target_link_libraries(camrl_report PUBLIC camrl_status camrl_proto_config
-  PRIVATE camrl_config camrl_run_cli camrl_plot nlohmann_json::nlohmann_json)
+  PRIVATE camrl_config camrl_progress camrl_run_cli camrl_plot nlohmann_json::nlohmann_json)
 
 add_library(camrl_report_cli reproduce_command.cc)
 target_link_libraries(camrl_report_cli PUBLIC camrl_cli_base PRIVATE camrl_report camrl_config camrl_run_cli camrl_nn)

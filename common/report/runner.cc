@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "common/cli/progress.h"
 #include "common/cli/run_process.h"
 #include "common/config/config.h"
 
@@ -23,17 +24,6 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 double Seconds(Clock::duration d) { return std::chrono::duration<double>(d).count(); }
-
-std::string Hms(double s) {
-  const long t = static_cast<long>(s + 0.5);
-  char b[32];
-  if (t >= 3600) {
-    std::snprintf(b, sizeof b, "%ldh%02ldm", t / 3600, (t / 60) % 60);
-  } else {
-    std::snprintf(b, sizeof b, "%ldm%02lds", t / 60, t % 60);
-  }
-  return b;
-}
 
 // The last non-empty line of a log (progress lines may be separated by '\r').
 std::string LastLine(const std::string& path) {
@@ -219,7 +209,7 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
     const RunRecord r = current.empty() ? RunRecord{} : ReadRecord(current);
     if (r.finished) {
       std::fprintf(o.out, "reproduce: %s finished earlier (%s over %d attempt%s), skipped\n", e->id.c_str(),
-                   Hms(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");
+                   cli::FormatSeconds(r.wall_s).c_str(), r.attempts, r.attempts == 1 ? "" : "s");
       ++done;
     } else {
       queue.emplace_back(e, o.domain_base + static_cast<int>(k));
@@ -292,7 +282,7 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
         Archive(o, it->e->id, it->dir);
         ++done;
         durations.push_back(elapsed);
-        std::fprintf(o.out, "reproduce: finished %s in %s (%d/%d)\n", it->e->id.c_str(), Hms(elapsed).c_str(),
+        std::fprintf(o.out, "reproduce: finished %s in %s (%d/%d)\n", it->e->id.c_str(), cli::FormatSeconds(elapsed).c_str(),
                      done, total);
       } else {
         ++failed;
@@ -312,16 +302,16 @@ Status RunExperiments(const std::vector<const Experiment*>& experiments, const R
         for (double d : durations) mean += d;
         mean /= static_cast<double>(durations.size());
         const double left = static_cast<double>(queue.size() - next + running.size()) * mean / o.jobs;
-        eta = ", ETA ~" + Hms(left);
+        eta = ", ETA ~" + cli::FormatSeconds(left);
       }
-      std::fprintf(o.out, "reproduce %s: %d/%d finished%s\n", Hms(Seconds(now - t0)).c_str(), done, total,
+      std::fprintf(o.out, "reproduce %s: %d/%d finished%s\n", cli::FormatSeconds(Seconds(now - t0)).c_str(), done, total,
                    eta.c_str());
       for (Running& r : running) {
         const double el = Seconds(now - r.started);
         RunRecord rec = r.record;
         rec.wall_s += el;
         (void)WriteRecord(r.dir, rec);  // so a killed session still knows the time spent
-        std::fprintf(o.out, "  %s (%s): %s\n", r.e->id.c_str(), Hms(el).c_str(), LastLine(r.dir + "/reproduce.log").c_str());
+        std::fprintf(o.out, "  %s (%s): %s\n", r.e->id.c_str(), cli::FormatSeconds(el).c_str(), LastLine(r.dir + "/reproduce.log").c_str());
       }
       std::fflush(o.out);
     }
