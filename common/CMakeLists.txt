@@ -3,6 +3,10 @@
 add_library(camrl_status status.cc)
 target_include_directories(camrl_status PUBLIC ${CMAKE_SOURCE_DIR})
 
+# Whole-or-absent files (atomic_file.h): checkpoints and exported models.
+add_library(camrl_atomic_file atomic_file.cc)
+target_link_libraries(camrl_atomic_file PUBLIC camrl_status)
+
 # This process's CPU use, published by every role in its stats (process_cpu.h).
 add_library(camrl_process_cpu process_cpu.cc)
 target_include_directories(camrl_process_cpu PUBLIC ${CMAKE_SOURCE_DIR})

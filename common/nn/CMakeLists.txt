@@ -9,7 +9,7 @@ add_library(camrl_nn
 target_link_libraries(camrl_nn PUBLIC camrl_status Eigen3::Eigen Threads::Threads)
 
 add_library(camrl_checkpoint checkpoint/checkpoint.cc)
-target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_proto_checkpoint)
+target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_atomic_file camrl_proto_checkpoint)
 
 add_library(camrl_nn_cli bench_nn_command.cc)
 target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base camrl_nn camrl_checkpoint PRIVATE camrl_progress)

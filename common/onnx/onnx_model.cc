@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 
+#include "common/atomic_file.h"
 #include "idl/onnx.pb.h"
 
 namespace camrl::onnx_model {
@@ -163,32 +164,7 @@ void OnnxModelBuilder::SetProducerVersion(const std::string& version) {
 std::string OnnxModelBuilder::Serialize() const { return impl_->model.SerializeAsString(); }
 
 Status OnnxModelBuilder::WriteFile(const std::string& path) const {
-  const std::string bytes = Serialize();
-  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
-  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return NotFoundError(path + ": cannot write: " + std::strerror(errno));
-  std::size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t w = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (w < 0) {
-      if (errno == EINTR) continue;
-      const std::string err = std::strerror(errno);
-      ::close(fd);
-      ::unlink(tmp.c_str());
-      return ResourceExhaustedError(path + ": write failed: " + err);
-    }
-    done += static_cast<std::size_t>(w);
-  }
-  if (::close(fd) != 0) {
-    ::unlink(tmp.c_str());
-    return InternalError(path + ": close failed: " + std::strerror(errno));
-  }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
-    const std::string err = std::strerror(errno);
-    ::unlink(tmp.c_str());
-    return InvalidArgumentError(path + ": cannot write: " + err);
-  }
-  return Status::Ok();
+  return WriteFileAtomically(path, Serialize());
 }
 
 StatusOr<OnnxModelInfo> ReadOnnxModelInfo(const std::string& path) {
