@@ -717,23 +717,12 @@ class CallableAgent final : public env::Agent {
 
 py::dict ResultDict(const env::EvalResult& r, const std::string& split, const std::string& agent,
                     const std::string& split_label) {
-  py::dict d;
-  d["env"] = env::EnvKindName(r.kind);
-  d["split"] = split;
-  d["episodes"] = r.episodes;
-  d["agent"] = agent;
-  if (r.kind == EnvKind::kDcs) {
-    d["tilt_error_deg"] = r.tilt_error_deg;
-    d["pan_error_deg"] = r.pan_error_deg;
-  } else {
-    d["position_error_px"] = r.position_error_px;
-    d["zoom_error_px"] = r.zoom_error_px;
-  }
-  d["mean_error"] = r.mean_error;
-  d["mean_final_error"] = r.mean_final_error;
-  d["mean_episode_reward"] = r.mean_episode_reward;
+  // The keys and values of `camrl eval --json`, from the same function (its doubles are
+  // written to round-trip), so the two cannot drift apart.
+  const std::string json = env::EvalResultJson(r, split, agent);
+  py::dict d = py::module_::import("json").attr("loads")(json);
   d["table"] = env::EvalResultTable(r, split_label, agent);
-  d["json"] = env::EvalResultJson(r, split, agent);
+  d["json"] = json;
   py::list initial, final_states;
   for (const EnvState& s : r.initial_states) initial.append(StateDict(r.kind, s));
   for (const EnvState& s : r.final_states) final_states.append(StateDict(r.kind, s));
