@@ -106,6 +106,21 @@ Status RefuseModelArg(const AgentArgs& args, const std::string& agent) {
                               "' does not use one");
 }
 
+StatusOr<std::string> AgentRegistry::AgentOfFile(const std::string& checkpoint, const std::string& model,
+                                                 bool env_given, EnvKind* kind) const {
+  if (!checkpoint.empty() && !model.empty()) {
+    return InvalidArgumentError("give --checkpoint (a learner checkpoint) or --model (an exported one), not both");
+  }
+  const std::string& file = model.empty() ? checkpoint : model;
+  CAMRL_ASSIGN_OR_RETURN(CheckpointAgent held, model.empty() ? InspectCheckpoint(file) : InspectModel(file));
+  if (env_given && held.kind != *kind) {
+    return InvalidArgumentError(file + " holds a " + EnvKindName(held.kind) + " agent; it cannot run on --env " +
+                                EnvKindName(*kind));
+  }
+  *kind = held.kind;
+  return held.agent;
+}
+
 void AddBuiltinAgents(AgentRegistry* registry) {
   registry->Add("stay", "never moves (the paper's Stay baseline)",
                 [](const AgentArgs& args) -> StatusOr<std::unique_ptr<Agent>> {

@@ -87,6 +87,11 @@ class AgentRegistry {
   StatusOr<CheckpointAgent> InspectCheckpoint(const std::string& path) const;
   // The same for an exported model (--model): the agent that runs it and its env kind.
   StatusOr<CheckpointAgent> InspectModel(const std::string& path) const;
+  // For a command given a --checkpoint or a --model (not both) and no --agent: the agent the
+  // file holds, with *kind set to its env. When `env_given` (--env named *kind), a file of
+  // another env is refused rather than run elsewhere.
+  StatusOr<std::string> AgentOfFile(const std::string& checkpoint, const std::string& model, bool env_given,
+                                    EnvKind* kind) const;
 
  private:
   struct Entry {

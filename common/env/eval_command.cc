@@ -42,18 +42,7 @@ Status ChooseAgent(const env::AgentRegistry& registry, EvalArgs* args, env::EnvK
     args->agent = "stay";
     return Status::Ok();
   }
-  if (!args->checkpoint.empty() && !args->model.empty()) {
-    return InvalidArgumentError("give --checkpoint (a learner checkpoint) or --model (an exported one), not both");
-  }
-  const std::string& file = args->model.empty() ? args->checkpoint : args->model;
-  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, args->model.empty() ? registry.InspectCheckpoint(file)
-                                                                        : registry.InspectModel(file));
-  if (args->env_given && held.kind != *kind) {
-    return InvalidArgumentError(file + " holds a " + env::EnvKindName(held.kind) +
-                                " agent; it cannot be evaluated on --env " + args->env);
-  }
-  args->agent = held.agent;
-  *kind = held.kind;
+  CAMRL_ASSIGN_OR_RETURN(args->agent, registry.AgentOfFile(args->checkpoint, args->model, args->env_given, kind));
   return Status::Ok();
 }
 

@@ -46,15 +46,7 @@ StatusOr<std::string> AgentName(const RenderArgs& a, const env::AgentRegistry& r
   if (a.checkpoint.empty() && a.model.empty()) {
     return InvalidArgumentError("give --checkpoint FILE or --model FILE.onnx (a trained agent) or --agent stay|oracle");
   }
-  const std::string& file = a.model.empty() ? a.checkpoint : a.model;
-  CAMRL_ASSIGN_OR_RETURN(env::CheckpointAgent held, a.model.empty() ? registry.InspectCheckpoint(a.checkpoint)
-                                                                    : registry.InspectModel(a.model));
-  if (a.env_given && held.kind != *kind) {
-    return InvalidArgumentError(file + " holds a " + env::EnvKindName(held.kind) + " agent; it cannot act on --env " +
-                                a.env);
-  }
-  *kind = held.kind;
-  return held.agent;
+  return registry.AgentOfFile(a.checkpoint, a.model, a.env_given, kind);
 }
 
 // With --synthetic, writes the synthetic set into `dir` unless one of `persons` is there.
