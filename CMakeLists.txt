@@ -14,7 +14,7 @@ option(CAMRL_PORTABLE "Build for a generic x86-64 CPU instead of -march=native" 
 option(CAMRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAMRL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CAMRL_DIAGNOSTICS "Build the diagnostic probes of tests/ (camrl_pin_probe, ...)" OFF)
-option(CAMRL_PYTHON "Build the Python module (common/python) when pybind11 and Python 3 headers are found" ON)
+option(CAMRL_PYTHON "Build the Python module (tools/python) when pybind11 and Python 3 headers are found" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -23,7 +23,7 @@ if(NOT CAMRL_PORTABLE)
   add_compile_options(-march=native)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
-# Every library is position-independent so the Python module (common/python) can link the
+# Every library is position-independent so the Python module (tools/python) can link the
 # same static libraries the binary does. -fno-semantic-interposition keeps GCC inlining and
 # calling directly across a library's own functions as it does for a position-independent
 # executable (Debian's default), so the binary's code is unchanged in speed.
@@ -64,13 +64,6 @@ add_subdirectory(common)
 add_subdirectory(replay)
 add_subdirectory(learner)
 add_subdirectory(actor)
-add_subdirectory(common/python)  # after learner: the module links its network agents
+add_subdirectory(tools)  # last of the code: the tools use the roles and the libraries
 add_subdirectory(tests)
 
-# The single user-facing executable: build/bin/camrl with subcommands.
-add_library(camrl_cli_commands INTERFACE)
-target_link_libraries(camrl_cli_commands INTERFACE
-  camrl_data_cli camrl_env_cli camrl_nn_cli camrl_transport_cli
-  camrl_replay_cli camrl_learner_cli camrl_actor_cli camrl_run_cli camrl_pose_cli camrl_export_cli camrl_plot_cli camrl_render_cli camrl_monitor_cli camrl_report_cli)
-add_executable(camrl common/cli/main.cc)
-target_link_libraries(camrl PRIVATE camrl_cli_commands)

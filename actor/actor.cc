@@ -83,7 +83,7 @@ class StopWatcher {
 
 // The actor's half of the chunk accounting, in a file mapping that outlives a SIGKILL (the
 // pages belong to the kernel's page cache). Text, fixed width, one 64-byte slot per
-// incarnation after a 64-byte header; common/cli/run_accounting.cc reads it:
+// incarnation after a 64-byte header; tools/run/run_accounting.cc reads it:
 //   "camrl-actor-ledger 1 actor <id>"
 //   "incarnation <n> published <20 digits> state <r|c|f>"
 // published = chunks handed to ChunkWriter::Write (counted before the call, uncounted when

@@ -27,19 +27,7 @@ add_subdirectory(onnx)
 add_subdirectory(config)
 add_subdirectory(transport)
 add_subdirectory(tb)
-add_subdirectory(render)
-add_subdirectory(monitor)
 
 # Flags and stop signals shared by the role commands (replay, learner, actor).
 add_library(camrl_cli_experiment cli/experiment_flags.cc)
 target_link_libraries(camrl_cli_experiment PUBLIC camrl_cli_base camrl_config PRIVATE camrl_transport)
-
-# Every service's stats over time, written by `camrl run` and `camrl monitor --record`.
-add_library(camrl_services_log cli/run_services_log.cc)
-target_link_libraries(camrl_services_log PUBLIC camrl_status camrl_messages PRIVATE camrl_tb)
-
-add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
-  cli/run_progress.cc cli/run_orchestrator.cc cli/run_accounting.cc)
-target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config
-  PRIVATE camrl_config camrl_data camrl_progress camrl_transport camrl_services_log nlohmann_json::nlohmann_json)
-add_subdirectory(report)  # after camrl_run_cli, which it uses

@@ -22,7 +22,7 @@ PACKAGES=(
   python3                     # deploy/soak.sh report
   python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
   clang libclang-rt-14-dev
-  # The Python module (common/python) and its tests; python3-torch for examples/torch_dqn.py
+  # The Python module (tools/python) and its tests; python3-torch for examples/torch_dqn.py
   # (about 390 MB installed with its ~95 dependencies on a fresh machine, 86 MB to download).
   pybind11-dev python3-dev python3-numpy python3-pytest python3-torch
 )

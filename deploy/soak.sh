@@ -132,7 +132,7 @@ snapshot = table                                              # EncodeSnapshot's
 dds = 64 * chunk                                              # chunk reader history (KEEP_ALL, 64)
 staging_peak = rep["max_staged"] * chunk                      # staged chunks at the peak
 replies = 2 * 32 * 2 * FRAME                                  # sample replies in flight
-# Freed heap: common/cli/main.cc lets 64 MB of freed heap stay resident (M_TRIM_THRESHOLD), but
+# Freed heap: tools/main.cc lets 64 MB of freed heap stay resident (M_TRIM_THRESHOLD), but
 # the replay calls malloc_trim(0) after every snapshot, so what stays is what is staged (counted
 # above); no separate term.
 trim = 0

@@ -144,7 +144,7 @@ def expected_metrics(path):
 
 
 def service_name(role, sid):
-    # common/cli/run_services_log.cc ServicesLog::ServiceName
+    # tools/run/run_services_log.cc ServicesLog::ServiceName
     return "%s-%s" % (role, sid) if role == "actor" or sid != "0" else role
 
 

@@ -1,22 +1,16 @@
 # learner/: the learner service (camrl_learner), its DDS wiring and command
-# (camrl_learner_cli), and the learned agents of `camrl eval` (camrl_learned_agents).
+# (camrl_learner_cli), and the greedy network agents the tools load from checkpoints.
 
 # The greedy network agents, shared by the learner's evaluation and `camrl eval`.
 add_library(camrl_network_agents network_agents.cc)
 target_link_libraries(camrl_network_agents PUBLIC camrl_env camrl_nn camrl_checkpoint)
 
-# The AddLearnedAgents hook (common/env/agent.h): "dqn" and "ddpg".
 # The pose-regression baseline: supervised training, control rule, agent.
 add_library(camrl_pose pose_training.cc)
 target_link_libraries(camrl_pose PUBLIC camrl_network_agents camrl_env camrl_nn camrl_checkpoint)
 
 add_library(camrl_pose_cli pose_command.cc)
 target_link_libraries(camrl_pose_cli PUBLIC camrl_cli_base PRIVATE camrl_pose camrl_data camrl_progress)
-
-# The AddLearnedAgents hook (common/env/agent.h): "dqn", "ddpg", "pose-regression".
-# "onnx" too: an exported model run by OpenCV DNN (common/onnx).
-add_library(camrl_learned_agents learned_agents.cc)
-target_link_libraries(camrl_learned_agents PUBLIC camrl_env PRIVATE camrl_network_agents camrl_pose camrl_onnx_agent)
 
 # `camrl export`: a learner checkpoint's greedy policy as an ONNX model (no OpenCV).
 add_library(camrl_onnx_export onnx_export.cc)

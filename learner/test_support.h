@@ -80,7 +80,7 @@ class LocalReplaySource final : public BatchSource {
       if (dim == 0) b->actions[i] = actions_[k].discrete;
       for (int d = 0; d < dim; ++d) b->continuous_actions[i * dim + d] = actions_[k].continuous[d];
       b->rewards[i] = rewards_[k];
-      b->terminals[i] = 0;  // episodes end by time limit only: bootstrap (SPEC.md)
+      b->terminals[i] = 0;  // episodes end by time limit only: bootstrap, as in the paper
     }
     ++served_;
     if (interrupt_after_ > 0 && served_ >= interrupt_after_ && interrupt_ != nullptr) interrupt_->store(true);

@@ -301,7 +301,7 @@ struct ReplayService::Impl {
     Status s = ReplayTable::WriteSnapshotFile(path, data);
     (s.ok() ? snapshots_written : snapshot_failures).fetch_add(1);
     std::string().swap(data);
-    // The heap keeps freed chunk buffers (common/cli/main.cc raises M_TRIM_THRESHOLD so that
+    // The heap keeps freed chunk buffers (tools/main.cc raises M_TRIM_THRESHOLD so that
     // ingest does not page-fault); give them back once per snapshot, so the replay's resident
     // size stays at table + snapshot + what is staged, not at its high-water mark.
     malloc_trim(0);

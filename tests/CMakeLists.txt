@@ -48,13 +48,13 @@ if(CAMRL_BUILD_TESTS)
 endif()
 
 # Unit tests of `camrl run`'s plan, progress line and services record (sources beside the
-# code in common/cli; registered here because tests/ is where the run tooling's tests are built).
-camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_plan_test.cc
+# code in tools/run).
+camrl_add_test(run_plan_test SOURCES ${CMAKE_SOURCE_DIR}/tools/run/run_plan_test.cc
                LIBS camrl_run_cli LABELS run)
-camrl_add_test(run_services_log_test SOURCES ${CMAKE_SOURCE_DIR}/common/cli/run_services_log_test.cc
+camrl_add_test(run_services_log_test SOURCES ${CMAKE_SOURCE_DIR}/tools/run/run_services_log_test.cc
                LIBS camrl_services_log camrl_tb camrl_tb_event_check camrl_proto_tb_event LABELS run)
 
-# Issue 7: across hosts (network namespaces; need root, skip otherwise), DDS Security and
+# Across hosts (network namespaces; need root, skip otherwise), DDS Security and
 # the container files. DDS domain ids 220-229.
 add_library(camrl_test_netns netns.cc)
 target_link_libraries(camrl_test_netns PUBLIC camrl_status)
@@ -76,7 +76,7 @@ if(CAMRL_BUILD_TESTS)
   add_dependencies(security_test camrl camrl_test_rogue)
 endif()
 
-# issue 6 item 4: SIGKILL of an actor, the learner, the replay in the middle of `camrl run`
+# SIGKILL of an actor, the learner, the replay in the middle of `camrl run`
 # (DDS domains 210-212).
 camrl_add_test(fault_test SOURCES fault_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS fault multiprocess)
@@ -114,4 +114,10 @@ add_executable(camrl_onnx_probe onnx_probe.cc)
 target_link_libraries(camrl_onnx_probe PRIVATE camrl_network_agents camrl_onnx_agent camrl_env camrl_data camrl_nn
   camrl_checkpoint CLI11::CLI11)
 set_target_properties(camrl_onnx_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
+endif()
+
+# No include or link dependency from a lower layer (common/, then the roles) to a higher one.
+if(CAMRL_BUILD_TESTS)
+  add_test(NAME layering COMMAND ${CMAKE_SOURCE_DIR}/tests/layering_test.sh ${CMAKE_SOURCE_DIR})
+  set_tests_properties(layering PROPERTIES LABELS unit)
 endif()

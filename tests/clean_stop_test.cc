@@ -1,4 +1,4 @@
-// Multi-process tests of issue 4 item 6 (e): `camrl run` leaves no process behind, whether
+// Multi-process tests: `camrl run` leaves no process behind, whether
 // it is stopped by SIGINT or ends because the learner finished.
 #include <gtest/gtest.h>
 
@@ -85,7 +85,7 @@ TEST(CleanStop, RunEndsWhenTheLearnerFinishesPrintsTheTableAndLeavesNoProcess) {
   EXPECT_FALSE(std::filesystem::is_empty(dir + "/run/services")) << "no TensorBoard file of the services";
 }
 
-// issue 6 item 3: with run.restart_policy "on-failure" a crashed actor is started again
+// With run.restart_policy "on-failure" a crashed actor is started again
 // (after the back-off) and the run goes on; the restarted actor gets the newest weights.
 TEST(CleanStop, RunRestartsACrashedActorAndStillStopsEverything) {
   const std::string dir = MakeTempDir("restart");

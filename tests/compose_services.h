@@ -50,7 +50,7 @@ StatusOr<std::vector<std::string>> ToHostArgv(const ComposeService& service, con
 std::string FlagValue(const std::vector<std::string>& argv, const std::string& flag);
 
 // Of `services` ("role id", e.g. "actor 1"), those with no row in the services record
-// `csv_text` (`wall_s,role,id,key,value`, common/cli/run_services_log.h).
+// `csv_text` (`wall_s,role,id,key,value`, tools/run/run_services_log.h).
 std::vector<std::string> UnrecordedServices(const std::string& csv_text, const std::vector<std::string>& services);
 
 }  // namespace camrl::tests

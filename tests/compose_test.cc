@@ -1,4 +1,4 @@
-// Issue 7 items 1-2: deploy/docker/ checked without Docker. The compose file is parsed
+// deploy/docker/ checked without Docker. The compose file is parsed
 // (tests/compose_yaml.h) and held to the deployment rules (static addresses, unicast peers
 // listing every service, multicast off, health checks, restart policies, volumes, replay
 // and the recording monitor beside the learner); the Dockerfile is checked line by line;
@@ -12,7 +12,7 @@
 #include <set>
 #include <sstream>
 
-#include "common/cli/run_plan.h"
+#include "tools/run/run_plan.h"
 #include "tests/compose_services.h"
 #include "tests/harness.h"
 
@@ -132,7 +132,7 @@ TEST(ComposeFile, HasReplayLearnerAndActorsWithStaticAddressesPeersHealthChecksA
   EXPECT_EQ(monitor->placement, learner->placement);
 }
 
-// The containers run exactly what `camrl run` would start (common/cli/run_plan.h), with the
+// The containers run exactly what `camrl run` would start (tools/run/run_plan.h), with the
 // config file at its mount point instead of <run_dir>/camrl-run.pbtxt, minus the
 // orchestrator's own bookkeeping files.
 TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {

@@ -1,4 +1,4 @@
-// Multi-process tests of issue 4 item 6 (a)-(d): real replay, learner, actor and rogue
+// Multi-process tests: real replay, learner, actor and rogue
 // processes on loopback, each test on its own DDS domain id and experiment name.
 #include <gtest/gtest.h>
 

@@ -13,7 +13,7 @@
 #include <string>
 #include <vector>
 
-#include "common/cli/run_process.h"
+#include "tools/run/run_process.h"
 #include "common/transport/participant.h"
 #include "common/transport/stats_channel.h"
 

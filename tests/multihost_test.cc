@@ -1,4 +1,4 @@
-// Issue 7 item 3: the distributed system across hosts. Three network namespaces joined by
+// The distributed system across hosts. Three network namespaces joined by
 // veth pairs to a bridge (tests/netns.h) stand in for three machines: replay + learner on
 // host 0 (the sample path stays on one host) with the monitor that records the services,
 // one actor on each of hosts 1 and 2. Every process runs the command line and DDS

@@ -1,4 +1,4 @@
-// Issue 7 item 4: DDS Security. deploy/security/gen.sh writes a CA, per-role certificates
+// DDS Security. deploy/security/gen.sh writes a CA, per-role certificates
 // and signed governance/permissions for one experiment; with CAMRL_DDS_SECURITY_DIR pointing
 // at them every participant authenticates, is access-controlled and encrypts
 // (common/transport/dds_config.h), or the config's `security` block does it. Loopback, DDS

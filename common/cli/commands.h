@@ -32,10 +32,10 @@ void AddActorCommand(CLI::App& app);           // actor: actor
 void AddTrainPoseCommand(CLI::App& app);     // learner: train-pose
 void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
-void AddRenderCommand(CLI::App& app);          // common/render: render
-void AddControlCommand(CLI::App& app);         // common/render: control
-void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
-void AddReproduceCommand(CLI::App& app);       // common/report: reproduce
+void AddRenderCommand(CLI::App& app);          // tools/render: render
+void AddControlCommand(CLI::App& app);         // tools/render: control
+void AddMonitorCommand(CLI::App& app);         // tools/monitor: monitor
+void AddReproduceCommand(CLI::App& app);       // tools/report: reproduce
 void AddExportCommand(CLI::App& app);          // learner: export (ONNX)
 
 }  // namespace camrl::cli

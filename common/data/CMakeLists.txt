@@ -3,8 +3,5 @@
 add_library(camrl_data dataset.cc hpid_names.cc synth.cc contact_sheet.cc)
 target_link_libraries(camrl_data PUBLIC camrl_status PRIVATE camrl_opencv Threads::Threads)
 
-add_library(camrl_data_cli dataset_command.cc)
-target_link_libraries(camrl_data_cli PUBLIC camrl_cli_base PRIVATE camrl_data camrl_progress)
-
 camrl_add_test(dataset_test SOURCES dataset_test.cc LIBS camrl_data camrl_opencv)
 camrl_add_test(synth_test SOURCES synth_test.cc LIBS camrl_data)

@@ -9,17 +9,6 @@ target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_
 add_library(camrl_env_config env_config.cc)
 target_link_libraries(camrl_env_config PUBLIC camrl_env camrl_proto_config)
 
-# The learned-agent hook (agent.h, AddLearnedAgents): a component that defines the target
-# camrl_learned_agents provides it; otherwise this default adds nothing.
-add_library(camrl_no_learned_agents no_learned_agents.cc)
-target_link_libraries(camrl_no_learned_agents PUBLIC camrl_env)
-
-add_library(camrl_env_cli eval_command.cc bench_env_command.cc)
-target_link_libraries(camrl_env_cli
-  PUBLIC camrl_cli_base
-  PRIVATE camrl_env camrl_data camrl_opencv nlohmann_json::nlohmann_json camrl_progress
-          $<IF:$<TARGET_EXISTS:camrl_learned_agents>,camrl_learned_agents,camrl_no_learned_agents>)
-
 camrl_add_test(env_test SOURCES reward_test.cc dcs_test.cc ccs_test.cc vec_env_test.cc crop_resize_test.cc
                LIBS camrl_env camrl_opencv)
 camrl_add_test(evaluate_test SOURCES evaluate_test.cc LIBS camrl_env camrl_data)

@@ -105,11 +105,6 @@ class AgentRegistry {
 // Adds "stay" and "oracle".
 void AddBuiltinAgents(AgentRegistry* registry);
 
-// THE HOOK FOR LEARNED AGENTS. `camrl eval` calls AddBuiltinAgents and then
-// AddLearnedAgents. The definition comes from the CMake target `camrl_learned_agents` when a
-// component defines one (e.g. the learner registering "dqn" and "ddpg", reading
-// args.checkpoint); otherwise from common/env/no_learned_agents.cc, which adds nothing.
-void AddLearnedAgents(AgentRegistry* registry);
 
 }  // namespace camrl::env
 

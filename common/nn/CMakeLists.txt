@@ -11,9 +11,6 @@ target_link_libraries(camrl_nn PUBLIC camrl_status Eigen3::Eigen Threads::Thread
 add_library(camrl_checkpoint checkpoint/checkpoint.cc)
 target_link_libraries(camrl_checkpoint PUBLIC camrl_nn PRIVATE camrl_atomic_file camrl_proto_checkpoint)
 
-add_library(camrl_nn_cli bench_nn_command.cc)
-target_link_libraries(camrl_nn_cli PUBLIC camrl_cli_base camrl_nn camrl_checkpoint PRIVATE camrl_progress)
-
 camrl_add_test(nn_layers_test SOURCES layers_test.cc LIBS camrl_nn LABELS nn)
 camrl_add_test(nn_network_test SOURCES network_test.cc LIBS camrl_nn LABELS nn)
 camrl_add_test(nn_dueling_test SOURCES dueling_test.cc LIBS camrl_nn LABELS nn)

@@ -20,7 +20,7 @@ const char* OptimizerKindName(OptimizerKind k);  // "rmsprop" | "adam"
 
 struct OptimizerOptions {
   OptimizerKind kind = OptimizerKind::kRmsProp;  // the paper uses RMSProp
-  float learning_rate = 1e-4f;  // SPEC.md: DDQN 1e-4; DDPG actor 1e-4, critic 1e-2
+  float learning_rate = 1e-4f;  // the paper: DDQN 1e-4; DDPG actor 1e-4, critic 1e-2
   float rho = 0.9f;             // RMSProp: acc = rho * acc + (1 - rho) * g^2
   float beta1 = 0.9f;           // Adam first moment decay
   float beta2 = 0.999f;         // Adam second moment decay

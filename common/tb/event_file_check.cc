@@ -261,7 +261,7 @@ StatusOr<std::vector<ExpectedScalar>> ExpectedFromServicesCsv(const std::string&
   CAMRL_ASSIGN_OR_RETURN(auto rows, ReadCsv(path));
   std::vector<ExpectedScalar> out;
   for (auto& row : rows) {
-    // common/cli/run_services_log.cc ServicesLog::ServiceName.
+    // tools/run/run_services_log.cc ServicesLog::ServiceName.
     const std::string& role = row["role"];
     const std::string& id = row["id"];
     const std::string service = role == "actor" || id != "0" ? role + "-" + id : role;

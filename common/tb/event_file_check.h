@@ -62,7 +62,7 @@ struct ExpectedScalar {
 // written before evaluations shared their interval's row look, and its values stay (two
 // at one step, which CompareScalars reports).
 StatusOr<std::vector<ExpectedScalar>> ExpectedFromMetricsCsv(const std::string& path);
-// services.csv (common/cli/run_services_log.h): one value per row, tag <service>/<key>, no step.
+// services.csv (tools/run/run_services_log.h): one value per row, tag <service>/<key>, no step.
 StatusOr<std::vector<ExpectedScalar>> ExpectedFromServicesCsv(const std::string& path);
 
 // Whether `value` (a float32 from an event) is the number `text` printed, to the digits

@@ -19,10 +19,6 @@ target_link_libraries(camrl_transport
   PRIVATE camrl_idl_dds CycloneDDS::ddsc camrl_process_cpu)
 target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${CMAKE_SOURCE_DIR}")
 
-add_library(camrl_transport_cli bench_transport_command.cc bench_transport.cc)
-target_link_libraries(camrl_transport_cli PUBLIC camrl_cli_base camrl_transport
-  PRIVATE nlohmann_json::nlohmann_json camrl_checkpoint camrl_progress)
-
 camrl_add_test(validate_test SOURCES validate_test.cc LIBS camrl_messages)
 camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport camrl_idl_dds CycloneDDS::ddsc LABELS dds)
 camrl_add_test(flow_channel_test SOURCES flow_channel_test.cc LIBS camrl_transport LABELS dds)

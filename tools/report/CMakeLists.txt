@@ -1,0 +1,18 @@
+# tools/report: `camrl reproduce` (the paper's tables and figures through the real system).
+add_library(camrl_report catalog.cc runner.cc report.cc figures.cc)
+target_link_libraries(camrl_report PUBLIC camrl_status camrl_proto_config
+  PRIVATE camrl_config camrl_progress camrl_run_cli camrl_plot nlohmann_json::nlohmann_json)
+
+add_library(camrl_report_cli reproduce_command.cc)
+target_link_libraries(camrl_report_cli PUBLIC camrl_cli_base PRIVATE camrl_report camrl_config camrl_run_cli camrl_nn)
+
+camrl_add_test(report_test SOURCES report_test.cc
+               LIBS camrl_report camrl_config nlohmann_json::nlohmann_json LABELS report)
+
+# End to end through bin/camrl (replay, learner and actor processes; DDS domain 196).
+camrl_add_test(reproduce_test SOURCES reproduce_test.cc LIBS Threads::Threads LABELS multiprocess)
+if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(reproduce_test PRIVATE CAMRL_TEST_BIN="${CMAKE_BINARY_DIR}/bin/camrl"
+    CAMRL_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+  add_dependencies(reproduce_test camrl)
+endif()
