@@ -13,7 +13,7 @@
 
 #include <cstdint>
 
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::actor {
 

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 
 namespace camrl::actor {
 namespace {

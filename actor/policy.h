@@ -16,7 +16,7 @@
 #include "common/env/env.h"
 #include "common/nn/network.h"
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "idl/config.pb.h"
 
 namespace camrl::actor {

@@ -25,6 +25,7 @@ add_subdirectory(env)
 add_subdirectory(nn)
 add_subdirectory(onnx)
 add_subdirectory(config)
+add_subdirectory(messages)
 add_subdirectory(transport)
 add_subdirectory(tb)
 

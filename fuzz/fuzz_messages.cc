@@ -14,7 +14,7 @@
 #include "camrl.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "common/transport/flow_channel.h"
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 #include "common/transport/wire_convert.h"
 #include "fuzz/fuzz_targets.h"
 

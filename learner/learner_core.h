@@ -16,7 +16,7 @@
 #include "common/nn/ddpg_learner.h"
 #include "common/nn/ddqn_learner.h"
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "idl/config.pb.h"
 
 namespace camrl::learner {

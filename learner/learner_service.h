@@ -30,7 +30,7 @@
 
 #include "common/env/evaluate.h"
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "idl/config.pb.h"
 #include "learner/eval_report.h"
 #include "learner/learner_core.h"

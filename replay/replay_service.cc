@@ -20,7 +20,7 @@
 #include "common/transport/participant.h"
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 #include "replay/chunk_ledger.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"

@@ -27,7 +27,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::replay {
 

@@ -1,8 +1,4 @@
 # common/transport: the ONLY code that includes DDS headers or idlc-generated code.
-# camrl_messages: the plain message structs + validation, DDS-free (replay core, fuzzers).
-add_library(camrl_messages messages.cc validate.cc)
-target_link_libraries(camrl_messages PUBLIC camrl_status)
-
 add_library(camrl_transport
   dds_config.cc
   dds_entity.cc
@@ -19,6 +15,5 @@ target_link_libraries(camrl_transport
   PRIVATE camrl_idl_dds CycloneDDS::ddsc camrl_process_cpu)
 target_compile_definitions(camrl_transport PRIVATE CAMRL_SOURCE_DIR_AT_BUILD="${CMAKE_SOURCE_DIR}")
 
-camrl_add_test(validate_test SOURCES validate_test.cc LIBS camrl_messages)
 camrl_add_test(transport_test SOURCES transport_test.cc LIBS camrl_transport camrl_idl_dds CycloneDDS::ddsc LABELS dds)
 camrl_add_test(flow_channel_test SOURCES flow_channel_test.cc LIBS camrl_transport LABELS dds)

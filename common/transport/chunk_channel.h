@@ -13,7 +13,7 @@
 #include <memory>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "common/transport/participant.h"
 
 namespace camrl::transport {

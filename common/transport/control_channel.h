@@ -10,7 +10,7 @@
 #include <string>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "common/transport/participant.h"
 
 namespace camrl::transport {

@@ -11,7 +11,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 #include "common/transport/participant.h"
 
 namespace camrl::transport {

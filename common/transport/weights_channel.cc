@@ -5,7 +5,7 @@
 
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 #include "common/transport/wire_convert.h"
 
 namespace camrl::transport {

@@ -7,7 +7,7 @@
 
 #include "camrl.h"
 #include "common/transport/flow_channel.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::transport {
 

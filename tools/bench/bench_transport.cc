@@ -19,7 +19,7 @@
 #include "common/transport/chunk_channel.h"
 #include "common/transport/dds_config.h"
 #include "common/transport/sample_channel.h"
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 #include "common/transport/weights_channel.h"
 
 namespace camrl::transport {

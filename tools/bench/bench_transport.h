@@ -11,8 +11,8 @@
 //    and available in each subscriber (p50/p99);
 //  - sampling: request -> reply round trip of a batch-32 sample (one in flight), and the
 //    batch rate with two in flight.
-#ifndef CAMRL_COMMON_TRANSPORT_BENCH_TRANSPORT_H_
-#define CAMRL_COMMON_TRANSPORT_BENCH_TRANSPORT_H_
+#ifndef CAMRL_TOOLS_BENCH_BENCH_TRANSPORT_H_
+#define CAMRL_TOOLS_BENCH_BENCH_TRANSPORT_H_
 
 #include <cstdint>
 #include <map>
@@ -69,4 +69,4 @@ Status RunBenchTransportChild(const std::string& role, const std::vector<std::st
 
 }  // namespace camrl::transport
 
-#endif  // CAMRL_COMMON_TRANSPORT_BENCH_TRANSPORT_H_
+#endif  // CAMRL_TOOLS_BENCH_BENCH_TRANSPORT_H_

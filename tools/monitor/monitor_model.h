@@ -18,8 +18,8 @@
 //           one core (so 180 = nearly two cores), -1 unknown (a publisher that predates it)
 // A publisher whose stats stop changing for `stale_after_s` is shown as stale (crashed,
 // stopped, or cut off); its last figures stay visible.
-#ifndef CAMRL_COMMON_MONITOR_MONITOR_MODEL_H_
-#define CAMRL_COMMON_MONITOR_MONITOR_MODEL_H_
+#ifndef CAMRL_TOOLS_MONITOR_MONITOR_MODEL_H_
+#define CAMRL_TOOLS_MONITOR_MONITOR_MODEL_H_
 
 #include <cstdint>
 #include <map>
@@ -27,7 +27,7 @@
 #include <utility>
 #include <vector>
 
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::monitor {
 
@@ -132,4 +132,4 @@ std::string FormatJson(const MonitorSnapshot& s);
 
 }  // namespace camrl::monitor
 
-#endif  // CAMRL_COMMON_MONITOR_MONITOR_MODEL_H_
+#endif  // CAMRL_TOOLS_MONITOR_MONITOR_MODEL_H_

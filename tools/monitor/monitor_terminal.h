@@ -6,8 +6,8 @@
 // terminal modes on every exit path (return, error, Ctrl-C through the stop flag).
 // Not a TTY (a pipe, a log): frames are printed one after another as plain blocks,
 // separated by a blank line, and stdin is left alone.
-#ifndef CAMRL_COMMON_MONITOR_MONITOR_TERMINAL_H_
-#define CAMRL_COMMON_MONITOR_MONITOR_TERMINAL_H_
+#ifndef CAMRL_TOOLS_MONITOR_MONITOR_TERMINAL_H_
+#define CAMRL_TOOLS_MONITOR_MONITOR_TERMINAL_H_
 
 #include <termios.h>
 
@@ -40,4 +40,4 @@ class MonitorTerminal {
 
 }  // namespace camrl::monitor
 
-#endif  // CAMRL_COMMON_MONITOR_MONITOR_TERMINAL_H_
+#endif  // CAMRL_TOOLS_MONITOR_MONITOR_TERMINAL_H_

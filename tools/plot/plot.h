@@ -3,8 +3,8 @@
 // (tilt/pan degrees on DCS, position/zoom pixels on CCS) against the update count; and
 // with --services, chosen service stats over time from the run's services.csv.
 // The header is OpenCV-free; only plot.cc draws.
-#ifndef CAMRL_COMMON_TB_PLOT_H_
-#define CAMRL_COMMON_TB_PLOT_H_
+#ifndef CAMRL_TOOLS_PLOT_PLOT_H_
+#define CAMRL_TOOLS_PLOT_PLOT_H_
 
 #include <cstdint>
 #include <map>
@@ -78,4 +78,4 @@ Status WriteServicesPng(const ServicesSeries& series, const std::vector<std::str
 
 }  // namespace camrl::tb
 
-#endif  // CAMRL_COMMON_TB_PLOT_H_
+#endif  // CAMRL_TOOLS_PLOT_PLOT_H_

@@ -11,8 +11,8 @@
 //
 // The output video shows the letterboxed frame with the window next to the close-up the
 // window produces (the window's pixels resized to 512x512), the agent's 64x64 view inset.
-#ifndef CAMRL_COMMON_RENDER_CAMERA_CONTROL_H_
-#define CAMRL_COMMON_RENDER_CAMERA_CONTROL_H_
+#ifndef CAMRL_TOOLS_RENDER_CAMERA_CONTROL_H_
+#define CAMRL_TOOLS_RENDER_CAMERA_CONTROL_H_
 
 #include <cstdint>
 #include <string>
@@ -76,4 +76,4 @@ Status WriteTrackCsv(const std::string& path, const std::vector<WindowAtFrame>& 
 
 }  // namespace camrl::render
 
-#endif  // CAMRL_COMMON_RENDER_CAMERA_CONTROL_H_
+#endif  // CAMRL_TOOLS_RENDER_CAMERA_CONTROL_H_

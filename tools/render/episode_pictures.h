@@ -9,8 +9,8 @@
 //             initial and final windows and the path of the window centre.
 //   video     one frame per state: DCS the upscaled observation; CCS the 512x512 frame with
 //             the current window next to the upscaled observation; a caption under both.
-#ifndef CAMRL_COMMON_RENDER_EPISODE_PICTURES_H_
-#define CAMRL_COMMON_RENDER_EPISODE_PICTURES_H_
+#ifndef CAMRL_TOOLS_RENDER_EPISODE_PICTURES_H_
+#define CAMRL_TOOLS_RENDER_EPISODE_PICTURES_H_
 
 #include <cstdint>
 #include <string>
@@ -59,4 +59,4 @@ void DrawWindow(cv::Mat* frame, int cx, int cy, int z, const cv::Scalar& colour,
 
 }  // namespace camrl::render
 
-#endif  // CAMRL_COMMON_RENDER_EPISODE_PICTURES_H_
+#endif  // CAMRL_TOOLS_RENDER_EPISODE_PICTURES_H_

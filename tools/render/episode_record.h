@@ -4,8 +4,8 @@
 // The initial state of episode k is the one the evaluation protocol uses for the same seed
 // (Env::Reset(EvalEpisodeSeed(seed, k))), so a picture shows exactly an episode that
 // `camrl eval --seed S` scored.
-#ifndef CAMRL_COMMON_RENDER_EPISODE_RECORD_H_
-#define CAMRL_COMMON_RENDER_EPISODE_RECORD_H_
+#ifndef CAMRL_TOOLS_RENDER_EPISODE_RECORD_H_
+#define CAMRL_TOOLS_RENDER_EPISODE_RECORD_H_
 
 #include <array>
 #include <cstdint>
@@ -52,4 +52,4 @@ Status WriteEpisodeCsv(const EpisodeRecord& record, const std::string& path);
 
 }  // namespace camrl::render
 
-#endif  // CAMRL_COMMON_RENDER_EPISODE_RECORD_H_
+#endif  // CAMRL_TOOLS_RENDER_EPISODE_RECORD_H_

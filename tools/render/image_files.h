@@ -6,8 +6,8 @@
 //   .avi  Motion-JPEG ('MJPG')  - always available, what the commands default to
 //   .mp4  MPEG-4 part 2 ('mp4v')
 // Anything else is refused with a message naming the two.
-#ifndef CAMRL_COMMON_RENDER_IMAGE_FILES_H_
-#define CAMRL_COMMON_RENDER_IMAGE_FILES_H_
+#ifndef CAMRL_TOOLS_RENDER_IMAGE_FILES_H_
+#define CAMRL_TOOLS_RENDER_IMAGE_FILES_H_
 
 #include <memory>
 #include <string>
@@ -54,4 +54,4 @@ int CountVideoFrames(const std::string& path);
 
 }  // namespace camrl::render
 
-#endif  // CAMRL_COMMON_RENDER_IMAGE_FILES_H_
+#endif  // CAMRL_TOOLS_RENDER_IMAGE_FILES_H_

@@ -1,8 +1,8 @@
 // Test helpers of tools/render: a fresh temporary directory, running bin/camrl of this
 // build (every call bounded by coreutils `timeout`, so a hung command ends the test instead
 // of hanging it), and a synthetic person's frontal CCS scene.
-#ifndef CAMRL_COMMON_RENDER_TEST_SUPPORT_H_
-#define CAMRL_COMMON_RENDER_TEST_SUPPORT_H_
+#ifndef CAMRL_TOOLS_RENDER_TEST_SUPPORT_H_
+#define CAMRL_TOOLS_RENDER_TEST_SUPPORT_H_
 
 #include <sys/wait.h>
 #include <unistd.h>
@@ -87,4 +87,4 @@ inline std::vector<std::vector<double>> ReadCsvRows(const std::string& path) {
 
 }  // namespace camrl::render::testing
 
-#endif  // CAMRL_COMMON_RENDER_TEST_SUPPORT_H_
+#endif  // CAMRL_TOOLS_RENDER_TEST_SUPPORT_H_

@@ -2,8 +2,8 @@
 // of experiments, each experiment one `camrl run` of a config from deploy/configs patched
 // with the row's settings, plus the rows that are evaluations only (Stay, pose regression).
 // Improvement rows (beyond the paper) are extra rows; the faithful rows never change.
-#ifndef CAMRL_COMMON_REPORT_CATALOG_H_
-#define CAMRL_COMMON_REPORT_CATALOG_H_
+#ifndef CAMRL_TOOLS_REPORT_CATALOG_H_
+#define CAMRL_TOOLS_REPORT_CATALOG_H_
 
 #include <cmath>
 #include <string>
@@ -84,4 +84,4 @@ Status ApplyPatch(const std::string& patch, ExperimentConfig* config);
 
 }  // namespace camrl::report
 
-#endif  // CAMRL_COMMON_REPORT_CATALOG_H_
+#endif  // CAMRL_TOOLS_REPORT_CATALOG_H_

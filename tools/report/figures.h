@@ -1,8 +1,8 @@
 // The paper's figures from camrl's runs: error during training per reward (Fig. 2), mean Q
 // and episode reward during training (Figs. 3-4) drawn from each run's metrics.csv, and the
 // control sequences (Figs. 5-7) drawn by `camrl render` from the best checkpoints.
-#ifndef CAMRL_COMMON_REPORT_FIGURES_H_
-#define CAMRL_COMMON_REPORT_FIGURES_H_
+#ifndef CAMRL_TOOLS_REPORT_FIGURES_H_
+#define CAMRL_TOOLS_REPORT_FIGURES_H_
 
 #include <string>
 #include <vector>
@@ -20,4 +20,4 @@ StatusOr<std::string> WriteFigures(const Table& table, const RunnerOptions& opti
 
 }  // namespace camrl::report
 
-#endif  // CAMRL_COMMON_REPORT_FIGURES_H_
+#endif  // CAMRL_TOOLS_REPORT_FIGURES_H_

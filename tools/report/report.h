@@ -1,8 +1,8 @@
 // The results side of `camrl reproduce`: reads what the runs and baselines produced and
 // writes results/<table>.md (the paper's rows beside camrl's, per split, with wall-clock
 // times and the paper's qualitative findings checked) and the figures (figures.h).
-#ifndef CAMRL_COMMON_REPORT_REPORT_H_
-#define CAMRL_COMMON_REPORT_REPORT_H_
+#ifndef CAMRL_TOOLS_REPORT_REPORT_H_
+#define CAMRL_TOOLS_REPORT_REPORT_H_
 
 #include <map>
 #include <string>
@@ -61,4 +61,4 @@ std::string PersonsLabel(const std::vector<int>& persons);
 
 }  // namespace camrl::report
 
-#endif  // CAMRL_COMMON_REPORT_REPORT_H_
+#endif  // CAMRL_TOOLS_REPORT_REPORT_H_

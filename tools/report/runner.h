@@ -3,8 +3,8 @@
 // `jobs` at once. Resumable: an experiment whose run directory records it finished is
 // skipped; an unfinished one is started again with the same command, and the learner
 // resumes from its newest valid checkpoint. Wall-clock time is summed over attempts.
-#ifndef CAMRL_COMMON_REPORT_RUNNER_H_
-#define CAMRL_COMMON_REPORT_RUNNER_H_
+#ifndef CAMRL_TOOLS_REPORT_RUNNER_H_
+#define CAMRL_TOOLS_REPORT_RUNNER_H_
 
 #include <atomic>
 #include <cstdint>
@@ -79,4 +79,4 @@ bool PersonsPresent(const std::string& data_dir, const std::vector<int>& persons
 
 }  // namespace camrl::report
 
-#endif  // CAMRL_COMMON_REPORT_RUNNER_H_
+#endif  // CAMRL_TOOLS_REPORT_RUNNER_H_

@@ -11,8 +11,8 @@
 // actor handed to DDS that no replay received: lost at the actor's exit when the actor
 // died (SIGKILL), unaccounted when it stopped cleanly (it flushed, so the replay had them).
 // A negative difference is unaccounted too. unaccounted must be 0.
-#ifndef CAMRL_COMMON_CLI_RUN_ACCOUNTING_H_
-#define CAMRL_COMMON_CLI_RUN_ACCOUNTING_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_ACCOUNTING_H_
+#define CAMRL_TOOLS_RUN_RUN_ACCOUNTING_H_
 
 #include <cstdint>
 #include <string>
@@ -59,4 +59,4 @@ std::string RunAccountJson(const RunAccount& a);
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_ACCOUNTING_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_ACCOUNTING_H_

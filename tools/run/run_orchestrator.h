@@ -20,8 +20,8 @@
 //     written to <run_dir>/accounting.json;
 //   - on SIGINT/SIGTERM to `camrl run`: forwarded as SIGTERM to every child, the same
 //     stop; Cancelled.
-#ifndef CAMRL_COMMON_CLI_RUN_ORCHESTRATOR_H_
-#define CAMRL_COMMON_CLI_RUN_ORCHESTRATOR_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_ORCHESTRATOR_H_
+#define CAMRL_TOOLS_RUN_RUN_ORCHESTRATOR_H_
 
 #include <atomic>
 
@@ -35,4 +35,4 @@ Status Orchestrate(const RunPlan& plan, const std::atomic<int>* signal_number);
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_ORCHESTRATOR_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_ORCHESTRATOR_H_

@@ -2,8 +2,8 @@
 // command-line overrides), the run directory, the data directory (generating the built-in
 // synthetic data set when the config asks for it), and the exact command line of every
 // child, so that all roles agree on domain, experiment, data and run directory.
-#ifndef CAMRL_COMMON_CLI_RUN_PLAN_H_
-#define CAMRL_COMMON_CLI_RUN_PLAN_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_PLAN_H_
+#define CAMRL_TOOLS_RUN_RUN_PLAN_H_
 
 #include <cstdint>
 #include <string>
@@ -67,4 +67,4 @@ std::string LogPath(const RunPlan& plan, const std::string& role);
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_PLAN_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_PLAN_H_

@@ -4,8 +4,8 @@
 //
 // Thread safety: not thread-safe; owned by one thread (the one that Start()ed it, because
 // the child's death signal is tied to that thread).
-#ifndef CAMRL_COMMON_CLI_RUN_PROCESS_H_
-#define CAMRL_COMMON_CLI_RUN_PROCESS_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_PROCESS_H_
+#define CAMRL_TOOLS_RUN_RUN_PROCESS_H_
 
 #include <sys/types.h>
 
@@ -74,4 +74,4 @@ StatusOr<std::string> SelfExecutable();
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_PROCESS_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_PROCESS_H_

@@ -1,13 +1,13 @@
 // The live progress line of `camrl run`, computed from the newest stats of every role
 // (stats topic): env steps, updates/s, epsilon, loss, episode error, last evaluation, ETA.
-#ifndef CAMRL_COMMON_CLI_RUN_PROGRESS_H_
-#define CAMRL_COMMON_CLI_RUN_PROGRESS_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_PROGRESS_H_
+#define CAMRL_TOOLS_RUN_RUN_PROGRESS_H_
 
 #include <cstdint>
 #include <string>
 #include <vector>
 
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::cli {
 
@@ -41,4 +41,4 @@ std::string FormatProgress(const RunProgress& p);
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_PROGRESS_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_PROGRESS_H_

@@ -14,8 +14,8 @@
 //                            from an older checkpoint: this history really happened)
 // Writing is best effort: a failed write is counted and reported once, never fatal (the
 // run's training must not stop because its monitoring could not write).
-#ifndef CAMRL_COMMON_CLI_RUN_SERVICES_LOG_H_
-#define CAMRL_COMMON_CLI_RUN_SERVICES_LOG_H_
+#ifndef CAMRL_TOOLS_RUN_RUN_SERVICES_LOG_H_
+#define CAMRL_TOOLS_RUN_RUN_SERVICES_LOG_H_
 
 #include <cstdint>
 #include <cstdio>
@@ -26,7 +26,7 @@
 #include <vector>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::tb {
 class TbWriter;
@@ -74,4 +74,4 @@ class ServicesLog {
 
 }  // namespace camrl::cli
 
-#endif  // CAMRL_COMMON_CLI_RUN_SERVICES_LOG_H_
+#endif  // CAMRL_TOOLS_RUN_RUN_SERVICES_LOG_H_

@@ -1,4 +1,4 @@
-#include "common/transport/validate.h"
+#include "common/messages/validate.h"
 
 #include <cmath>
 #include <cstdio>

@@ -2,13 +2,13 @@
 // DDS, so the replay service, the actors and a fuzzer share one definition of "well
 // formed". Each function returns OK or an InvalidArgument status whose message names the
 // field and the problem; ValidateChunk also reports a short reason tag for counters.
-#ifndef CAMRL_COMMON_TRANSPORT_VALIDATE_H_
-#define CAMRL_COMMON_TRANSPORT_VALIDATE_H_
+#ifndef CAMRL_COMMON_MESSAGES_VALIDATE_H_
+#define CAMRL_COMMON_MESSAGES_VALIDATE_H_
 
 #include <cstdint>
 
 #include "common/status.h"
-#include "common/transport/messages.h"
+#include "common/messages/messages.h"
 
 namespace camrl::transport {
 
@@ -67,4 +67,4 @@ Status ValidateControl(const ControlMessage& control);
 
 }  // namespace camrl::transport
 
-#endif  // CAMRL_COMMON_TRANSPORT_VALIDATE_H_
+#endif  // CAMRL_COMMON_MESSAGES_VALIDATE_H_

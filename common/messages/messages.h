@@ -4,8 +4,8 @@
 // dependency (library camrl_messages).
 //
 // Frames are kFrameBytes (64x64x3 uint8 BGR HWC, common/frame.h) each, concatenated.
-#ifndef CAMRL_COMMON_TRANSPORT_MESSAGES_H_
-#define CAMRL_COMMON_TRANSPORT_MESSAGES_H_
+#ifndef CAMRL_COMMON_MESSAGES_MESSAGES_H_
+#define CAMRL_COMMON_MESSAGES_MESSAGES_H_
 
 #include <cstddef>
 #include <cstdint>
@@ -111,4 +111,4 @@ std::uint64_t PayloadChecksum(const std::uint8_t* data, std::size_t size);
 
 }  // namespace camrl::transport
 
-#endif  // CAMRL_COMMON_TRANSPORT_MESSAGES_H_
+#endif  // CAMRL_COMMON_MESSAGES_MESSAGES_H_
