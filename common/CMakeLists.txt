@@ -12,6 +12,9 @@ add_library(camrl_process_cpu process_cpu.cc)
 target_include_directories(camrl_process_cpu PUBLIC ${CMAKE_SOURCE_DIR})
 camrl_add_test(process_cpu_test SOURCES process_cpu_test.cc LIBS camrl_process_cpu Threads::Threads LABELS unit)
 
+# The bounded, closable hand-off between threads (queue.h); header only.
+camrl_add_test(queue_test SOURCES queue_test.cc LIBS camrl_status Threads::Threads LABELS unit)
+
 add_library(camrl_cli_base cli/exit.cc)
 target_link_libraries(camrl_cli_base PUBLIC camrl_status CLI11::CLI11)
 
