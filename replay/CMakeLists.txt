@@ -1,10 +1,14 @@
-# replay/: the replay-buffer service. camrl_replay_core knows nothing of DDS (only the plain
-# message structs); camrl_replay_service glues it to the transport.
+# replay/: the replay-buffer service. camrl_replay_core (the table, limiter, ledger) and
+# camrl_replay_server (the service logic over its ports, replay_ports.h) know nothing of DDS
+# (only the plain message structs); camrl_replay_service wires the server to DDS.
 add_library(camrl_replay_core replay_table.cc replay_snapshot.cc rate_limiter.cc chunk_ledger.cc)
 target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threads::Threads)
 
-add_library(camrl_replay_service replay_service.cc)
-target_link_libraries(camrl_replay_service PUBLIC camrl_replay_core camrl_transport camrl_config)
+add_library(camrl_replay_server replay_server.cc)
+target_link_libraries(camrl_replay_server PUBLIC camrl_replay_core camrl_messages camrl_config Threads::Threads)
+
+add_library(camrl_replay_service replay_service.cc dds_ports.cc)
+target_link_libraries(camrl_replay_service PUBLIC camrl_replay_server camrl_transport camrl_config)
 
 add_library(camrl_replay_cli replay_command.cc)
 target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_cli_experiment camrl_replay_service camrl_config)

@@ -1,100 +1,40 @@
-// ReplayService: the process behind `camrl replay`. Glues the DDS-free core (ReplayTable +
-// RateLimiter) to the transport:
-//  - a ChunkReader thread validates each chunk (rejects are counted by reason and never
-//    crash the service) and pushes it into a bounded staging queue, returning at once;
-//  - an inserter thread pops staged chunks, waits for the rate limiter to allow each
-//    insert and inserts it;
-//  - a flow thread publishes the admission state on "camrl_flow" (flow_channel.h) when it
-//    changes and every ReplayServiceOptions::flow_heartbeat: accepting = staged chunks
-//    below the low watermark AND the limiter admits one chunk. Actors write only while
-//    accepting, so the staging queue does not fill.
-//    Why not simply block the reader thread: Cyclone 0.10 delivers all remote data of a
-//    process on ONE thread, which retries forever on a full KEEP_ALL reader, so a full
-//    chunk reader would also stall sample requests and stop (inserts wait for samples,
-//    samples wait for inserts: deadlock). Only when staging is full does the reader thread
-//    block (the last-resort DDS back-pressure, counted as staging_full_waits);
-//  - a SampleServer thread answers sample requests once the limiter allows them, writing
-//    the sampled frames straight into the reply's buffers;
-//  - Run() publishes the "replay" stats every replay.stats_every_s seconds and returns on
-//    the caller's stop flag (SIGINT/SIGTERM) or a stop on the control topic;
-//  - with replay.snapshot_path set, the table, its sampler RNG, the rate limiter's
-//    inserted/sampled counts and the chunk ledger are restored from it at start-up when
-//    the file exists (sampling resumes at once when the restored table allows it), saved
-//    every replay.snapshot_every_s seconds (0 = never) and at a clean stop (SIGTERM too);
-//  - every chunk is accounted for per actor (chunk_ledger.h): stored, rejected, discarded
-//    at stop, or lost (sequence numbers that never arrived, e.g. taken by a replay process
-//    that died after its last snapshot); see ReplayServiceOptions::accounting_path.
+// ReplayService: the process behind `camrl replay`: the replay server (replay_server.h,
+// where the staging, inserter, flow admission and drain at stop live) wired to DDS
+// (dds_ports.h) in domain config.domain_id(), partition config.name().
 #ifndef CAMRL_REPLAY_REPLAY_SERVICE_H_
 #define CAMRL_REPLAY_REPLAY_SERVICE_H_
 
 #include <atomic>
-#include <chrono>
-#include <cstdint>
-#include <map>
 #include <memory>
-#include <string>
-#include <utility>
-#include <vector>
 
 #include "common/status.h"
 #include "idl/config.pb.h"
+#include "replay/replay_server.h"
 
 namespace camrl::replay {
 
-struct ReplayServiceOptions {
-  // Bound of the staging queue between the chunk reader and the inserter, in chunks
-  // (each up to (K + 1) * 12 KiB: 512 chunks of K = 10 are ~70 MB).
-  int staging_chunks = 512;
-  // Flow control says "accepting" only while fewer chunks than this are staged;
-  // 0 = staging_chunks / 4. The rest of the queue absorbs the actors' reaction time.
-  int low_watermark = 0;
-  // The flow state is republished at least this often even when unchanged.
-  std::chrono::milliseconds flow_heartbeat{100};
-  // JSON file of the chunk accounting (chunk_ledger.h), rewritten atomically about every
-  // stats period, at every snapshot and at stop; "" = none.
-  std::string accounting_path;
-  // At a stop, chunks still arriving are taken until no actor's writer is matched any more
-  // or this much time has passed; everything staged is then inserted without waiting for
-  // the rate limiter (it is in the final snapshot).
-  std::chrono::milliseconds drain_timeout{3000};
-  // A status line on stdout this often (table size, inserted, sampled, the staging queue now
-  // and its largest since the previous line), so a run's log keeps the queue's history;
-  // 0 = none.
-  std::chrono::milliseconds status_every{30000};
-};
+using ReplayServiceOptions = ReplayServerOptions;
 
-class RateLimiter;
-
-// The admission rule of the flow state, besides "not stopping": fewer than low_watermark
-// chunks staged, and the limiter admits one more chunk of max_steps transitions or, with
-// counts_staged (replay.flow_counts_staged), every staged chunk and one more. Exposed for
-// tests.
-bool FlowAdmits(const RateLimiter& limiter, std::size_t staged, std::size_t low_watermark, int max_steps,
-                bool counts_staged);
+class DdsReplayPorts;
 
 class ReplayService {
  public:
-  // Joins DDS domain config.domain_id() in partition config.name() and starts the reader,
-  // inserter, flow and server threads.
+  // Joins the DDS domain, creates the channels and starts the server.
   static StatusOr<std::unique_ptr<ReplayService>> Create(const ExperimentConfig& config,
                                                          const ReplayServiceOptions& options = {});
   ~ReplayService();
 
-  // Blocks until *stop becomes true or a stop arrives on the control topic, publishing
-  // stats periodically; then stops the threads. Chunks still staged then are inserted
-  // without waiting for the rate limiter (only a chunk the table refuses is discarded and
-  // counted, chunks_discarded_at_stop), so received = stored + rejected + staged +
-  // discarded always holds. Returns OK on a clean stop.
+  // ReplayServer::Run, after a line saying where it serves.
   Status Run(const std::atomic<bool>* stop);
 
-  // Counters and gauges, as published on the stats topic ("chunks_received", ...).
-  std::vector<std::pair<std::string, double>> Stats() const;
-
-  struct Impl;
+  // ReplayServer::Stats.
+  StatValues Stats() const;
 
  private:
-  explicit ReplayService(std::unique_ptr<Impl> impl);
-  std::unique_ptr<Impl> impl_;
+  ReplayService() = default;
+  ExperimentConfig config_;
+  std::unique_ptr<DdsReplayPorts> ports_;  // outlives server_
+  std::unique_ptr<ReplayServer> server_;
 };
 
 }  // namespace camrl::replay

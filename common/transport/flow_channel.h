@@ -18,19 +18,10 @@
 #include <optional>
 
 #include "common/status.h"
+#include "common/transport/messages.h"
 #include "common/transport/participant.h"
 
 namespace camrl::transport {
-
-// The replay's admission state (plain twin of camrl::wire::FlowState).
-struct FlowState {
-  std::uint64_t sequence = 0;        // FlowPublisher sets it: 0, 1, 2, ...
-  bool accepting = true;             // actors may write chunks
-  std::uint64_t inserted_total = 0;  // transitions ever inserted into the table
-  std::uint32_t staged_chunks = 0;   // validated chunks waiting to be inserted
-  std::uint32_t staging_capacity = 0;
-  std::uint64_t issued_ns = 0;       // FlowPublisher sets it (steady clock)
-};
 
 // staging_capacity >= 1, and a state that says accepting has staged_chunks below the
 // capacity (the replay admits only below its low watermark). A subscriber ignores (and

@@ -93,6 +93,16 @@ struct RoleStats {
   double Get(const std::string& name, double fallback = 0.0) const;
 };
 
+// replay -> actors: the replay's admission state (flow_channel.h says why).
+struct FlowState {
+  std::uint64_t sequence = 0;        // the publisher sets it: 0, 1, 2, ...
+  bool accepting = true;             // actors may write chunks
+  std::uint64_t inserted_total = 0;  // transitions ever inserted into the table
+  std::uint32_t staged_chunks = 0;   // validated chunks waiting to be inserted
+  std::uint32_t staging_capacity = 0;
+  std::uint64_t issued_ns = 0;       // the publisher sets it (steady clock)
+};
+
 enum class ControlCommand : std::uint32_t { kStop = 1 };
 
 struct ControlMessage {
