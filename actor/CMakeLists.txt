@@ -1,11 +1,12 @@
-# actor/: the actor service. camrl_actor is the logic (schedules, chunking, policy, loop);
-# camrl_actor_cli the `camrl actor` subcommand.
+# actor/: the actor service. camrl_actor is the loop and its logic (schedules, chunking,
+# policy) over its ports (actor_ports.h), DDS-free; camrl_actor_cli the `camrl actor`
+# subcommand with the DDS ports.
 add_library(camrl_actor exploration.cc chunk_builder.cc policy.cc actor.cc)
 target_link_libraries(camrl_actor
-  PUBLIC camrl_status camrl_env camrl_nn camrl_transport camrl_proto_config
+  PUBLIC camrl_status camrl_env camrl_nn camrl_messages camrl_proto_config
   PRIVATE camrl_env_config camrl_config_trunk camrl_checkpoint Threads::Threads)
 
-add_library(camrl_actor_cli actor_command.cc)
+add_library(camrl_actor_cli actor_command.cc dds_ports.cc)
 target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base camrl_cli_experiment
   PRIVATE camrl_actor camrl_config camrl_data camrl_env camrl_transport)
 

@@ -21,11 +21,6 @@
 #include "common/env/env_config.h"
 #include "common/env/vec_env.h"
 #include "common/frame.h"
-#include "common/transport/chunk_channel.h"
-#include "common/transport/control_channel.h"
-#include "common/transport/flow_channel.h"
-#include "common/transport/stats_channel.h"
-#include "common/transport/weights_channel.h"
 
 namespace camrl::actor {
 namespace {
@@ -56,12 +51,11 @@ class EpisodeWindow {
   std::deque<std::pair<double, double>> items_;
 };
 
-// Sets `cancel` when the control topic says stop or *external becomes true, so a Write
+// Sets `cancel` when the stop token says stop or *external becomes true, so a Write
 // blocked on back-pressure is released too.
 class StopWatcher {
  public:
-  StopWatcher(transport::ControlChannel* control, const std::atomic<bool>* external,
-              std::atomic<bool>* cancel)
+  StopWatcher(const StopToken* control, const std::atomic<bool>* external, std::atomic<bool>* cancel)
       : thread_([=] {
           while (!done_.load()) {
             if ((external != nullptr && external->load()) || control->stop_requested()) {
@@ -86,7 +80,7 @@ class StopWatcher {
 // incarnation after a 64-byte header; common/cli/run_accounting.cc reads it:
 //   "camrl-actor-ledger 1 actor <id>"
 //   "incarnation <n> published <20 digits> state <r|c|f>"
-// published = chunks handed to ChunkWriter::Write (counted before the call, uncounted when
+// published = chunks handed to ChunkSink::Write (counted before the call, uncounted when
 // it is cancelled); state r = running or died, c = stopped after a successful flush,
 // f = stopped with a failure.
 class LedgerFile {
@@ -153,7 +147,7 @@ class LedgerFile {
 // on timeout or cancel. Adds the time spent to *waited_s.
 template <typename Poll>
 bool WaitForLockstepWeights(const ActorOptions& o, std::uint64_t acted_with, const std::atomic<bool>* cancel,
-                            const Poll& poll, const transport::WeightsSubscriber& weights,
+                            const Poll& poll, const WeightsSource& weights,
                             const ActorPolicy& policy, double* waited_s) {
   const auto start = Clock::now();
   bool ok = false;
@@ -197,9 +191,17 @@ StatusOr<ActorOptions> ActorOptionsFromConfig(const ExperimentConfig& config, st
   return o;
 }
 
-Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
-                const transport::Participant& participant, const std::atomic<bool>* stop,
-                ActorSummary* summary) {
+StatusOr<std::uint64_t> ArchitectureHash(const ActorOptions& o) {
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<ActorPolicy> policy, ActorPolicy::Create(o.kind, o.trunk, 0));
+  return policy->architecture_hash();
+}
+
+Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data, const ActorPorts& ports,
+                const std::atomic<bool>* stop, ActorSummary* summary) {
+  if (ports.chunks == nullptr || ports.weights == nullptr || ports.flow == nullptr || ports.stats == nullptr ||
+      ports.stop == nullptr) {
+    return InvalidArgumentError("actor " + std::to_string(o.id) + ": every port must be wired");
+  }
   const int n = o.num_envs;
   const ActorConfig& x = o.exploration;
   const bool continuous = env::IsContinuous(o.kind);
@@ -212,18 +214,12 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
                          ActorPolicy::Create(o.kind, o.trunk, env_seed + 777));
   policy->set_noisy_action_bound(o.env.max_continuous_action);
 
-  transport::ChunkWriterOptions wo;
-  wo.actor_id = o.id;
-  CAMRL_ASSIGN_OR_RETURN(auto writer, transport::ChunkWriter::Create(participant, wo));
-  CAMRL_ASSIGN_OR_RETURN(auto flow, transport::FlowSubscriber::Create(participant));
-  transport::WeightsSubscriberOptions so;
-  so.expected_architecture_hash = policy->architecture_hash();
-  CAMRL_ASSIGN_OR_RETURN(auto weights, transport::WeightsSubscriber::Create(participant, so));
+  ChunkSink* writer = ports.chunks;
+  FlowGate* flow = ports.flow;
+  const WeightsSource* weights = ports.weights;
+  StatsPort* stats = ports.stats;
   const auto subscribed_at = Clock::now();
-  double first_weights_s = -1;  // subscription to first weights loaded (late-joiner check)
-  CAMRL_ASSIGN_OR_RETURN(auto stats_out, transport::StatsPublisher::Create(participant, "actor", o.id));
-  CAMRL_ASSIGN_OR_RETURN(auto stats_in, transport::StatsSubscriber::Create(participant));
-  CAMRL_ASSIGN_OR_RETURN(auto control, transport::ControlChannel::Create(participant));
+  double first_weights_s = -1;  // start to first weights loaded (late-joiner check)
 
   std::unique_ptr<LedgerFile> ledger;
   if (!o.ledger_path.empty()) {
@@ -231,7 +227,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   }
 
   std::atomic<bool> cancel{false};
-  StopWatcher watcher(control.get(), stop, &cancel);
+  StopWatcher watcher(ports.stop, stop, &cancel);
 
   // Buffers, allocated once.
   std::vector<std::uint8_t> frames(std::size_t(n) * kFrameBytes);
@@ -283,7 +279,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   // survive in its checkpoint), whichever is larger; the estimator never goes back.
   auto read_global = [&](std::uint64_t own) {
     bool any = false;
-    for (const auto& r : stats_in->Latest()) {
+    for (const auto& r : stats->Latest()) {
       if (r.role == "replay") {
         global.OnReplayInserted(std::uint64_t(r.Get(kReplayInsertedStat)), own);
         any = true;
@@ -349,7 +345,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     s.chunks_written = wc.chunks_written;
     s.weights_version = policy->version();
     s.weights_rejected = rc.rejected + rejected_loads;
-    Status st = stats_out->Publish({
+    Status st = stats->Publish({
         {"env_steps", double(s.env_steps)},
         {"episodes", double(s.episodes)},
         {"mean_final_error", window.mean_final_error()},
@@ -478,7 +474,7 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
   if (!fs.ok()) std::fprintf(stderr, "actor %u: flushing chunks: %s\n", o.id, fs.ToString().c_str());
   if (ledger) ledger->Finish(fs.ok() && failure.ok());
   publish(true);
-  const transport::FlowSubscriber::Counters fc = flow->counters();
+  const FlowGate::Counters fc = flow->counters();
   std::printf("actor %u final: env_steps=%llu episodes=%llu chunks_written=%llu "
               "weights_version=%llu weights_rejected=%llu flow_blocked_s=%.1f flow_bypassed=%llu%s\n",
               o.id, (unsigned long long)s.env_steps, (unsigned long long)s.episodes,

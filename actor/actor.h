@@ -1,18 +1,19 @@
-// The actor service (`camrl actor`): steps num_envs copies of the simulator on the train
-// split, acts with the newest broadcast weights, and publishes its experience to the
-// replay as TrajectoryChunks.
+// The actor loop (`camrl actor`, and each actor thread of `camrl run --in-process`): steps
+// num_envs copies of the simulator on the train split, acts with the newest broadcast
+// weights, and hands its experience to the replay as TrajectoryChunks. It runs over its
+// ports (actor_ports.h); dds_ports.h wires them to DDS, inproc_ports.h to the in-process hub.
 //
 // Loop, per batch step: poll for newer weights (never waits once it has some), pick the
 // exploration level on the global-step schedule (exploration.h), one batched inference
 // over all copies (policy.h), step the VecEnv, append each copy's transition to its
-// ChunkBuilder and publish every chunk that is complete, once the replay's flow state
-// (flow_channel.h) says it is accepting: that is what paces the actors to the learner.
-// ChunkWriter::Write still blocks if the replay pushes back through DDS.
+// ChunkBuilder and write every chunk that is complete, once the flow gate says the replay
+// is accepting: that is what paces the actors to the learner. ChunkSink::Write still
+// blocks if the replay pushes back.
 //
-// Before each chunk write the actor also waits for a matched replay reader, so chunks are
+// Before each chunk write the actor also waits for a replay to be there, so chunks are
 // never written into the void while the replay is down (a restarted replay is waited for).
 //
-// Stats (StatsPublisher "actor", id, about once a second): env_steps, episodes,
+// Stats (the stats port, role "actor", id, about once a second): env_steps, episodes,
 // mean_final_error and mean_episode_reward (last 100 episodes), steps_per_s,
 // weights_version, weights_received, weights_rejected, epsilon (or noise sigma),
 // global_steps, chunks_written, write_timeouts, flow_blocked_s (time waiting for the
@@ -32,7 +33,7 @@
 #include "common/env/env_data.h"
 #include "common/nn/network.h"
 #include "common/status.h"
-#include "common/transport/participant.h"
+#include "actor/actor_ports.h"
 #include "idl/config.pb.h"
 
 namespace camrl::actor {
@@ -88,12 +89,14 @@ struct ActorSummary {
   std::uint64_t lockstep_exits = 0;  // 1 once lock-step was left (a wait timed out, the learner restarted)
 };
 
-// Runs until a stop arrives on the control topic or *stop becomes true (e.g. set by a
-// signal handler). Returns OK on such a stop; an error status when the transport or the
-// environment fails.
-Status RunActor(const ActorOptions& options, std::shared_ptr<const env::EnvData> data,
-                const transport::Participant& participant, const std::atomic<bool>* stop,
-                ActorSummary* summary);
+// Runs until the stop token says stop or *stop becomes true (e.g. set by a signal
+// handler). Returns OK on such a stop; an error status when a port or the environment
+// fails. Every port must outlive the call.
+Status RunActor(const ActorOptions& options, std::shared_ptr<const env::EnvData> data, const ActorPorts& ports,
+                const std::atomic<bool>* stop, ActorSummary* summary);
+
+// The architecture hash of the actor's network, which weights must carry.
+StatusOr<std::uint64_t> ArchitectureHash(const ActorOptions& options);
 
 }  // namespace camrl::actor
 

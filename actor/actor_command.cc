@@ -1,4 +1,5 @@
-// `camrl actor`: one actor process (actor.h). Started by `camrl run`, or by hand.
+// `camrl actor`: one actor process: the actor loop (actor.h) over DDS (dds_ports.h). Started
+// by `camrl run`, or by hand.
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -9,6 +10,7 @@
 
 
 #include "actor/actor.h"
+#include "actor/dds_ports.h"
 #include "common/cli/commands.h"
 #include "common/cli/experiment_flags.h"
 #include "common/config/config.h"
@@ -59,8 +61,11 @@ Status RunActorCommand(const ActorFlags& f) {
     std::fflush(stdout);
   }
   const std::atomic<bool>* stop = InstallStopSignalHandlers();
+  CAMRL_ASSIGN_OR_RETURN(const std::uint64_t architecture, actor::ArchitectureHash(options));
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<actor::DdsActorPorts> ports,
+                         actor::DdsActorPorts::Create(participant, options.id, architecture));
   actor::ActorSummary summary;
-  return actor::RunActor(options, env_data, participant, stop, &summary);
+  return actor::RunActor(options, env_data, ports->ports(), stop, &summary);
 }
 
 }  // namespace
