@@ -36,6 +36,10 @@ target_link_libraries(camrl_learner
          camrl_config_trunk camrl_data camrl_progress camrl_tb
   PRIVATE nlohmann_json::nlohmann_json)
 
+# The service over the in-process hub (inproc_link.h): `camrl run --in-process`, tests.
+add_library(camrl_learner_inproc inproc_link.cc)
+target_link_libraries(camrl_learner_inproc PUBLIC camrl_learner camrl_inproc_hub camrl_messages)
+
 add_library(camrl_learner_cli learner_command.cc dds_link.cc)
 target_link_libraries(camrl_learner_cli PUBLIC camrl_cli_base camrl_cli_experiment PRIVATE camrl_learner camrl_transport camrl_config)
 

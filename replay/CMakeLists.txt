@@ -7,6 +7,9 @@ target_link_libraries(camrl_replay_core PUBLIC camrl_messages camrl_status Threa
 add_library(camrl_replay_server replay_server.cc)
 target_link_libraries(camrl_replay_server PUBLIC camrl_replay_core camrl_messages camrl_config Threads::Threads)
 
+add_library(camrl_replay_inproc inproc_ports.cc)
+target_link_libraries(camrl_replay_inproc PUBLIC camrl_replay_server camrl_inproc_hub)
+
 add_library(camrl_replay_service replay_service.cc dds_ports.cc)
 target_link_libraries(camrl_replay_service PUBLIC camrl_replay_server camrl_transport camrl_config)
 

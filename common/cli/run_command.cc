@@ -1,4 +1,5 @@
-// `camrl run`: the embedded default deployment (run_orchestrator.h).
+// `camrl run`: the embedded default deployment (run_orchestrator.h), or with --in-process
+// the same roles as threads of this process (run_in_process.h).
 #include <atomic>
 #include <csignal>
 #include <cstdio>
@@ -7,6 +8,7 @@
 #include <string>
 
 #include "common/cli/commands.h"
+#include "common/cli/run_in_process.h"
 #include "common/cli/run_orchestrator.h"
 #include "common/cli/run_plan.h"
 #include "common/cli/run_process.h"
@@ -21,6 +23,7 @@ extern "C" void OnRunSignal(int sig) { g_signal.store(sig); }
 struct RunFlags {
   std::string config;
   RunOverrides overrides;
+  bool in_process = false;
 };
 
 Status RunCommand(const RunFlags& f) {
@@ -36,7 +39,7 @@ Status RunCommand(const RunFlags& f) {
   std::signal(SIGTERM, OnRunSignal);
   if (plan.synthetic_data) CAMRL_RETURN_IF_ERROR(EnsureSyntheticData(plan));
   if (g_signal.load() != 0) return CancelledError("stopped before the children started");
-  return Orchestrate(plan, &g_signal);
+  return f.in_process ? RunInProcess(plan, &g_signal) : Orchestrate(plan, &g_signal);
 }
 
 }  // namespace
@@ -60,6 +63,9 @@ void AddRunCommand(CLI::App& app) {
   cmd->add_option("--run-dir", f->overrides.run_dir, "Run directory (default runs/<name>)");
   cmd->add_option("--total-updates", f->overrides.total_updates,
                   "Learner updates (overrides learner.total_updates)")->check(CLI::PositiveNumber);
+  cmd->add_flag("--in-process", f->in_process,
+                "Run the roles as threads of this process, wired through in-process queues instead of DDS "
+                "(the same run directory and final table; no restarts, nothing for `camrl monitor`)");
   cmd->callback([f] {
     Status s = RunCommand(*f);
     if (s.code() == StatusCode::kCancelled) {

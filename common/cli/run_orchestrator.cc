@@ -1,7 +1,5 @@
 #include "common/cli/run_orchestrator.h"
 
-#include <unistd.h>
-
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -41,31 +39,6 @@ struct Child {
   Clock::time_point restart_at{};    // when a crashed child is due to be started again
   bool waiting_restart = false;
   bool done = false;                 // exited 0 after the stop on the control topic
-};
-
-// Draws the progress line in place on a terminal, or one line per update otherwise.
-class ProgressLine {
- public:
-  ProgressLine() : tty_(::isatty(STDOUT_FILENO) == 1) {}
-  void Draw(const std::string& line) {
-    if (tty_) {
-      std::printf("\r%s\033[K", line.c_str());
-      open_ = true;
-    } else {
-      std::printf("%s\n", line.c_str());
-    }
-    std::fflush(stdout);
-  }
-  // Ends the line in place before other output.
-  void Break() {
-    if (open_) std::printf("\n");
-    open_ = false;
-    std::fflush(stdout);
-  }
-
- private:
-  bool tty_;
-  bool open_ = false;
 };
 
 class Orchestrator {
@@ -145,14 +118,7 @@ void Orchestrator::RecordServices() {
   if (services_ && stats_) services_->Record(stats_->Latest(), Since(start_));
 }
 
-void Orchestrator::ReportAccounting() {
-  const RunAccount a = ComputeRunAccount(AccountingDir(plan_), plan_.actors);
-  const std::string path = (fs::path(plan_.run_dir) / "accounting.json").string();
-  std::ofstream(path, std::ios::trunc) << RunAccountJson(a);
-  std::printf("camrl run: %s; per actor in %s\n", FormatRunAccount(a).c_str(), path.c_str());
-  for (const std::string& p : a.problems) std::printf("camrl run: accounting note: %s\n", p.c_str());
-  std::fflush(stdout);
-}
+void Orchestrator::ReportAccounting() { ReportRunAccounting(plan_); }
 
 Status Orchestrator::Finish() {
   // The learner requested the stop: the others exit on their own.
@@ -175,14 +141,7 @@ Status Orchestrator::Finish() {
   line_.Break();
   RecordServices();
   ReportAccounting();
-  const fs::path eval = fs::path(plan_.run_dir) / "eval.md";
-  std::ifstream in(eval);
-  if (!in) return NotFoundError(eval.string() + ": the learner finished but wrote no evaluation table");
-  std::stringstream text;
-  text << in.rdbuf();
-  std::printf("\ncamrl run: finished in %s; evaluation (%s):\n\n%s\n", FormatSeconds(Since(start_)).c_str(),
-              eval.string().c_str(), text.str().c_str());
-  std::fflush(stdout);
+  CAMRL_RETURN_IF_ERROR(PrintEvaluation(plan_, Since(start_)));
   return failure;
 }
 
@@ -321,6 +280,27 @@ Status Orchestrator::Run() {
 }
 
 }  // namespace
+
+void ReportRunAccounting(const RunPlan& plan) {
+  const RunAccount a = ComputeRunAccount(AccountingDir(plan), plan.actors);
+  const std::string path = (fs::path(plan.run_dir) / "accounting.json").string();
+  std::ofstream(path, std::ios::trunc) << RunAccountJson(a);
+  std::printf("camrl run: %s; per actor in %s\n", FormatRunAccount(a).c_str(), path.c_str());
+  for (const std::string& p : a.problems) std::printf("camrl run: accounting note: %s\n", p.c_str());
+  std::fflush(stdout);
+}
+
+Status PrintEvaluation(const RunPlan& plan, double elapsed_s) {
+  const fs::path eval = fs::path(plan.run_dir) / "eval.md";
+  std::ifstream in(eval);
+  if (!in) return NotFoundError(eval.string() + ": the learner finished but wrote no evaluation table");
+  std::stringstream text;
+  text << in.rdbuf();
+  std::printf("\ncamrl run: finished in %s; evaluation (%s):\n\n%s\n", FormatSeconds(elapsed_s).c_str(),
+              eval.string().c_str(), text.str().c_str());
+  std::fflush(stdout);
+  return Status::Ok();
+}
 
 Status Orchestrate(const RunPlan& plan, const std::atomic<int>* signal_number) {
   Orchestrator o(plan, signal_number);

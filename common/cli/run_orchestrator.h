@@ -33,6 +33,12 @@ namespace camrl::cli {
 // *signal_number is set (non-zero) by the caller's signal handler.
 Status Orchestrate(const RunPlan& plan, const std::atomic<int>* signal_number);
 
+// The end of a run, shared with the in-process supervisor (run_in_process.h): the chunk
+// accounting as one line and <run_dir>/accounting.json ...
+void ReportRunAccounting(const RunPlan& plan);
+// ... and <run_dir>/eval.md printed after "finished in"; NotFound when there is none.
+Status PrintEvaluation(const RunPlan& plan, double elapsed_s);
+
 }  // namespace camrl::cli
 
 #endif  // CAMRL_COMMON_CLI_RUN_ORCHESTRATOR_H_

@@ -1,5 +1,7 @@
 #include "common/cli/run_progress.h"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cstdio>
 #include <utility>
@@ -100,5 +102,7 @@ std::string FormatProgress(const RunProgress& p) {
   line += " | ETA " + FormatSeconds(p.eta_s);
   return line;
 }
+
+ProgressLine::ProgressLine() : tty_(::isatty(STDOUT_FILENO) == 1) {}
 
 }  // namespace camrl::cli

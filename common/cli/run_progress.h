@@ -4,6 +4,7 @@
 #define CAMRL_COMMON_CLI_RUN_PROGRESS_H_
 
 #include <cstdint>
+#include <cstdio>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,31 @@ RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, doubl
 // "  3m05s | env 12.3k | upd 4.5k/20k 45.1/s | eps 0.82 | loss 0.0123 | ep err 0.081 |
 //  eval@4000 3.1/4.6 deg | cpu L 180% R 6% A 5% | ETA 5m48s"
 std::string FormatProgress(const RunProgress& p);
+
+// Draws the progress line in place on a terminal, or one line per update otherwise.
+class ProgressLine {
+ public:
+  ProgressLine();
+  void Draw(const std::string& line) {
+    if (tty_) {
+      std::printf("\r%s\033[K", line.c_str());
+      open_ = true;
+    } else {
+      std::printf("%s\n", line.c_str());
+    }
+    std::fflush(stdout);
+  }
+  // Ends the line in place before other output.
+  void Break() {
+    if (open_) std::printf("\n");
+    open_ = false;
+    std::fflush(stdout);
+  }
+
+ private:
+  bool tty_;
+  bool open_ = false;
+};
 
 }  // namespace camrl::cli
 

@@ -3,6 +3,10 @@
 add_library(camrl_messages messages.cc validate.cc)
 target_link_libraries(camrl_messages PUBLIC camrl_status)
 
+# The in-process stand-in for DDS (inproc_hub.h): the roles as threads of one process.
+add_library(camrl_inproc_hub inproc_hub.cc)
+target_link_libraries(camrl_inproc_hub PUBLIC camrl_messages camrl_status Threads::Threads)
+
 add_library(camrl_transport
   dds_config.cc
   dds_entity.cc
