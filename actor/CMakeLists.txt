@@ -15,3 +15,7 @@ target_link_libraries(camrl_actor_cli PUBLIC camrl_cli_base camrl_cli_experiment
 
 camrl_add_test(actor_test SOURCES exploration_test.cc chunk_builder_test.cc policy_test.cc actor_options_test.cc
                LIBS camrl_actor camrl_env_config camrl_checkpoint camrl_config LABELS actor)
+
+# The loop over the in-process ports against a real replay server (no DDS).
+camrl_add_test(actor_loop_test SOURCES actor_loop_test.cc
+               LIBS camrl_actor camrl_actor_inproc camrl_replay_inproc camrl_config LABELS actor)

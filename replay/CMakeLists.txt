@@ -18,6 +18,9 @@ target_link_libraries(camrl_replay_cli PUBLIC camrl_cli_base camrl_cli_experimen
 
 camrl_add_test(replay_table_test SOURCES replay_table_test.cc LIBS camrl_replay_core)
 camrl_add_test(rate_limiter_test SOURCES rate_limiter_test.cc LIBS camrl_replay_core)
+# The server through the in-process ports (no DDS): stalls, back-pressure, flow, stop.
+camrl_add_test(replay_server_test SOURCES replay_server_test.cc
+  LIBS camrl_replay_inproc camrl_actor_inproc camrl_learner_inproc camrl_config LABELS replay)
 camrl_add_test(replay_service_test SOURCES replay_service_test.cc LIBS camrl_replay_service LABELS dds)
 camrl_add_test(chunk_ledger_test SOURCES chunk_ledger_test.cc LIBS camrl_replay_core)
 camrl_add_test(replay_restore_test SOURCES replay_restore_test.cc LIBS camrl_replay_core)

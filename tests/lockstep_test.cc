@@ -59,10 +59,11 @@ std::string EditedConfig(const std::string& dir, const std::vector<std::pair<std
 }
 
 std::string RunOnce(const std::string& dir, const std::string& tag, int domain,
-                    const std::string& config = TestConfig("tiny_lockstep.pbtxt")) {
+                    const std::string& config = TestConfig("tiny_lockstep.pbtxt"), bool in_process = false) {
   const std::string exp = UniqueExperiment(tag);
   std::vector<std::string> args = {"run", "--config", config, "--domain", std::to_string(domain),
                                    "--experiment", exp, "--run-dir", dir + "/" + tag};
+  if (in_process) args.push_back("--in-process");
   auto run = StartCamrl(args, dir + "/" + tag + ".log");
   EXPECT_TRUE(run->WaitFor(seconds(240))) << cli::TailOfFile(dir + "/" + tag + ".log", 20);
   EXPECT_EQ(run->exit_code(), 0) << cli::TailOfFile(dir + "/" + tag + ".log", 30)
@@ -87,6 +88,27 @@ TEST(Lockstep, TheSameConfigTrainsTheSameNetworkTwice) {
   // weights while the learner evaluates before it stops the run.
   EXPECT_GE(actor["env_steps"], 399);
   EXPECT_LE(actor["env_steps"], 400);
+}
+
+// The same roles as threads of one process, wired through in-process queues, train the
+// same network as the processes over DDS: the same losses, mean Qs and evaluations in
+// metrics.csv, and the same final table.
+TEST(Lockstep, InProcessTrainsTheSameNetworkAsOverDds) {
+  const std::string dir = MakeTempDir("lockstep_inproc");
+  const std::string dds = RunOnce(dir, "dds", 227);
+  const std::string inproc = RunOnce(dir, "inproc", 227, TestConfig("tiny_lockstep.pbtxt"), /*in_process=*/true);
+  ASSERT_GE(std::count(dds.begin(), dds.end(), '\n'), 5) << dds;
+  EXPECT_EQ(dds, inproc);
+  // eval.md names its checkpoint's path on the first line; the table follows.
+  auto table = [&](const std::string& tag) {
+    const std::string text = ReadFile(dir + "/" + tag + "/eval.md");
+    return text.substr(std::min(text.size(), text.find('\n')));
+  };
+  EXPECT_NE(table("dds").find("| Stay |"), std::string::npos) << table("dds");
+  EXPECT_EQ(table("dds"), table("inproc"));
+  const std::string log = ReadFile(dir + "/inproc.log");
+  EXPECT_NE(log.find("in this process"), std::string::npos) << log;
+  EXPECT_NE(log.find("unaccounted 0"), std::string::npos) << log;
 }
 
 // A wait that times out (here: shorter than the learner's evaluation at update 150) ends
