@@ -93,6 +93,7 @@ Status RunInProcess(const RunPlan& plan, const std::atomic<int>* signal_number) 
   learner::ServiceOptions lo;
   lo.run_dir = plan.run_dir;
   lo.out = log.get();
+  lo.err = log.get();  // as a child's stderr goes to its log
   lo.interrupted = &interrupted;
   CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<learner::LearnerService> learner,
                          learner::LearnerService::Create(config, std::move(splits), lo));

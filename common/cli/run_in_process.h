@@ -4,7 +4,8 @@
 // TensorBoard, checkpoints, best.ckpt, eval.md / eval.json, services.csv, accounting.json, and
 // the same progress line and final table. What differs: one process, so no restarts (a role
 // that fails stops the run, naming it), no DDS (nothing for `camrl monitor` to see), and the
-// learner's progress goes to <run_dir>/logs/learner.log; the actors and the replay are quiet.
+// learner's output goes to <run_dir>/logs/learner.log, and the actors and the replay print
+// only their final lines.
 // run.lockstep gives the same losses and table as over DDS for the same seeds.
 #ifndef CAMRL_COMMON_CLI_RUN_IN_PROCESS_H_
 #define CAMRL_COMMON_CLI_RUN_IN_PROCESS_H_
