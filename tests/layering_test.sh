@@ -5,7 +5,8 @@
 #   replay/ actor/ learner/   the roles: common/, idl/ and their own folder
 #   tools/            the commands around the roles: anything but tests/
 #   tests/ fuzz/      anything
-# A test source (*_test.cc, test_support.h) may also include tests/ (the harness). A lower
+# A test source (*_test.cc, test_support.h) may also include tests/ (the harness) and, in a
+# role's folder, the other roles (a test drives one role's core against another's). A lower
 # layer that needs a higher one must get it through an interface it owns, not an include.
 set -euo pipefail
 src=${1:-$(cd "$(dirname "$0")/.." && pwd)}
@@ -28,7 +29,12 @@ while IFS=: read -r file line inc; do
   top=${file%%/*}
   ok=$(allowed "$top")
   [[ $ok == "*" ]] && continue
-  case "$file" in *_test.cc | *test_support.h | *test_env_data.h) ok="$ok tests" ;; esac
+  case "$file" in
+    *_test.cc | *test_support.h | *test_env_data.h)
+      ok="$ok tests"
+      [[ $top == replay || $top == actor || $top == learner ]] && ok="$ok replay actor learner"
+      ;;
+  esac
   dir=${inc%%/*}
   checked=$((checked + 1))
   if [[ " $ok " != *" $dir "* ]]; then
