@@ -4,6 +4,7 @@
 #include <google/protobuf/text_format.h>
 
 #include <cctype>
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -70,6 +71,36 @@ Status CheckPersons(const std::string& field, const std::vector<int>& persons) {
   for (int p : persons) {
     if (p < 1 || p > 15) return Field(field, "person " + std::to_string(p) + " is outside 1..15");
     if (!seen.insert(p).second) return Field(field, "person " + std::to_string(p) + " is listed twice");
+  }
+  return Status::Ok();
+}
+
+// "1, 2, 5".
+std::string ListPersons(const std::vector<int>& persons) {
+  std::string out;
+  for (int p : persons) out += (out.empty() ? "" : ", ") + std::to_string(p);
+  return out;
+}
+
+// The persons of `field` that are also in `other_field`, all of them named.
+Status CheckDisjoint(const std::string& field, const std::vector<int>& persons, const std::string& other_field,
+                     const std::vector<int>& other) {
+  const std::set<int> theirs(other.begin(), other.end());
+  std::vector<int> both;
+  for (int p : persons) {
+    if (theirs.count(p) != 0) both.push_back(p);
+  }
+  if (both.empty()) return Status::Ok();
+  std::sort(both.begin(), both.end());
+  return Field(field, std::string(both.size() == 1 ? "person " : "persons ") + ListPersons(both) +
+                          (both.size() == 1 ? " is" : " are") + " also in " + other_field);
+}
+
+Status CheckGenerated(const std::string& field, const std::vector<int>& persons, std::uint32_t generated) {
+  for (int p : persons) {
+    if (p > static_cast<int>(generated)) {
+      return Field(field, "person " + std::to_string(p) + " exceeds data.synthetic_persons " + std::to_string(generated));
+    }
   }
   return Status::Ok();
 }
@@ -245,8 +276,21 @@ Status ValidateLockstep(const ExperimentConfig& c) {
 }  // namespace
 
 std::vector<int> TrainPersons(const ExperimentConfig& c) {
-  if (c.data().train_persons_size() == 0) return {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
+  if (c.data().train_persons_size() == 0) {
+    // The paper's 1..10 less the held-out validation persons, so that setting val_persons
+    // alone is enough to hold them out.
+    const std::set<int> val(c.data().val_persons().begin(), c.data().val_persons().end());
+    std::vector<int> train;
+    for (int p = 1; p <= 10; ++p) {
+      if (val.count(p) == 0) train.push_back(p);
+    }
+    return train;
+  }
   return std::vector<int>(c.data().train_persons().begin(), c.data().train_persons().end());
+}
+
+std::vector<int> ValPersons(const ExperimentConfig& c) {
+  return std::vector<int>(c.data().val_persons().begin(), c.data().val_persons().end());
 }
 
 std::vector<int> TestPersons(const ExperimentConfig& c) {
@@ -278,21 +322,21 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   if (d.synthetic_persons() < 1 || d.synthetic_persons() > 15) {
     return Field("data.synthetic_persons", std::to_string(d.synthetic_persons()) + " is outside 1..15");
   }
-  const std::vector<int> train = TrainPersons(c), test = TestPersons(c);
+  const std::vector<int> train = TrainPersons(c), test = TestPersons(c), val = ValPersons(c);
   CAMRL_RETURN_IF_ERROR(CheckPersons("data.train_persons", train));
   CAMRL_RETURN_IF_ERROR(CheckPersons("data.test_persons", test));
-  for (int p : test) {
-    for (int q : train) {
-      if (p == q) return Field("data.test_persons", "person " + std::to_string(p) + " is also in data.train_persons");
-    }
+  CAMRL_RETURN_IF_ERROR(CheckPersons("data.val_persons", val));
+  CAMRL_RETURN_IF_ERROR(CheckDisjoint("data.test_persons", test, "data.train_persons", train));
+  CAMRL_RETURN_IF_ERROR(CheckDisjoint("data.val_persons", val, "data.train_persons", train));
+  CAMRL_RETURN_IF_ERROR(CheckDisjoint("data.val_persons", val, "data.test_persons", test));
+  if (train.empty()) {
+    return Field("data.val_persons", ListPersons(val) + " leaves no train persons of 1..10; give data.train_persons");
   }
   if (d.synthetic()) {
-    for (int p : train) {
-      if (p > static_cast<int>(d.synthetic_persons())) {
-        return Field("data.train_persons", "person " + std::to_string(p) + " exceeds data.synthetic_persons " +
-                                               std::to_string(d.synthetic_persons()));
-      }
-    }
+    CAMRL_RETURN_IF_ERROR(CheckGenerated("data.train_persons", train, d.synthetic_persons()));
+    // The validation persons select the model, so each one must exist; absent test persons
+    // are only a note in the final table.
+    CAMRL_RETURN_IF_ERROR(CheckGenerated("data.val_persons", val, d.synthetic_persons()));
   }
 
   const EnvConfig& e = c.env();

@@ -27,7 +27,7 @@ StatusOr<ExperimentConfig> LoadConfigUnvalidated(const std::string& path);
 // learner.algorithm, ...), algorithm vs env kind (ddpg needs ccs-cont and vice versa),
 // capacity < min_size_to_sample, samples_per_insert settings whose error buffer cannot
 // hold one chunk of inserts or one batch of samples (the rate limiter would deadlock),
-// overlapping train/test persons, a bad experiment name. The message names the field:
+// overlapping train/val/test persons, a bad experiment name. The message names the field:
 // "replay.capacity: 100 is smaller than replay.min_size_to_sample 500".
 // require_data = false skips the "data.dir or data.synthetic" requirement, for roles that
 // never read images (the replay).
@@ -36,9 +36,12 @@ Status Validate(const ExperimentConfig& config, bool require_data = true);
 // Text format of `config` (for writing the config used into a run directory).
 std::string ToText(const ExperimentConfig& config);
 
-// data.train_persons / data.test_persons with the defaults (1..10, 11..15) applied.
+// data.train_persons / data.test_persons with the defaults applied: 1..10 less
+// data.val_persons, and 11..15.
 std::vector<int> TrainPersons(const ExperimentConfig& config);
 std::vector<int> TestPersons(const ExperimentConfig& config);
+// data.val_persons: empty when there is no validation split (selection on train).
+std::vector<int> ValPersons(const ExperimentConfig& config);
 
 // Number of discrete actions of env.kind (5 dcs, 7 ccs), 0 for continuous (ccs-cont).
 int NumActions(const ExperimentConfig& config);

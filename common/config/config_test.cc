@@ -87,6 +87,51 @@ TEST(ConfigTest, RejectsOverlappingSplits) {
   ASSERT_FALSE(c.ok());
   EXPECT_NE(c.status().message().find("data.test_persons"), std::string::npos) << c.status().message();
 }
+TEST(ConfigTest, ValPersonsAreHeldOutOfTheDefaultTrainPersons) {
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true val_persons: [3, 7] }\n", "v");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_EQ(ValPersons(*c), (std::vector<int>{3, 7}));
+  EXPECT_EQ(TrainPersons(*c), (std::vector<int>{1, 2, 4, 5, 6, 8, 9, 10}));
+  EXPECT_EQ(TestPersons(*c), (std::vector<int>{11, 12, 13, 14, 15}));
+  auto plain = ParseConfig("name: \"t\"\ndata { synthetic: true }\n", "p");
+  ASSERT_TRUE(plain.ok());
+  EXPECT_TRUE(ValPersons(*plain).empty());
+}
+TEST(ConfigTest, RejectsValPersonsOverlappingTrainNamingThem) {
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true train_persons: [1, 2, 3] val_persons: [2, 3, 4] }\n",
+                       "o");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("data.val_persons: persons 2, 3 are also in data.train_persons"),
+            std::string::npos)
+      << c.status().message();
+}
+TEST(ConfigTest, RejectsValPersonsOverlappingTest) {
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true val_persons: [12] }\n", "o");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("data.val_persons: person 12 is also in data.test_persons"), std::string::npos)
+      << c.status().message();
+}
+TEST(ConfigTest, RejectsUnknownValPersons) {
+  for (const auto& [persons, message] :
+       {std::pair{"16", "data.val_persons: person 16 is outside 1..15"},
+        std::pair{"0", "data.val_persons: person 0 is outside 1..15"},
+        std::pair{"2, 2", "data.val_persons: person 2 is listed twice"}}) {
+    auto bad = ParseConfig(std::string("name: \"t\"\ndata { synthetic: true val_persons: [") + persons + "] }\n", "u");
+    ASSERT_FALSE(bad.ok()) << persons;
+    EXPECT_NE(bad.status().message().find(message), std::string::npos) << bad.status().message();
+  }
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true synthetic_persons: 10 val_persons: [11] test_persons: [12] }\n",
+                       "g");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("data.val_persons: person 11 exceeds data.synthetic_persons 10"),
+            std::string::npos)
+      << c.status().message();
+}
+TEST(ConfigTest, RejectsValPersonsThatLeaveNoTrainPersons) {
+  auto c = ParseConfig("name: \"t\"\ndata { synthetic: true val_persons: [1, 2, 3, 4, 5, 6, 7, 8, 9, 10] }\n", "a");
+  ASSERT_FALSE(c.ok());
+  EXPECT_NE(c.status().message().find("leaves no train persons"), std::string::npos) << c.status().message();
+}
 TEST(ConfigTest, RejectsBadExperimentName) {
   auto c = ParseConfig("name: \"a b\"\ndata { synthetic: true }\n", "n.pbtxt");
   ASSERT_FALSE(c.ok());
