@@ -40,9 +40,12 @@ echo "run.sh: setup+build $((t1 - t0)) s, run $((t2 - t1)) s, total $((t2 - t0))
 # The main job runs in lock-step, so its table is a function of the config, the build and
 # the machine: compare it with the table a correct install printed (main.expected.md says
 # where), so a newcomer can tell a broken install from a different machine.
+# Only the first table of eval.md is compared: the per-person and per-pose tables below it
+# break the same figures down.
 EXPECTED=deploy/configs/main.expected.md
+first_table() { awk '/^\|/ { in_table = 1; print; next } in_table { exit }' "$1"; }
 if [[ $# -eq 0 && -f "$RUN_DIR/eval.md" && -f "$EXPECTED" ]]; then
-  if diff <(grep '^|' "$EXPECTED") <(grep '^|' "$RUN_DIR/eval.md") >/dev/null; then
+  if diff <(grep '^|' "$EXPECTED") <(first_table "$RUN_DIR/eval.md") >/dev/null; then
     echo "run.sh: the table matches the one in $EXPECTED, to every digit."
   else
     echo "run.sh: the table differs from the one in $EXPECTED, which a correct install printed:"

@@ -2,6 +2,7 @@
 
 #include <cctype>
 #include <cstdio>
+#include <tuple>
 
 #include <nlohmann/json.hpp>
 
@@ -35,7 +36,33 @@ nlohmann::ordered_json SplitJson(const std::optional<env::EvalResult>& r) {
   j["mean_error"] = r->mean_error;
   j["mean_final_error"] = r->mean_final_error;
   j["mean_episode_reward"] = r->mean_episode_reward;
+  j["per_person"] = nlohmann::ordered_json::parse(env::EvalGroupsJson(r->kind, r->per_person));
+  j["per_region"] = nlohmann::ordered_json::parse(env::EvalGroupsJson(r->kind, r->per_region));
   return j;
+}
+
+std::string Pair(double a, double b) {
+  char buf[64];
+  std::snprintf(buf, sizeof buf, " %.2f / %.2f |", a, b);
+  return buf;
+}
+
+// One split's rows of the per-group table: the learned agent's groups, Stay's beside
+// (both evaluations meet the same initial states, so their groups hold the same episodes).
+std::string GroupRows(const char* split, const std::optional<env::EvalResult>& stay,
+                      const std::optional<env::EvalResult>& learned, bool per_person) {
+  if (!stay || !learned) return "";
+  const auto& s = per_person ? stay->per_person : stay->per_region;
+  const auto& l = per_person ? learned->per_person : learned->per_region;
+  std::string out;
+  const bool dcs = IsDcs(learned->kind);
+  for (std::size_t i = 0; i < l.size() && i < s.size(); ++i) {
+    out += "| " + l[i].key + " | " + split + " | " + std::to_string(l[i].episodes) + " |" +
+           (dcs ? Pair(s[i].tilt_error_deg, s[i].pan_error_deg) : Pair(s[i].position_error_px, s[i].zoom_error_px)) +
+           (dcs ? Pair(l[i].tilt_error_deg, l[i].pan_error_deg) : Pair(l[i].position_error_px, l[i].zoom_error_px)) +
+           "\n";
+  }
+  return out;
 }
 
 nlohmann::ordered_json MethodJson(const MethodEval& m) {
@@ -43,6 +70,7 @@ nlohmann::ordered_json MethodJson(const MethodEval& m) {
   j["method"] = m.method;
   j["train"] = SplitJson(m.train);
   j["test"] = SplitJson(m.test);
+  j["val"] = SplitJson(m.val);
   return j;
 }
 
@@ -59,16 +87,32 @@ std::string EvalReportMarkdown(const EvalReport& r) {
   const char* a = dcs ? "tilt (deg)" : "position (px)";
   const char* b = dcs ? "pan (deg)" : "zoom (px)";
   std::string out;
+  const bool val = !r.val_persons.empty();
   out += std::string("Final evaluation, ") + env::EnvKindName(r.kind) + ", checkpoint " +
          r.checkpoint + " (update " + std::to_string(r.best_update) + "); train persons " +
-         r.train_persons + ", test persons " + r.test_persons + "\n\n";
-  out += std::string("| Method | Train ") + a + " | Train " + b + " | Test " + a + " | Test " + b +
+         r.train_persons + (val ? ", validation persons " + r.val_persons + " (model selection)" : "") +
+         ", test persons " + r.test_persons + "\n\n";
+  out += std::string("| Method | Train ") + a + " | Train " + b +
+         (val ? std::string(" | Val ") + a + " | Val " + b : std::string()) + " | Test " + a + " | Test " + b +
          " |\n";
-  out += "|---|---:|---:|---:|---:|\n";
+  out += val ? "|---|---:|---:|---:|---:|---:|---:|\n" : "|---|---:|---:|---:|---:|\n";
   for (const MethodEval* m : {&r.stay, &r.learned}) {
-    out += "| " + m->method + " |" + Cells(m->train) + Cells(m->test) + "\n";
+    out += "| " + m->method + " |" + Cells(m->train) + (val ? Cells(m->val) : std::string()) + Cells(m->test) + "\n";
   }
   if (!r.test_note.empty()) out += "\nTest split: " + r.test_note + "\n";
+  const std::string unit = dcs ? "tilt / pan (deg)" : "position / zoom (px)";
+  for (bool per_person : {true, false}) {
+    std::string rows;
+    for (const auto& [split, stay, learned] :
+         {std::tuple{"train", &r.stay.train, &r.learned.train}, std::tuple{"val", &r.stay.val, &r.learned.val},
+          std::tuple{"test", &r.stay.test, &r.learned.test}}) {
+      rows += GroupRows(split, *stay, *learned, per_person);
+    }
+    if (rows.empty()) continue;
+    out += std::string("\n") + (per_person ? "Per person" : "Per initial pose (|tilt| and |pan| bands, degrees)") +
+           ":\n\n| " + (per_person ? "Person" : "Initial pose") + " | Split | Episodes | Stay " + unit + " | " +
+           r.learned.method + " " + unit + " |\n|---|---|---:|---:|---:|\n" + rows;
+  }
   return out;
 }
 
@@ -82,6 +126,7 @@ std::string EvalReportJson(const EvalReport& r) {
   j["test_note"] = r.test_note;
   j["learned"] = MethodJson(r.learned);
   j["stay"] = MethodJson(r.stay);
+  j["val_persons"] = r.val_persons;
   return j.dump(2) + "\n";
 }
 

@@ -53,6 +53,46 @@ TEST(EvalReport, MissingTestSplitShowsNaAndTheNote) {
   EXPECT_EQ(j["test_note"], r.test_note);
 }
 
+TEST(EvalReport, AValidationSplitGetsColumnsBetweenTrainAndTest) {
+  EvalReport r = Report();
+  r.val_persons = "07-08";
+  r.train_persons = "01-06";
+  r.learned.val = Dcs(3.5, 4.25);
+  r.stay.val = Dcs(30.0, 45.0);
+  const std::string md = EvalReportMarkdown(r);
+  EXPECT_NE(md.find("validation persons 07-08 (model selection)"), std::string::npos) << md;
+  EXPECT_NE(md.find("| Train pan (deg) | Val tilt (deg) | Val pan (deg) | Test tilt (deg) |"), std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| DDQN hint | 0.69 | 0.72 | 3.50 | 4.25 | 7.17 | 3.69 |"), std::string::npos) << md;
+  auto j = nlohmann::json::parse(EvalReportJson(r));
+  EXPECT_EQ(j["val_persons"], "07-08");
+  EXPECT_EQ(j["learned"]["val"]["tilt_error_deg"], 3.5);
+  EXPECT_EQ(j["stay"]["val"]["pan_error_deg"], 45.0);
+  // Without one, the table keeps the paper's columns and the key is empty.
+  const std::string plain = EvalReportMarkdown(Report());
+  EXPECT_EQ(plain.find("Val "), std::string::npos) << plain;
+  EXPECT_EQ(nlohmann::json::parse(EvalReportJson(Report()))["val_persons"], "");
+}
+
+TEST(EvalReport, PerPersonAndPerRegionTablesPutStayBesideTheLearnedAgent) {
+  EvalReport r = Report();
+  for (auto* m : {&r.learned, &r.stay}) {
+    const bool learned = m == &r.learned;
+    m->train->per_person = {{"01", 250, learned ? 1.0 : 30.0, learned ? 2.0 : 45.0, 0, 0, 0},
+                            {"02", 250, learned ? 0.5 : 29.0, learned ? 0.0 : 50.0, 0, 0, 0}};
+    m->train->per_region = {{"tilt<=15 pan<=45", 100, learned ? 0.25 : 7.5, learned ? 0.0 : 20.0, 0, 0, 0}};
+  }
+  const std::string md = EvalReportMarkdown(r);
+  EXPECT_NE(md.find("| Person | Split | Episodes | Stay tilt / pan (deg) | DDQN hint tilt / pan (deg) |"),
+            std::string::npos) << md;
+  EXPECT_NE(md.find("| 02 | train | 250 | 29.00 / 50.00 | 0.50 / 0.00 |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| tilt<=15 pan<=45 | train | 100 | 7.50 / 20.00 | 0.25 / 0.00 |"), std::string::npos) << md;
+  auto j = nlohmann::json::parse(EvalReportJson(r));
+  EXPECT_EQ(j["learned"]["train"]["per_person"]["02"]["tilt_error_deg"], 0.5);
+  EXPECT_EQ(j["stay"]["train"]["per_region"]["tilt<=15 pan<=45"]["episodes"], 100);
+  EXPECT_TRUE(j["learned"]["test"]["per_person"].empty());
+}
+
 TEST(EvalReport, CcsUsesPositionAndZoomInPixels) {
   EvalReport r = Report();
   r.kind = env::EnvKind::kCcs;

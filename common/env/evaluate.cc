@@ -2,9 +2,12 @@
 
 #include <cmath>
 #include <cstdio>
+#include <map>
+
 
 #include <nlohmann/json.hpp>
 
+#include "common/data/dataset.h"
 #include "common/env/rng.h"
 
 namespace camrl::env {
@@ -13,6 +16,87 @@ std::uint64_t EvalEpisodeSeed(std::uint64_t seed, int episode) {
   std::uint64_t s = seed * 0x9E3779B97F4A7C15ull + static_cast<std::uint64_t>(episode);
   SplitMix64(&s);
   return SplitMix64(&s);
+}
+
+std::string InitialPoseRegion(EnvKind kind, int tilt, int pan) {
+  const int pan_band = kind == EnvKind::kDcs ? 45 : 15;
+  std::string region = std::abs(tilt) <= 15 ? "tilt<=15" : "tilt>15";
+  region += std::abs(pan) <= pan_band ? " pan<=" : " pan>";
+  return region + std::to_string(pan_band);
+}
+
+namespace {
+
+// Adds one episode's final state to a group (sums; Finish divides).
+void AddEpisode(const EnvState& s, float final_error, EvalGroup* g) {
+  ++g->episodes;
+  g->tilt_error_deg += std::abs(s.tilt);
+  g->pan_error_deg += std::abs(s.pan);
+  g->position_error_px += std::abs(s.cx - s.fx) + std::abs(s.cy - s.fy);
+  g->zoom_error_px += std::abs(s.z - kCcsTargetZoom);
+  g->mean_final_error += final_error;
+}
+
+void Finish(EvalGroup* g) {
+  const double e = g->episodes;
+  g->tilt_error_deg /= e;
+  g->pan_error_deg /= e;
+  g->position_error_px /= e;
+  g->zoom_error_px /= e;
+  g->mean_final_error /= e;
+}
+
+// Per person and per region, from the initial and final states.
+void Breakdown(EnvKind kind, const EnvData& data, const std::vector<float>& final_errors, EvalResult* r) {
+  std::map<int, EvalGroup> persons;
+  std::map<std::string, EvalGroup> regions;
+  for (std::size_t i = 0; i < r->final_states.size(); ++i) {
+    const EnvState& start = r->initial_states[i];
+    const int person = data.subjects[start.subject].person;
+    EvalGroup& p = persons[person];
+    p.key = data::FormatPersonList({person});
+    AddEpisode(r->final_states[i], final_errors[i], &p);
+    const std::string region = InitialPoseRegion(kind, start.tilt, start.pan);
+    EvalGroup& g = regions[region];
+    g.key = region;
+    AddEpisode(r->final_states[i], final_errors[i], &g);
+  }
+  for (auto& [person, g] : persons) {
+    Finish(&g);
+    r->per_person.push_back(g);
+  }
+  for (int tilt : {0, 30}) {
+    for (int pan : {0, 90}) {
+      auto it = regions.find(InitialPoseRegion(kind, tilt, pan));
+      if (it == regions.end()) continue;
+      Finish(&it->second);
+      r->per_region.push_back(it->second);
+    }
+  }
+}
+
+nlohmann::ordered_json GroupsJson(EnvKind kind, const std::vector<EvalGroup>& groups) {
+  nlohmann::ordered_json j = nlohmann::ordered_json::object();
+  for (const EvalGroup& g : groups) {
+    nlohmann::ordered_json o;
+    o["episodes"] = g.episodes;
+    if (kind == EnvKind::kDcs) {
+      o["tilt_error_deg"] = g.tilt_error_deg;
+      o["pan_error_deg"] = g.pan_error_deg;
+    } else {
+      o["position_error_px"] = g.position_error_px;
+      o["zoom_error_px"] = g.zoom_error_px;
+    }
+    o["mean_final_error"] = g.mean_final_error;
+    j[g.key] = o;
+  }
+  return j;
+}
+
+}  // namespace
+
+std::string EvalGroupsJson(EnvKind kind, const std::vector<EvalGroup>& groups) {
+  return GroupsJson(kind, groups).dump();
 }
 
 StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data, Agent& agent,
@@ -35,6 +119,7 @@ StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data,
   result.kind = kind;
   result.episodes = options.episodes;
   double sum_error = 0, sum_reward = 0, sum_final_error = 0;
+  std::vector<float> final_errors;
   for (int start = 0; start < options.episodes; start += batch) {
     const int n = std::min(batch, options.episodes - start);
     for (int i = 0; i < n; ++i) {
@@ -60,6 +145,7 @@ StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data,
       const EnvState& s = envs[i]->state();
       result.final_states.push_back(s);
       sum_final_error += envs[i]->error();
+      final_errors.push_back(envs[i]->error());
       result.tilt_error_deg += std::abs(s.tilt);
       result.pan_error_deg += std::abs(s.pan);
       result.position_error_px += std::abs(s.cx - s.fx) + std::abs(s.cy - s.fy);
@@ -74,6 +160,7 @@ StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data,
   result.mean_error = sum_error / (e * length);
   result.mean_final_error = sum_final_error / e;
   result.mean_episode_reward = sum_reward / e;
+  Breakdown(kind, *data, final_errors, &result);
   return result;
 }
 
@@ -93,6 +180,8 @@ std::string EvalResultJson(const EvalResult& r, const std::string& split, const 
   j["mean_error"] = r.mean_error;
   j["mean_final_error"] = r.mean_final_error;
   j["mean_episode_reward"] = r.mean_episode_reward;
+  j["per_person"] = GroupsJson(r.kind, r.per_person);
+  j["per_region"] = GroupsJson(r.kind, r.per_region);
   return j.dump();
 }
 
@@ -115,6 +204,19 @@ std::string EvalResultTable(const EvalResult& r, const std::string& split, const
                 "  mean episode reward  %8.3f\n",
                 r.mean_error, r.mean_final_error, r.mean_episode_reward);
   out += buf;
+  const bool dcs = r.kind == EnvKind::kDcs;
+  for (const auto& [title, groups] : {std::pair{"person", &r.per_person}, std::pair{"initial pose", &r.per_region}}) {
+    if (groups->empty()) continue;
+    std::snprintf(buf, sizeof buf, "  per %-18s episodes  %s  final error\n", title,
+                  dcs ? "tilt/pan (deg)" : "position/zoom (px)");
+    out += buf;
+    for (const EvalGroup& g : *groups) {
+      std::snprintf(buf, sizeof buf, "    %-18s %8d  %7.2f / %-7.2f  %8.4f\n", g.key.c_str(), g.episodes,
+                    dcs ? g.tilt_error_deg : g.position_error_px, dcs ? g.pan_error_deg : g.zoom_error_px,
+                    g.mean_final_error);
+      out += buf;
+    }
+  }
   return out;
 }
 

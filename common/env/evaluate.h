@@ -31,6 +31,16 @@ struct EvalOptions {
   std::function<void(double done, int total)> on_progress;
 };
 
+// The figures of a subset of an evaluation's episodes: one person's, or one initial-pose
+// region's (InitialPoseRegion).
+struct EvalGroup {
+  std::string key;  // "01" (person), "tilt<=15 pan<=45" (region)
+  int episodes = 0;
+  double tilt_error_deg = 0, pan_error_deg = 0;        // DCS, as in EvalResult
+  double position_error_px = 0, zoom_error_px = 0;     // CCS
+  double mean_final_error = 0;
+};
+
 struct EvalResult {
   EnvKind kind = EnvKind::kDcs;
   int episodes = 0;
@@ -43,7 +53,19 @@ struct EvalResult {
   double mean_episode_reward = 0;  // sum of rewards per episode, averaged
   std::vector<EnvState> initial_states;  // per episode
   std::vector<EnvState> final_states;    // per episode
+  // The same figures per person of the split (ascending, persons without an episode left
+  // out) and per initial-pose region (the four of InitialPoseRegion, in that order, empty
+  // ones left out), so that one sees whom and from where an agent fails.
+  std::vector<EvalGroup> per_person;
+  std::vector<EvalGroup> per_region;
 };
+
+// The region of an initial pose, by |tilt| and |pan| bands: "tilt<=15 pan<=45",
+// "tilt<=15 pan>45", "tilt>15 pan<=45", "tilt>15 pan>45" on DCS; on CCS (whose poses are
+// the 5 x 7 of tilt -30..30 and pan -45..45) the pan band is 15 instead of 45. The bands cut
+// each simulator's initial-pose grid about in half: near frontal (DCS: |tilt| within one
+// grid step of 0, |pan| within three; CCS: within one step of both) against the rest.
+std::string InitialPoseRegion(EnvKind kind, int tilt, int pan);
 
 // The episode seed of episode k (what Env::Reset receives).
 std::uint64_t EvalEpisodeSeed(std::uint64_t seed, int episode);
@@ -54,10 +76,14 @@ StatusOr<EvalResult> Evaluate(EnvKind kind, std::shared_ptr<const EnvData> data,
 
 // One JSON object on one line: {"env":..., "split":..., "episodes":..., "agent":...,
 // then "tilt_error_deg"/"pan_error_deg" (DCS) or "position_error_px"/"zoom_error_px" (CCS),
-// "mean_error", "mean_final_error", "mean_episode_reward"}.
+// "mean_error", "mean_final_error", "mean_episode_reward", then "per_person" and
+// "per_region": objects keyed by EvalGroup::key, each {"episodes", the two error keys,
+// "mean_final_error"}}.
 std::string EvalResultJson(const EvalResult& result, const std::string& split,
                            const std::string& agent);
-// A small human-readable table of the same figures.
+// The "per_person" or "per_region" object of EvalResultJson, as JSON text.
+std::string EvalGroupsJson(EnvKind kind, const std::vector<EvalGroup>& groups);
+// A small human-readable table of the same figures, per person and per region below.
 std::string EvalResultTable(const EvalResult& result, const std::string& split,
                             const std::string& agent);
 

@@ -160,6 +160,48 @@ TEST(Evaluate, JsonHasThePapersKeysPerKind) {
   EXPECT_EQ(j.find("tilt_error_deg"), std::string::npos);
 }
 
+TEST(Evaluate, BreaksTheFiguresDownPerPersonAndInitialPoseRegion) {
+  auto data = testing::MakeTestEnvData(3);  // persons 1, 2, 3
+  auto r = Evaluate(EnvKind::kDcs, data, *MakeStayAgent()).value();
+  ASSERT_EQ(r.per_person.size(), 3u);
+  int episodes = 0;
+  double tilt = 0;
+  for (int i = 0; i < 3; ++i) {
+    EXPECT_EQ(r.per_person[i].key, std::string("0") + std::to_string(i + 1));
+    EXPECT_GT(r.per_person[i].episodes, 100);  // about 500 / 3 each
+    episodes += r.per_person[i].episodes;
+    tilt += r.per_person[i].tilt_error_deg * r.per_person[i].episodes;
+  }
+  EXPECT_EQ(episodes, 500);
+  EXPECT_NEAR(tilt / 500, r.tilt_error_deg, 1e-9);
+  // Stay ends where it starts, so each region's errors lie inside its bands.
+  ASSERT_EQ(r.per_region.size(), 4u);
+  EXPECT_EQ(r.per_region[0].key, "tilt<=15 pan<=45");
+  EXPECT_LE(r.per_region[0].tilt_error_deg, 15.0);
+  EXPECT_LE(r.per_region[0].pan_error_deg, 45.0);
+  EXPECT_EQ(r.per_region[3].key, "tilt>15 pan>45");
+  EXPECT_GE(r.per_region[3].tilt_error_deg, 30.0);
+  EXPECT_GE(r.per_region[3].pan_error_deg, 60.0);
+  int region_episodes = 0;
+  for (const EvalGroup& g : r.per_region) region_episodes += g.episodes;
+  EXPECT_EQ(region_episodes, 500);
+  // The oracle reaches frontal from everywhere: zero in every group.
+  auto best = Evaluate(EnvKind::kDcs, data, *MakeOracleAgent()).value();
+  for (const EvalGroup& g : best.per_person) EXPECT_EQ(g.tilt_error_deg + g.pan_error_deg, 0.0) << g.key;
+  const std::string j = EvalResultJson(r, "train", "stay");
+  EXPECT_NE(j.find("\"per_person\":{\"01\":{\"episodes\":"), std::string::npos) << j;
+  EXPECT_NE(j.find("\"per_region\":{\"tilt<=15 pan<=45\":{"), std::string::npos) << j;
+  const std::string table = EvalResultTable(r, "train", "stay");
+  EXPECT_NE(table.find("tilt>15 pan>45"), std::string::npos) << table;
+}
+
+TEST(Evaluate, CcsRegionsUseItsNarrowerPanGrid) {
+  EXPECT_EQ(InitialPoseRegion(EnvKind::kCcs, -15, 15), "tilt<=15 pan<=15");
+  EXPECT_EQ(InitialPoseRegion(EnvKind::kCcs, 30, -30), "tilt>15 pan>15");
+  EXPECT_EQ(InitialPoseRegion(EnvKind::kDcs, 0, -45), "tilt<=15 pan<=45");
+  EXPECT_EQ(InitialPoseRegion(EnvKind::kDcs, -60, 60), "tilt>15 pan>45");
+}
+
 TEST(AgentRegistry, CreatesBuiltinsAndNamesTheKnownOnesOnAMiss) {
   AgentRegistry reg;
   AddBuiltinAgents(&reg);
