@@ -51,6 +51,10 @@ Status RunLearner(const LearnerArgs& args) {
     std::printf("learner: train persons %s: %zu subjects from %s\n", splits.train_persons.c_str(),
                 splits.train->subjects.size(), config.data().dir().c_str());
   }
+  if (splits.val != nullptr && !args.quiet) {
+    std::printf("learner: validation persons %s: %zu subjects (model selection; the actors never see them)\n",
+                splits.val_persons.c_str(), splits.val->subjects.size());
+  }
   if (splits.test == nullptr) {
     std::fprintf(stderr, "camrl learner: note: test split skipped: %s\n", splits.test_note.c_str());
   } else if (!args.quiet) {

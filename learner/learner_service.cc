@@ -159,8 +159,17 @@ Status LearnerService::SaveCheckpoint() {
 
 Status LearnerService::EvaluateAndSelect(MetricsCsv::Row* row) {
   const double t0 = Seconds();
-  StatusOr<env::EvalResult> r = core_->Evaluate(splits_.train, eval_options_);
+  // Selection looks at the held-out validation persons when there are any, so that
+  // best.ckpt is the agent that does best on persons it never trained on.
+  const bool validation = splits_.val != nullptr;
+  StatusOr<env::EvalResult> r = core_->Evaluate(validation ? splits_.val : splits_.train, eval_options_);
   if (!r.ok()) return r.status().WithContext("evaluation");
+  std::optional<env::EvalResult> on_train;
+  if (validation) {
+    StatusOr<env::EvalResult> t = core_->Evaluate(splits_.train, eval_options_);
+    if (!t.ok()) return t.status().WithContext("evaluation on the train persons");
+    on_train = std::move(t).value();
+  }
   const std::int64_t step = core_->step();
   const double score = EvalScore(*r);
   last_eval_ = *r;
@@ -176,11 +185,21 @@ Status LearnerService::EvaluateAndSelect(MetricsCsv::Row* row) {
   EvalPair(*r, &a, &b);
   if (!options_.quiet) {
     const bool dcs = r->kind == env::EnvKind::kDcs;
+    std::string train_part;
+    if (on_train) {
+      double ta, tb;
+      EvalPair(*on_train, &ta, &tb);
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "; train %.2f/%.2f", ta, tb);
+      train_part = buf;
+    }
+    const std::string where = validation ? "val persons " + splits_.val_persons : std::string("train");
     std::fprintf(options_.out,
-                 "learner: eval @ update %" PRId64 " (train, %d episodes, %.1f s): %s %.2f/%.2f %s, "
-                 "final error %.4f%s\n",
-                 step, r->episodes, Seconds() - t0, dcs ? "tilt/pan" : "position/zoom", a, b,
-                 dcs ? "deg" : "px", r->mean_final_error, best ? "  (best so far: best.ckpt)" : "");
+                 "learner: eval @ update %" PRId64 " (%s, %d episodes, %.1f s): %s %.2f/%.2f %s, "
+                 "final error %.4f%s%s\n",
+                 step, where.c_str(), r->episodes, Seconds() - t0, dcs ? "tilt/pan" : "position/zoom", a, b,
+                 dcs ? "deg" : "px", r->mean_final_error, train_part.c_str(),
+                 best ? "  (best so far: best.ckpt)" : "");
     std::fflush(options_.out);
   }
   if (row == nullptr) return Status::Ok();
@@ -190,6 +209,11 @@ Status LearnerService::EvaluateAndSelect(MetricsCsv::Row* row) {
   row->eval_b = b;
   row->eval_mean_final_error = r->mean_final_error;
   row->eval_mean_episode_reward = r->mean_episode_reward;
+  if (on_train) {
+    row->train_eval_score = EvalScore(*on_train);
+    EvalPair(*on_train, &row->train_eval_a, &row->train_eval_b);
+    row->train_eval_mean_final_error = on_train->mean_final_error;
+  }
   return Status::Ok();
 }
 
@@ -267,7 +291,7 @@ StatusOr<RunOutcome> LearnerService::Run(BatchSource* source, ServiceLink* link)
   CAMRL_ASSIGN_OR_RETURN(const std::uint64_t life, CountLearnerLife(options_.run_dir, &life_warning));
   if (!life_warning.empty()) std::fprintf(options_.err, "camrl learner: warning: %s\n", life_warning.c_str());
   weights_version_ = std::max(weights_version_, (life - 1) << transport::kWeightsLifeShift);
-  CAMRL_ASSIGN_OR_RETURN(MetricsCsv metrics, MetricsCsv::Open(Join(options_.run_dir, "metrics.csv")));
+  CAMRL_ASSIGN_OR_RETURN(MetricsCsv metrics, MetricsCsv::Open(Join(options_.run_dir, "metrics.csv"), splits_.val != nullptr));
   metrics.StartLife(core_->step() + 1);
   CAMRL_RETURN_IF_ERROR(Publish(link));
 
@@ -400,6 +424,7 @@ Status LearnerService::FinalReport() {
   report.train_persons = splits_.train_persons;
   report.test_persons = splits_.test_persons;
   report.test_note = splits_.test_note;
+  report.val_persons = splits_.val_persons;
   report.checkpoint = best;
   report.best_update = best_update_;
   report.learned.method = MethodName(core_->algorithm(), config_.env().reward());
@@ -412,6 +437,9 @@ Status LearnerService::FinalReport() {
   report.stay.method = "Stay";
   for (auto [method, a] : {std::pair{&report.learned, agent->get()}, std::pair{&report.stay, stay.get()}}) {
     CAMRL_ASSIGN_OR_RETURN(method->train, env::Evaluate(kind, splits_.train, *a, eval_options_));
+    if (splits_.val != nullptr) {
+      CAMRL_ASSIGN_OR_RETURN(method->val, env::Evaluate(kind, splits_.val, *a, eval_options_));
+    }
     if (splits_.test != nullptr) {
       CAMRL_ASSIGN_OR_RETURN(method->test, env::Evaluate(kind, splits_.test, *a, eval_options_));
     }

@@ -9,11 +9,13 @@
 //   - publishes weights at once (version 1 on a fresh run), then every
 //     learner.publish_weights_every updates;
 //   - updates until learner.total_updates; every learner.eval_every updates and at the end
-//     evaluates the greedy network on the TRAIN split and keeps the best as best.ckpt
-//     (lower EvalScore is better; the test split is never looked at during training);
+//     evaluates the greedy network on the VALIDATION split (data.val_persons) when there is
+//     one, else on the TRAIN split as the paper does, and keeps the best as best.ckpt
+//     (lower EvalScore is better; the test split is never looked at during training); with
+//     a validation split the train split is evaluated too, for metrics.csv;
 //   - checkpoints every learner.checkpoint_every updates (the newest 2 kept) and when
 //     stopped by an interrupt or a control stop (then returns OK without the final table);
-//   - at the end evaluates best.ckpt beside Stay on both splits, writes eval.md and
+//   - at the end evaluates best.ckpt beside Stay on every split, writes eval.md and
 //     eval.json, prints the table and asks the whole experiment to stop.
 #ifndef CAMRL_LEARNER_LEARNER_SERVICE_H_
 #define CAMRL_LEARNER_LEARNER_SERVICE_H_
@@ -93,7 +95,7 @@ class LearnerService {
   StatusOr<RunOutcome> Run(BatchSource* source, ServiceLink* link);
 
   LearnerCore& core() { return *core_; }
-  // Best train-split score so far (EvalScore; +inf before the first evaluation).
+  // Best score so far on the selecting split (EvalScore; +inf before the first evaluation).
   double best_score() const { return best_score_; }
   std::int64_t best_update() const { return best_update_; }
   std::uint64_t weights_version() const { return weights_version_; }
@@ -106,8 +108,8 @@ class LearnerService {
   Status Resume();
   nn::LearnerState SnapshotWithExtra() const;
   Status Publish(ServiceLink* link);
-  // Evaluates on the train split, saves best.ckpt on a new best and, when `row` is not
-  // null, fills its eval columns.
+  // Evaluates on the selecting split (validation, else train), saves best.ckpt on a new
+  // best and, when `row` is not null, fills its eval columns.
   Status EvaluateAndSelect(MetricsCsv::Row* row);
   // A metrics row at the current step with the means of the updates since the previous
   // row (no train columns when there were none), which it then forgets.

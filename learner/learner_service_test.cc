@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <sstream>
 
 #include <nlohmann/json.hpp>
 
@@ -37,12 +38,17 @@ class LearnerServiceTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   std::unique_ptr<LearnerService> MakeService(const std::string& config_text,
-                                              const std::atomic<bool>* interrupted = nullptr) {
+                                              const std::atomic<bool>* interrupted = nullptr,
+                                              std::shared_ptr<const env::EnvData> val = nullptr) {
     Splits splits;
     splits.train = env::testing::MakeTestEnvData(2);
     splits.test = env::testing::MakeTestEnvData(1);
     splits.train_persons = "01-02";
     splits.test_persons = "03";
+    if (val != nullptr) {
+      splits.val = std::move(val);
+      splits.val_persons = "03-04";
+    }
     ServiceOptions o;
     o.run_dir = dir_;
     o.quiet = true;
@@ -182,6 +188,106 @@ TEST_F(LearnerServiceTest, TrainsToTotalUpdatesAndWritesTheRunDirectory) {
 // Evaluations between intervals (25, 50) and at a last update that ends none (55) get a row
 // of their own, with the means since the previous row: still one row, and one value per
 // TensorBoard tag, per update.
+// Persons 03 and 04, whose faces show the pose mirrored (the face of tilt index t, pan
+// index p is the train persons' face of 6 - t, 12 - p): an agent that acts on what it
+// sees moves differently on them, so the validation and train figures differ.
+std::shared_ptr<const env::EnvData> ValData() {
+  auto d = std::make_shared<env::EnvData>(*env::testing::MakeTestEnvData(4));
+  d->subjects.erase(d->subjects.begin(), d->subjects.begin() + 2);
+  d->persons = {3, 4};
+  for (env::EnvSubject& s : d->subjects) {
+    std::reverse(s.faces.begin(), s.faces.end());  // index t * 13 + p becomes (6 - t) * 13 + (12 - p)
+  }
+  return d;
+}
+
+// The column `name` of metrics.csv's evaluation rows, with their updates.
+std::vector<std::pair<std::int64_t, double>> EvalColumn(const std::string& path, const std::string& name) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  auto split = [](const std::string& l) {
+    std::vector<std::string> cells;
+    std::stringstream ss(l);
+    for (std::string c; std::getline(ss, c, ',');) cells.push_back(c);
+    if (!l.empty() && l.back() == ',') cells.push_back("");
+    return cells;
+  };
+  const std::vector<std::string> header = split(line);
+  const auto at = std::find(header.begin(), header.end(), name) - header.begin();
+  std::vector<std::pair<std::int64_t, double>> out;
+  while (std::getline(in, line)) {
+    const std::vector<std::string> cells = split(line);
+    if (at < static_cast<long>(cells.size()) && !cells[at].empty()) {
+      out.push_back({std::stoll(cells[0]), std::stod(cells[at])});
+    }
+  }
+  return out;
+}
+
+TEST_F(LearnerServiceTest, AValidationSplitSelectsBestCheckpointAndIsReported) {
+  auto service = MakeService(kConfig, nullptr, ValData());
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+  RecordingLink link;
+  auto outcome = service->Run(&source, &link);
+  ASSERT_TRUE(outcome.ok()) << outcome.status().ToString();
+  ASSERT_TRUE(service->report().has_value());
+  const EvalReport& report = *service->report();
+  ASSERT_TRUE(report.learned.val.has_value());
+  ASSERT_TRUE(report.learned.train.has_value());
+
+  // best.ckpt re-evaluated on the validation persons scores what selection saw; on the
+  // train persons it scores something else, which selection on train would have kept.
+  EXPECT_NEAR(EvalScore(*report.learned.val), service->best_score(), 1e-9);
+  EXPECT_GT(std::abs(EvalScore(*report.learned.train) - service->best_score()), 1e-6);
+
+  // metrics.csv: eval_* on the validation persons pick the best update; train_eval_* beside.
+  const std::string metrics = (fs::path(dir_) / "metrics.csv").string();
+  const auto val = EvalColumn(metrics, "eval_score");
+  const auto train = EvalColumn(metrics, "train_eval_score");
+  ASSERT_EQ(val.size(), 3u);  // updates 20, 40, 60
+  ASSERT_EQ(train.size(), 3u);
+  const auto best = std::min_element(val.begin(), val.end(),
+                                     [](const auto& x, const auto& y) { return x.second < y.second; });
+  EXPECT_EQ(best->first, service->best_update());
+  bool differ = false;
+  for (std::size_t i = 0; i < val.size(); ++i) differ |= std::abs(val[i].second - train[i].second) > 1e-3;
+  EXPECT_TRUE(differ);
+  ExpectEventsMatchMetricsCsv();
+
+  std::ifstream in(fs::path(dir_) / "eval.json");
+  const nlohmann::json j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["val_persons"], "03-04");
+  for (const char* method : {"learned", "stay"}) {
+    ASSERT_TRUE(j[method]["val"].is_object()) << method;
+    EXPECT_TRUE(j[method]["val"]["per_person"].contains("03")) << method;
+    EXPECT_TRUE(j[method]["val"]["per_person"].contains("04")) << method;
+    EXPECT_FALSE(j[method]["val"]["per_person"].contains("01")) << method;
+    EXPECT_TRUE(j[method]["train"]["per_person"].contains("01")) << method;
+    EXPECT_EQ(j[method]["train"]["per_region"].size(), 4u) << method;
+  }
+  std::ifstream md_in(fs::path(dir_) / "eval.md");
+  const std::string md((std::istreambuf_iterator<char>(md_in)), std::istreambuf_iterator<char>());
+  EXPECT_NE(md.find("| Val tilt (deg) | Val pan (deg) |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| 04 | val |"), std::string::npos) << md;
+  EXPECT_NE(md.find("| tilt>15 pan>45 | test |"), std::string::npos) << md;
+}
+
+TEST_F(LearnerServiceTest, WithoutAValidationSplitTheMetricsAndTableKeepTheirColumns) {
+  auto service = MakeService(kConfig);
+  ASSERT_NE(service, nullptr);
+  LocalReplaySource source(env::EnvKind::kDcs, env::testing::MakeTestEnvData(2), 8, 5);
+  RecordingLink link;
+  ASSERT_TRUE(service->Run(&source, &link).ok());
+  std::ifstream in(fs::path(dir_) / "metrics.csv");
+  std::string header;
+  std::getline(in, header);
+  EXPECT_EQ(header, MetricsCsv::Header());
+  EXPECT_FALSE(service->report()->learned.val.has_value());
+  EXPECT_NEAR(EvalScore(*service->report()->learned.train), service->best_score(), 1e-9);
+}
+
 TEST_F(LearnerServiceTest, EvaluationsOffTheMetricsIntervalGetOneRowEach) {
   auto service = MakeService(
       "name: \"svc\" env { kind: \"dcs\" } "

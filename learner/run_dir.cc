@@ -113,15 +113,16 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
   return DataLossError("run directory " + dir + " has checkpoints but none can be resumed: " + all);
 }
 
-StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
+StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path, bool validation) {
   const std::optional<double> resumed_wall_s = tb::LastCsvNumber(path, "wall_s");
   std::FILE* f = std::fopen(path.c_str(), "a");
   if (f == nullptr) return InvalidArgumentError(path + ": cannot open: " + std::strerror(errno));
   if (std::ftell(f) == 0) {
-    std::fprintf(f, "%s\n", Header());
+    std::fprintf(f, "%s%s\n", Header(), validation ? ValidationColumns() : "");
     std::fflush(f);
   }
   MetricsCsv m(f, path);
+  m.validation_ = validation;
   m.wall_offset_s_ = resumed_wall_s.value_or(0.0);
   const std::string dir = fs::path(path).parent_path().string();
   StatusOr<tb::TbWriter> w = tb::TbWriter::Open(dir.empty() ? "." : dir);
@@ -135,7 +136,11 @@ StatusOr<MetricsCsv> MetricsCsv::Open(const std::string& path) {
 }
 
 MetricsCsv::MetricsCsv(MetricsCsv&& o) noexcept
-    : file_(o.file_), path_(std::move(o.path_)), wall_offset_s_(o.wall_offset_s_), tb_(std::move(o.tb_)) {
+    : file_(o.file_),
+      path_(std::move(o.path_)),
+      validation_(o.validation_),
+      wall_offset_s_(o.wall_offset_s_),
+      tb_(std::move(o.tb_)) {
   o.file_ = nullptr;
 }
 
@@ -144,6 +149,7 @@ MetricsCsv& MetricsCsv::operator=(MetricsCsv&& o) noexcept {
     if (file_ != nullptr) std::fclose(file_);
     file_ = o.file_;
     path_ = std::move(o.path_);
+    validation_ = o.validation_;
     wall_offset_s_ = o.wall_offset_s_;
     tb_ = std::move(o.tb_);
     o.file_ = nullptr;
@@ -160,7 +166,11 @@ const char* MetricsCsv::Header() {
          "eval_mean_final_error,wall_s,eval_mean_episode_reward";
 }
 
-std::string MetricsCsv::Format(const Row& r) {
+const char* MetricsCsv::ValidationColumns() {
+  return ",train_eval_score,train_eval_a,train_eval_b,train_eval_mean_final_error";
+}
+
+std::string MetricsCsv::Format(const Row& r, bool validation) {
   char buf[512];
   int n = std::snprintf(buf, sizeof buf, "%lld,", static_cast<long long>(r.update));
   if (r.has_train) {
@@ -176,14 +186,22 @@ std::string MetricsCsv::Format(const Row& r) {
     n += std::snprintf(buf + n, sizeof buf - n, ",,,,");
   }
   n += std::snprintf(buf + n, sizeof buf - n, "%.3f,", r.wall_s);
-  if (r.has_eval) std::snprintf(buf + n, sizeof buf - n, "%.4f", r.eval_mean_episode_reward);
+  if (r.has_eval) n += std::snprintf(buf + n, sizeof buf - n, "%.4f", r.eval_mean_episode_reward);
+  if (validation) {
+    if (r.has_eval) {
+      std::snprintf(buf + n, sizeof buf - n, ",%.4f,%.4f,%.4f,%.6f", r.train_eval_score, r.train_eval_a,
+                    r.train_eval_b, r.train_eval_mean_final_error);
+    } else {
+      std::snprintf(buf + n, sizeof buf - n, ",,,,");
+    }
+  }
   return buf;
 }
 
 Status MetricsCsv::Append(const Row& row) {
   Row continued = row;
   continued.wall_s += wall_offset_s_;
-  const std::string line = Format(continued) + "\n";
+  const std::string line = Format(continued, validation_) + "\n";
   if (std::fputs(line.c_str(), file_) < 0 || std::fflush(file_) != 0) {
     return InternalError(path_ + ": write failed: " + std::strerror(errno));
   }
@@ -215,6 +233,12 @@ void MetricsCsv::WriteTensorBoard(const Row& r) {
     s.push_back({"eval/b", r.eval_b});
     s.push_back({"eval/mean_final_error", r.eval_mean_final_error});
     s.push_back({"eval/mean_episode_reward", r.eval_mean_episode_reward});
+    if (validation_) {
+      s.push_back({"train_eval/score", r.train_eval_score});
+      s.push_back({"train_eval/a", r.train_eval_a});
+      s.push_back({"train_eval/b", r.train_eval_b});
+      s.push_back({"train_eval/mean_final_error", r.train_eval_mean_final_error});
+    }
   }
   if (s.empty()) return;
   Status st = tb_->Write(r.update, s);

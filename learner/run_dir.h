@@ -3,7 +3,7 @@
 //   metrics.csv       one row per metrics interval and evaluation, one per update at most (MetricsCsv)
 //   events.out.tfevents.*  the same scalars for TensorBoard (common/tb, best effort)
 //   ckpt-<step>.pb    periodic checkpoints, the newest `keep` kept (SaveStepCheckpoint)
-//   best.ckpt         the checkpoint of the best train-split evaluation so far
+//   best.ckpt         the checkpoint of the best evaluation so far (validation split, else train)
 //   eval.md, eval.json  the final table (eval_report.h)
 //   learner.lives     how many times a learner started here (CountLearnerLife)
 // Checkpoint files are written atomically (SaveCheckpointFile: temp + fsync + rename), so
@@ -65,14 +65,19 @@ StatusOr<std::optional<ResumePoint>> ResumeFromNewestValid(
 
 // metrics.csv: appends rows; writes the header when the file is new or empty. Columns:
 //   update,env_steps,loss,mean_q,updates_per_s,eval_score,eval_a,eval_b,eval_mean_final_error,wall_s,
-//   eval_mean_episode_reward (the greedy agent's episode reward on the train split: Figs. 3-4)
+//   eval_mean_episode_reward (the greedy agent's episode reward: Figs. 3-4)
 // where eval_a/eval_b are tilt/pan error (degrees) on DCS and position/zoom error (pixels)
-// on CCS; the eval columns are empty on rows without an evaluation, and the train columns
+// on CCS, on the persons that select best.ckpt: the train split, or the validation split
+// when the run has one (Open's `validation`); then, only with a validation split,
+//   train_eval_score,train_eval_a,train_eval_b,train_eval_mean_final_error
+// the same evaluation on the train persons (the gap between the two is the
+// generalisation gap). The eval columns are empty on rows without an evaluation, and the train columns
 // (env_steps, loss, mean_q, updates_per_s) on rows without one (Row::has_train).
 // Every row also goes to a TensorBoard event file in the same directory, at the row's update
 // as the step (tags train/loss, train/mean_q, train/updates_per_s, train/env_steps, and on
 // evaluation rows eval/score, eval/a, eval/b, eval/mean_final_error,
-// eval/mean_episode_reward); every value is written, zeros included. So that each tag has
+// eval/mean_episode_reward, and with a validation split train_eval/score, train_eval/a,
+// train_eval/b, train_eval/mean_final_error); every value is written, zeros included. So that each tag has
 // one value per step, callers write one row per update (LearnerService puts an evaluation
 // into the row of its update) and mark each start of a learner (StartLife). The event file is best effort: a failure to open or write it
 // prints one warning to stderr and disables it; the CSV is what must not fail.
@@ -81,7 +86,8 @@ class MetricsCsv {
   // Appends to `path` (a resumed run keeps its rows), writing the header into a new file.
   // The wall_s of rows appended continues from the file's last row: seconds the learner has
   // run, summed over its attempts.
-  static StatusOr<MetricsCsv> Open(const std::string& path);
+  // `validation`: the run has a validation split, so rows carry the train_eval columns.
+  static StatusOr<MetricsCsv> Open(const std::string& path, bool validation = false);
   MetricsCsv(MetricsCsv&& other) noexcept;
   MetricsCsv& operator=(MetricsCsv&& other) noexcept;
   ~MetricsCsv();
@@ -95,9 +101,13 @@ class MetricsCsv {
     double eval_score = 0, eval_a = 0, eval_b = 0, eval_mean_final_error = 0;
     double eval_mean_episode_reward = 0;
     double wall_s = 0;
+    // With a validation split: the evaluation's figures on the train persons.
+    double train_eval_score = 0, train_eval_a = 0, train_eval_b = 0, train_eval_mean_final_error = 0;
   };
   static const char* Header();
-  static std::string Format(const Row& row);
+  // What a run with a validation split appends to Header() (it starts with a comma).
+  static const char* ValidationColumns();
+  static std::string Format(const Row& row, bool validation = false);
   // Appends and flushes one row.
   Status Append(const Row& row);
   // Marks the start of a learner's life in this directory that goes on after update
@@ -113,6 +123,7 @@ class MetricsCsv {
   void WriteTensorBoard(const Row& row);
   std::FILE* file_ = nullptr;
   std::string path_;
+  bool validation_ = false;
   double wall_offset_s_ = 0;          // the last wall_s in the file when it was opened
   std::unique_ptr<tb::TbWriter> tb_;  // null when disabled
 };

@@ -1,5 +1,7 @@
 #include "learner/splits.h"
 
+#include <algorithm>
+
 #include "common/config/config.h"
 #include "common/data/dataset.h"
 #include "common/env/env_config.h"
@@ -39,6 +41,23 @@ StatusOr<Splits> LoadSplits(const ExperimentConfig& config, const std::string& d
   Loaded t = LoadOne(data_dir, train, prep);
   if (!t.status.ok()) return t.status.WithContext("train split (persons " + splits.train_persons + ")");
   splits.train = std::move(t.data);
+
+  std::vector<int> val = config::ValPersons(config);
+  std::sort(val.begin(), val.end());
+  if (!val.empty()) {
+    splits.val_persons = data::FormatPersonList(val);
+    Loaded v = LoadOne(data_dir, val, prep);
+    if (!v.status.ok()) return v.status.WithContext("validation split (persons " + splits.val_persons + ")");
+    if (v.data->persons != val) {
+      std::vector<int> missing;
+      for (int p : val) {
+        if (std::find(v.data->persons.begin(), v.data->persons.end(), p) == v.data->persons.end()) missing.push_back(p);
+      }
+      return NotFoundError("validation split (persons " + splits.val_persons + "): persons " +
+                           data::FormatPersonList(missing) + " not found in " + data_dir);
+    }
+    splits.val = std::move(v.data);
+  }
 
   if (test.empty()) {
     splits.test_note = "no test persons configured";

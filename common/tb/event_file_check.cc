@@ -232,7 +232,12 @@ StatusOr<std::vector<ExpectedScalar>> ExpectedFromMetricsCsv(const std::string& 
       {"eval_a", "eval/a"},
       {"eval_b", "eval/b"},
       {"eval_mean_final_error", "eval/mean_final_error"},
-      {"eval_mean_episode_reward", "eval/mean_episode_reward"}};
+      {"eval_mean_episode_reward", "eval/mean_episode_reward"},
+      // Only in a run with a validation split.
+      {"train_eval_score", "train_eval/score"},
+      {"train_eval_a", "train_eval/a"},
+      {"train_eval_b", "train_eval/b"},
+      {"train_eval_mean_final_error", "train_eval/mean_final_error"}};
   CAMRL_ASSIGN_OR_RETURN(auto rows, ReadCsv(path));
   std::vector<ExpectedScalar> out;
   std::optional<std::int64_t> previous;
