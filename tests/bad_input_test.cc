@@ -267,6 +267,33 @@ TEST_F(BadInputTest, EvalRefusesOptionsThatHaveNoEffect) {
   ExpectOneClearLine(eval({"--reward", "clipped", "--a-r", "0.3"}), {"--a-p and --a-r", "clipped"});
 }
 
+// --split val takes its persons from --persons-val only, and holds them apart from the
+// other splits as data.val_persons does; the data must have every one of them.
+TEST_F(BadInputTest, EvalSplitValChecksItsPersons) {
+  const std::vector<std::string> base = {"eval", "--data", TinyData(), "--episodes", "5"};  // persons 01-04
+  auto eval = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = base;
+    args.insert(args.end(), extra.begin(), extra.end());
+    return RunCamrl(args);
+  };
+  ExpectOneClearLine(eval({"--split", "val"}), {"--split val needs --persons-val"});
+  ExpectOneClearLine(eval({"--split", "val", "--persons-val", "3,12"}), {"--persons-val: persons 12", "--persons-test"});
+  ExpectOneClearLine(eval({"--split", "val", "--persons-val", "2-3", "--persons-train", "1-2"}),
+                     {"--persons-val: persons 02", "--persons-train"});
+  ExpectOneClearLine(eval({"--split", "val", "--persons-val", "16"}), {"--persons-val", "16"});
+  ExpectOneClearLine(eval({"--split", "val", "--persons-val", "3-5"}), {"val split: persons 05 not found"});
+  ExpectOneClearLine(eval({"--persons-val", "2"}), {"--persons-val has no effect with --split train"});
+  std::string out;
+  const Outcome ok = RunCamrlStdout({"eval", "--data", TinyData(), "--episodes", "20", "--split", "val",
+                                     "--persons-val", "2-3", "--persons-train", "1,4", "--json"},
+                                    &out);
+  ASSERT_EQ(ok.exit_code, 0) << out;
+  EXPECT_NE(out.find("split val (persons 02-03)"), std::string::npos) << out;
+  EXPECT_NE(out.find("\"split\":\"val\""), std::string::npos) << out;
+  EXPECT_NE(out.find("\"per_person\":{\"02\":"), std::string::npos) << out;
+  EXPECT_EQ(out.find("\"01\":"), std::string::npos) << out;
+}
+
 // CLI11 refuses these itself: the message line, then its "Run with --help" hint.
 TEST_F(BadInputTest, OptionsThatOnlyQualifyAnotherNeedIt) {
   const std::vector<std::pair<std::vector<std::string>, std::string>> cases = {

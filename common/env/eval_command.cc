@@ -1,4 +1,5 @@
 // `camrl eval`: the paper's evaluation protocol for one agent on one split.
+#include <algorithm>
 #include <cstdio>
 #include <memory>
 
@@ -18,6 +19,7 @@ struct EvalArgs {
   std::string data;
   std::string persons_train = "01-10";
   std::string persons_test = "11-15";
+  std::string persons_val;  // no default: the paper has no validation split
   std::string checkpoint;
   std::string network;
   std::string model;
@@ -30,6 +32,7 @@ struct EvalArgs {
   bool env_given = false;
   bool persons_train_given = false;
   bool persons_test_given = false;
+  bool persons_val_given = false;
   bool face_centre_given = false;
   bool hint_terms_given = false;
 };
@@ -47,12 +50,18 @@ Status ChooseAgent(const env::AgentRegistry& registry, EvalArgs* args, env::EnvK
 }
 
 Status RefuseUnusedOptions(const EvalArgs& args, env::EnvKind kind) {
-  if (args.persons_train_given && args.split != "train") {
+  // With --split val, --persons-train and --persons-test name the other splits, which the
+  // validation persons must not overlap.
+  if (args.persons_train_given && args.split != "train" && args.split != "val") {
     return InvalidArgumentError("--persons-train has no effect with --split " + args.split +
                                 "; give --persons-" + args.split);
   }
-  if (args.persons_test_given && args.split != "test") {
+  if (args.persons_test_given && args.split != "test" && args.split != "val") {
     return InvalidArgumentError("--persons-test has no effect with --split " + args.split +
+                                "; give --persons-" + args.split);
+  }
+  if (args.persons_val_given && args.split != "val") {
+    return InvalidArgumentError("--persons-val has no effect with --split " + args.split +
                                 "; give --persons-" + args.split);
   }
   if (args.face_centre_given && kind == env::EnvKind::kDcs) {
@@ -64,16 +73,47 @@ Status RefuseUnusedOptions(const EvalArgs& args, env::EnvKind kind) {
   return Status::Ok();
 }
 
+// The validation persons: given, and overlapping neither the test persons nor the train
+// persons when those are given (by default they are 01-10, of which a validation split is
+// usually a part, held out of data.train_persons).
+StatusOr<std::vector<int>> ValPersons(const EvalArgs& args) {
+  if (args.persons_val.empty()) {
+    return InvalidArgumentError("--split val needs --persons-val LIST: the persons a run held out for model "
+                                "selection (its config's data.val_persons)");
+  }
+  auto val = data::ParsePersonList(args.persons_val);
+  if (!val.ok()) return val.status().WithContext("--persons-val");
+  std::vector<std::pair<std::string, std::string>> others = {{"--persons-test", args.persons_test}};
+  if (args.persons_train_given) others.push_back({"--persons-train", args.persons_train});
+  for (const auto& [flag, list] : others) {
+    auto other = data::ParsePersonList(list);
+    if (!other.ok()) return other.status().WithContext(flag);
+    std::vector<int> both;
+    for (int p : *val) {
+      if (std::find(other->begin(), other->end(), p) != other->end()) both.push_back(p);
+    }
+    if (!both.empty()) {
+      return InvalidArgumentError("--persons-val: persons " + data::FormatPersonList(both) + " are also in " + flag);
+    }
+  }
+  return val;
+}
+
 Status RunEval(EvalArgs args) {
   CAMRL_ASSIGN_OR_RETURN(env::EnvKind kind, env::ParseEnvKind(args.env));
   CAMRL_ASSIGN_OR_RETURN(args.options.env.reward.kind, env::ParseRewardKind(args.reward));
   CAMRL_RETURN_IF_ERROR(env::ValidateRewardOptions(args.options.env.reward));
-  if (args.split != "train" && args.split != "test") {
-    return InvalidArgumentError("--split must be train or test, got '" + args.split + "'");
+  if (args.split != "train" && args.split != "val" && args.split != "test") {
+    return InvalidArgumentError("--split must be train, val or test, got '" + args.split + "'");
   }
-  const std::string& list = args.split == "train" ? args.persons_train : args.persons_test;
-  auto persons = data::ParsePersonList(list);
-  if (!persons.ok()) return persons.status().WithContext("--persons-" + args.split);
+  StatusOr<std::vector<int>> persons = std::vector<int>();
+  if (args.split == "val") {
+    persons = ValPersons(args);
+    CAMRL_RETURN_IF_ERROR(persons.status());
+  } else {
+    persons = data::ParsePersonList(args.split == "train" ? args.persons_train : args.persons_test);
+    if (!persons.ok()) return persons.status().WithContext("--persons-" + args.split);
+  }
 
   env::AgentRegistry registry;
   env::AddBuiltinAgents(&registry);
@@ -96,6 +136,14 @@ Status RunEval(EvalArgs args) {
   prep.face_centre = *centre;
   auto dataset = data::LoadHpid(args.data, *persons, env::LoadOptionsFor(prep));
   if (!dataset.ok()) return dataset.status().WithContext(args.split + " split");
+  if (args.split == "val" && dataset->persons != *persons) {
+    // A validation figure over fewer persons than asked would pass for the whole split.
+    std::vector<int> missing;
+    for (int p : *persons) {
+      if (std::find(dataset->persons.begin(), dataset->persons.end(), p) == dataset->persons.end()) missing.push_back(p);
+    }
+    return NotFoundError("val split: persons " + data::FormatPersonList(missing) + " not found in " + args.data);
+  }
   CAMRL_ASSIGN_OR_RETURN(std::shared_ptr<const env::EnvData> data, env::PrepareEnvData(*dataset, prep));
   dataset = Status(StatusCode::kCancelled, "released");  // the env data holds its own copy
 
@@ -132,11 +180,15 @@ void AddEvalCommand(CLI::App& app) {
                   "ema (default: the one the checkpoint names, i.e. the one model selection evaluated)");
   cmd->add_option("--model", args->model,
                   "an exported model (camrl export), run by OpenCV DNN (picks the agent onnx and its env)");
-  cmd->add_option("--split", args->split, "train | test")->capture_default_str();
+  cmd->add_option("--split", args->split, "train | val | test (val: the persons of --persons-val)")
+      ->capture_default_str();
   cmd->add_option("--data", args->data, "HPID-layout data directory (`camrl dataset synth --out DIR` writes one)")
       ->required();
   cmd->add_option("--persons-train", args->persons_train, "persons of the train split")->capture_default_str();
   cmd->add_option("--persons-test", args->persons_test, "persons of the test split")->capture_default_str();
+  cmd->add_option("--persons-val", args->persons_val,
+                  "persons of the validation split (a run's data.val_persons; required with --split val, "
+                  "and must not overlap --persons-test, nor --persons-train when given)");
   cmd->add_option("--episodes", args->options.episodes, "episodes (same initial states for every agent)")
       ->capture_default_str();
   cmd->add_option("--seed", args->options.seed, "seed of the initial states")->capture_default_str();
@@ -156,6 +208,7 @@ void AddEvalCommand(CLI::App& app) {
     args->env_given = cmd->count("--env") > 0;
     args->persons_train_given = cmd->count("--persons-train") > 0;
     args->persons_test_given = cmd->count("--persons-test") > 0;
+    args->persons_val_given = cmd->count("--persons-val") > 0;
     args->face_centre_given = cmd->count("--face-centre") > 0;
     args->hint_terms_given = cmd->count("--a-p") + cmd->count("--a-r") > 0;
     ExitOnError("eval", RunEval(*args));
