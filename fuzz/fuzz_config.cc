@@ -17,6 +17,12 @@ Status FuzzConfig(const std::uint8_t* data, std::size_t size) {
   // What every role derives from an accepted config must be computable without surprises.
   for (int p : config::TrainPersons(c)) CAMRL_CHECK(p >= 1 && p <= 15);
   for (int p : config::TestPersons(c)) CAMRL_CHECK(p >= 1 && p <= 15);
+  // A validation person is never also a train or test person.
+  for (int p : config::ValPersons(c)) {
+    CAMRL_CHECK(p >= 1 && p <= 15);
+    for (int q : config::TrainPersons(c)) CAMRL_CHECK(p != q);
+    for (int q : config::TestPersons(c)) CAMRL_CHECK(p != q);
+  }
   CAMRL_CHECK(config::NumActions(c) >= 0 && config::ActionDim(c) >= 0);
   CAMRL_CHECK(config::Validate(c, /*require_data=*/false).ok());
   // The run directory stores ToText(config); reading it back must give the same config.
