@@ -36,6 +36,7 @@ void AddRenderCommand(CLI::App& app);          // common/render: render
 void AddControlCommand(CLI::App& app);         // common/render: control
 void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
 void AddReproduceCommand(CLI::App& app);       // common/report: reproduce
+void AddKfoldCommand(CLI::App& app);           // common/report: kfold
 void AddExportCommand(CLI::App& app);          // learner: export (ONNX)
 
 }  // namespace camrl::cli

@@ -68,6 +68,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddExportCommand(app);
   camrl::cli::AddMonitorCommand(app);
   camrl::cli::AddReproduceCommand(app);
+  camrl::cli::AddKfoldCommand(app);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print measured figures");
   bench->require_subcommand(1);
   camrl::cli::AddBenchEnvCommand(*bench);

@@ -34,12 +34,6 @@ std::string AuthorsCodeDdpg(const std::string& extra = "") {
          (extra.empty() ? "" : extra + " ") + "}";
 }
 
-std::string SeedPatch(int seed) {
-  if (seed == 1) return "";  // seed 1 is the base config, unchanged
-  return "learner { seed: " + std::to_string(seed) + " } actor { seed: " + std::to_string(seed) +
-         " } replay { seed: " + std::to_string(6 + seed) + " }";
-}
-
 class Builder {
  public:
   explicit Builder(const CatalogOptions& o) : o_(o) {}
@@ -414,6 +408,12 @@ StatusOr<Table> Table6(Builder& b, int seeds) {
 }
 
 }  // namespace
+
+std::string SeedPatch(int seed) {
+  if (seed == 1) return "";  // seed 1 is the base config, unchanged
+  return "learner { seed: " + std::to_string(seed) + " } actor { seed: " + std::to_string(seed) +
+         " } replay { seed: " + std::to_string(6 + seed) + " }";
+}
 
 Status ApplyPatch(const std::string& patch, ExperimentConfig* config) {
   if (patch.find_first_not_of(" \t\n") == std::string::npos) return Status::Ok();

@@ -79,6 +79,10 @@ StatusOr<std::vector<Table>> Catalog(const std::string& target, const CatalogOpt
 // The names Catalog accepts, for --help and errors.
 std::vector<std::string> Targets();
 
+// The patch of seed k of a seeded row: "" for seed 1 (the base config's seeds), else the
+// learner's, the actor's and the replay's seeds.
+std::string SeedPatch(int seed);
+
 // Merges `patch` (protobuf text format) onto `config`; fields not named keep their value.
 Status ApplyPatch(const std::string& patch, ExperimentConfig* config);
 

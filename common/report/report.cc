@@ -253,6 +253,7 @@ StatusOr<Result> ReadRunResult(const std::string& run_dir) {
   if (learned == j.end() || !learned->is_object()) return InvalidArgumentError(path + ": no 'learned' object");
   CAMRL_ASSIGN_OR_RETURN(r.train, SplitFromJson(learned->value("train", json()), path + " learned.train"));
   CAMRL_ASSIGN_OR_RETURN(r.test, SplitFromJson(learned->value("test", json()), path + " learned.test"));
+  CAMRL_ASSIGN_OR_RETURN(r.val, SplitFromJson(learned->value("val", json()), path + " learned.val"));
   r.best_update = j.value("best_update", -1LL);
   r.note = j.value("test_note", std::string());
   r.finished = rec.finished && r.train.present;

@@ -27,6 +27,7 @@ struct Result {
   int attempts = 0;
   long long best_update = -1;
   SplitResult train, test;
+  SplitResult val;   // present only for a run with data.val_persons
   std::string note;  // why the test split is absent, or the failure
 };
 

@@ -101,7 +101,8 @@ std::string ConfigDifference(const Experiment& e, const RunnerOptions& o, const 
     return std::equal(a.begin(), a.end(), b.begin(), b.end());
   };
   if (!same(had->data().train_persons(), want.data().train_persons()) ||
-      !same(had->data().test_persons(), want.data().test_persons())) {
+      !same(had->data().test_persons(), want.data().test_persons()) ||
+      !same(had->data().val_persons(), want.data().val_persons())) {
     return "data persons";
   }
   return "";
