@@ -71,6 +71,32 @@ TEST(LearnerOptions, EvaluationEnvTakesTheConfigsDynamics) {
 
 // env.face_centre reaches the evaluation data the learner selects models on: "code" gives
 // every CCS face centre as a whole pixel, "box" the fractional scaled box centre.
+TEST(LearnerSplits, ValidationPersonsAreLoadedApartAndEachMustBeThere) {
+  const std::string dir = TempPath("splits_val");
+  data::SynthOptions synth;
+  synth.persons = 3;
+  ASSERT_TRUE(data::WriteSyntheticHpid(dir, synth).ok());
+  auto splits_with = [&](const std::string& val) {
+    StatusOr<ExperimentConfig> c = config::ParseConfig(
+        "data { dir: \"" + dir + "\" train_persons: [1, 3] val_persons: [" + val + "] test_persons: 4 }",
+        "test.pbtxt");
+    EXPECT_TRUE(c.ok()) << c.status().ToString();
+    return LoadSplits(c.ok() ? *c : ExperimentConfig(), dir);
+  };
+  auto ok = splits_with("2");
+  auto missing = splits_with("2, 5");
+  std::filesystem::remove_all(dir);
+  ASSERT_TRUE(ok.ok()) << ok.status().ToString();
+  ASSERT_NE(ok->val, nullptr);
+  EXPECT_EQ(ok->val_persons, "02");
+  EXPECT_EQ(ok->val->persons, (std::vector<int>{2}));
+  EXPECT_EQ(ok->train->persons, (std::vector<int>{1, 3}));
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("validation split (persons 02,05): persons 05 not found"),
+            std::string::npos)
+      << missing.status().message();
+}
+
 TEST(LearnerSplits, FaceCentreOfTheConfigReachesTheEvaluationData) {
   const std::string dir = TempPath("splits_synth");
   data::SynthOptions synth;
