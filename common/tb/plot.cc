@@ -422,7 +422,7 @@ Status WritePlotPng(const MetricsSeries& s, const std::string& title, const std:
   const bool has_reward = std::any_of(s.eval_episode_reward.begin(), s.eval_episode_reward.end(),
                                       [](double v) { return std::isfinite(v); });
   if (has_reward) {
-    panels.push_back({"greedy episode reward at each evaluation (train split) vs update",
+    panels.push_back({"greedy episode reward at each evaluation (selection split: val if set, else train) vs update",
                       {{"", s.eval_update, s.eval_episode_reward, 0x008cc8}}, false});
   }
   return WritePanelsPng(panels, title, path);
