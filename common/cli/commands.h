@@ -36,6 +36,7 @@ void AddRenderCommand(CLI::App& app);          // tools/render: render
 void AddControlCommand(CLI::App& app);         // tools/render: control
 void AddMonitorCommand(CLI::App& app);         // tools/monitor: monitor
 void AddReproduceCommand(CLI::App& app);       // tools/report: reproduce
+void AddKfoldCommand(CLI::App& app);           // tools/report: kfold
 void AddExportCommand(CLI::App& app);          // learner: export (ONNX)
 
 }  // namespace camrl::cli
