@@ -65,6 +65,26 @@ Status CheckRange(const std::string& field, double v, double lo, double hi, bool
   return Status::Ok();
 }
 
+// env.randomise: the ranges idl/config.proto documents (camrl_env checks the same when it
+// builds a simulator; here a config is refused before any role starts).
+Status ValidateRandomisation(const ExperimentConfig& c) {
+  if (!c.env().has_randomise()) return Status::Ok();
+  const CcsRandomisation& r = c.env().randomise();
+  if (c.env().kind() == "dcs") {
+    return Field("env.randomise", "randomises the camera simulators' frames, only for env.kind ccs or ccs-cont (got 'dcs')");
+  }
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.background_prob", r.background_prob(), 0, 1));
+  if (r.face_width_min() != 0 || r.face_width_max() != 0) {
+    CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.face_width_min", r.face_width_min(), 16, 200));
+    CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.face_width_max", r.face_width_max(), r.face_width_min(), 200));
+  }
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.brightness", r.brightness(), 0, 100));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.contrast", r.contrast(), 0, 0.9));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.colour", r.colour(), 0, 0.5));
+  CAMRL_RETURN_IF_ERROR(CheckRange("env.randomise.shake_px", r.shake_px(), 0, 20));
+  return Status::Ok();
+}
+
 Status CheckPersons(const std::string& field, const std::vector<int>& persons) {
   std::set<int> seen;
   for (int p : persons) {
@@ -309,6 +329,8 @@ Status Validate(const ExperimentConfig& c, bool require_data) {
   CAMRL_RETURN_IF_ERROR(CheckChoice("env.face_centre", e.face_centre(), {"box", "code"}));
   if (e.face_centre() != "box" && e.kind() == "dcs")
     return Field("env.face_centre", "'" + e.face_centre() + "' is about the camera simulator's goal, only for env.kind ccs or ccs-cont (got 'dcs')");
+
+  CAMRL_RETURN_IF_ERROR(ValidateRandomisation(c));
 
   CAMRL_RETURN_IF_ERROR(ValidateReplay(c));
   CAMRL_RETURN_IF_ERROR(ValidateLearner(c));

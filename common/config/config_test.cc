@@ -231,6 +231,24 @@ TEST(ConfigTest, FaceCentreIsBoxOrCodeAndOnlyForTheCameraSimulator) {
   ExpectInvalid("env { face_centre: \"code\" }", "env.face_centre");
   EXPECT_TRUE(ParseConfig(std::string(kMinimal) + "env { kind: \"ccs\" face_centre: \"code\" }", "mem").ok());
 }
+TEST(ConfigTest, RandomisationIsOffByDefaultOnlyForTheCameraSimulatorAndBounded) {
+  auto c = ParseConfig(kMinimal, "mem");
+  ASSERT_TRUE(c.ok()) << c.status().ToString();
+  EXPECT_FALSE(c->env().has_randomise());
+  EXPECT_FLOAT_EQ(c->env().randomise().background_prob(), 0.f);
+  EXPECT_EQ(c->env().randomise().shake_px(), 0u);
+  ExpectInvalid("env { randomise { brightness: 10 } }", "env.randomise");
+  ExpectInvalid("env { kind: \"ccs\" randomise { background_prob: 1.5 } }", "env.randomise.background_prob");
+  ExpectInvalid("env { kind: \"ccs\" randomise { face_width_min: 80 face_width_max: 40 } }",
+                "env.randomise.face_width_max");
+  ExpectInvalid("env { kind: \"ccs\" randomise { face_width_max: 40 } }", "env.randomise.face_width_min");
+  ExpectInvalid("env { kind: \"ccs\" randomise { contrast: 2 } }", "env.randomise.contrast");
+  ExpectInvalid("env { kind: \"ccs\" randomise { shake_px: 21 } }", "env.randomise.shake_px");
+  auto r = LoadConfig(SourceDir() + "/deploy/configs/ccs_cont_hint_randomise.pbtxt");
+  ASSERT_TRUE(r.ok()) << r.status().ToString();
+  EXPECT_FLOAT_EQ(r->env().randomise().face_width_max(), 120.f);
+}
+
 TEST(ConfigTest, ApexNoiseIsOnlyForTheContinuousCcsAndSpansDownToNoiseEnd) {
   ExpectInvalid("actor { apex_noise: true }", "actor.apex_noise");
   const std::string ddpg = std::string(kMinimal) + "env { kind: \"ccs-cont\" } learner { algorithm: \"ddpg\" } ";

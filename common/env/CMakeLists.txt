@@ -2,8 +2,9 @@
 # evaluation protocol. Depends on the data model only; no OpenCV on the stepping path.
 add_library(camrl_env
   reward.cc env_data.cc env.cc dcs_env.cc ccs_env.cc crop_resize.cc vec_env.cc agent.cc
-  evaluate.cc)
-target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_json::nlohmann_json)
+  evaluate.cc ccs_scenery.cc)
+# OpenCV paints the randomised frames at reset (ccs_scenery.cc) and never runs while stepping.
+target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_json::nlohmann_json camrl_opencv)
 
 # env.* of a config -> EnvOptions, shared by the actor and the learner's evaluation.
 add_library(camrl_env_config env_config.cc)
@@ -21,5 +22,6 @@ target_link_libraries(camrl_env_cli
           $<IF:$<TARGET_EXISTS:camrl_learned_agents>,camrl_learned_agents,camrl_no_learned_agents>)
 
 camrl_add_test(env_test SOURCES reward_test.cc dcs_test.cc ccs_test.cc vec_env_test.cc crop_resize_test.cc
+               ccs_scenery_test.cc
                LIBS camrl_env camrl_opencv)
 camrl_add_test(evaluate_test SOURCES evaluate_test.cc LIBS camrl_env camrl_data)

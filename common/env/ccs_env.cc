@@ -1,9 +1,15 @@
 #include <cstring>
 
+#include "common/env/ccs_scenery.h"
 #include "common/env/rng.h"
 #include "common/env/simulators.h"
 
 namespace camrl::env {
+namespace {
+// The randomisation's draws come from their own stream of the episode seed, so the paper's
+// draws (subject, pose, offset, window) of a seed are the same with and without them.
+constexpr std::uint64_t kSceneryStream = 0x5CE7E4D0A1B2C3F5ull;
+}  // namespace
 
 const CropResizer& CcsResizer() {
   static const CropResizer resizer(kCcsMinZoom, kCcsMaxZoom);  // immutable after init
@@ -36,6 +42,16 @@ void CcsEnv::Reset(std::uint64_t episode_seed) {
   state_.fx = state_.offset_x + image.face_cx;
   state_.fy = state_.offset_y + image.face_cy;
   error_ = CcsError(state_.cx, state_.cy, state_.z, state_.fx, state_.fy);
+  shake_amplitude_ = shake_dx_ = shake_dy_ = 0;
+  if (options_.scenery.Any()) {
+    Rng scenery_rng(episode_seed ^ kSceneryStream);
+    const SceneryDraw draw = DrawScenery(options_.scenery, image, &scenery_rng);
+    PaintScenery(image, state_.fx, state_.fy, draw, frame_.data());
+    shake_amplitude_ = draw.shake_amplitude;
+    shake_rng_ = Rng(scenery_rng.Next());
+    Shake();
+    return;
+  }
 
   // Paint the frame: background everywhere, the scene at the offset.
   std::uint8_t* f = frame_.data();
@@ -57,12 +73,19 @@ StepResult CcsEnv::Step(const Action& action) {
   const float previous = error_;
   state_ = NextState(kind(), state_, action, options_.max_continuous_action, options_.round_to_nearest);
   error_ = CcsError(state_.cx, state_.cy, state_.z, state_.fx, state_.fy);
+  if (shake_amplitude_ > 0) Shake();
   return {ComputeReward(options_.reward, error_, previous), error_, state_.step >= episode_length_};
 }
 
+void CcsEnv::Shake() {
+  shake_dx_ = shake_rng_.Uniform(-shake_amplitude_, shake_amplitude_ + 1);
+  shake_dy_ = shake_rng_.Uniform(-shake_amplitude_, shake_amplitude_ + 1);
+}
+
 void CcsEnv::Observe(std::uint8_t* frame, float* tensor) const {
-  const std::uint8_t* origin =
-      frame_.data() + ((state_.cy - state_.z) * kCcsFrameSide + (state_.cx - state_.z)) * 3;
+  // The shake (at most the CCS margin) keeps the window inside the frame.
+  const int left = state_.cx + shake_dx_ - state_.z, top = state_.cy + shake_dy_ - state_.z;
+  const std::uint8_t* origin = frame_.data() + (top * kCcsFrameSide + left) * 3;
   resizer_->Run(origin, kCcsFrameSide * 3, 2 * state_.z, frame, tensor);
 }
 

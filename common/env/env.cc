@@ -117,6 +117,7 @@ StatusOr<std::unique_ptr<Env>> MakeEnv(EnvKind kind, std::shared_ptr<const EnvDa
                   options.max_continuous_action, kMaxUnclippedAction);
     return InvalidArgumentError(msg);
   }
+  CAMRL_RETURN_IF_ERROR(ValidateSceneryOptions(options.scenery));
   if (data == nullptr || data->subjects.empty()) {
     return FailedPreconditionError("no subjects to simulate");
   }

@@ -15,6 +15,7 @@
 #include <memory>
 #include <string>
 
+#include "common/env/ccs_scenery.h"
 #include "common/env/env_data.h"
 #include "common/env/reward.h"
 #include "common/status.h"
@@ -110,6 +111,8 @@ struct EnvOptions {
   // ccs-cont: round c + 20 * a to the nearest pixel instead of truncating it as the authors'
   // int() does (config env.continuous_rounding "nearest"; a diagnostic, off by default).
   bool round_to_nearest = false;
+  // ccs, ccs-cont: domain randomisation of the frames (ccs_scenery.h); all off by default.
+  SceneryOptions scenery;
 };
 
 class Env {

@@ -1,5 +1,7 @@
 #include "common/env/env_config.h"
 
+#include <algorithm>
+
 #include "common/env/reward.h"
 
 namespace camrl::env {
@@ -16,6 +18,19 @@ StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
   o.round_to_nearest = config.env().continuous_rounding() == "nearest";
   Status s = ValidateRewardOptions(o.reward);
   if (!s.ok()) return s.WithContext("env");
+  const CcsRandomisation& r = config.env().randomise();
+  o.scenery.background_prob = r.background_prob();
+  o.scenery.face_width_min = r.face_width_min();
+  o.scenery.face_width_max = r.face_width_max();
+  o.scenery.brightness = r.brightness();
+  o.scenery.contrast = r.contrast();
+  o.scenery.colour = r.colour();
+  // Clamped to one past the bound so a huge value is refused, not wrapped.
+  o.scenery.shake_px = static_cast<int>(std::min<std::uint32_t>(r.shake_px(), kMaxShakePx + 1));
+  if (o.scenery.Any() && config.env().kind() == "dcs") {
+    return InvalidArgumentError("env.randomise: randomises the camera simulators' frames; env.kind is dcs");
+  }
+  CAMRL_RETURN_IF_ERROR(ValidateSceneryOptions(o.scenery));
   return o;
 }
 

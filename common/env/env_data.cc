@@ -29,6 +29,8 @@ void PrepareCcsImage(const data::PoseImage& pose, FaceCentre centre, CcsImage* o
     for (int x = 0; x < 5; ++x) paint(y, x);
   for (int y = kSceneSide - 2; y < kSceneSide; ++y)
     for (int x = 0; x < kSceneSide; ++x) paint(y, x);
+  out->face_w = pose.scene_box.w;
+  out->face_h = pose.scene_box.h;
   if (centre == FaceCentre::kBox) {
     out->face_cx = pose.scene_box.cx;
     out->face_cy = pose.scene_box.cy;

@@ -35,6 +35,7 @@ struct CcsImage {
   std::vector<std::uint8_t> scene;     // 256x256x3 BGR, background-painted as above
   std::array<std::uint8_t, 3> background{};  // B, G, R
   float face_cx = 0, face_cy = 0;      // face-box centre in scene pixels
+  float face_w = 0, face_h = 0;        // face-box size in scene pixels (the annotated box)
 };
 
 struct EnvSubject {

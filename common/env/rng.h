@@ -23,6 +23,10 @@ class Rng {
     unsigned __int128 m = static_cast<unsigned __int128>(Next()) * static_cast<std::uint64_t>(hi - lo);
     return lo + static_cast<int>(m >> 64);
   }
+  // Uniform real in [lo, hi) from the top 53 bits (lo == hi gives lo).
+  double UniformReal(double lo, double hi) {
+    return lo + (hi - lo) * static_cast<double>(Next() >> 11) * 0x1.0p-53;
+  }
 
  private:
   std::uint64_t state_;

@@ -7,6 +7,7 @@
 
 #include "common/env/crop_resize.h"
 #include "common/env/env.h"
+#include "common/env/rng.h"
 
 namespace camrl::env {
 
@@ -21,7 +22,8 @@ class DcsEnv final : public Env {
 };
 
 // CCS, discrete or continuous: the 512x512 frame is built at reset (background colour
-// plus the pasted scene); the observation is its window resized to 64x64.
+// plus the pasted scene, or EnvOptions::scenery's randomised frame); the observation is its
+// window, offset by the shake if any, resized to 64x64.
 class CcsEnv final : public Env {
  public:
   CcsEnv(std::shared_ptr<const EnvData> data, const EnvOptions& options, bool continuous);
@@ -34,9 +36,16 @@ class CcsEnv final : public Env {
   const std::uint8_t* frame_pixels() const { return frame_.data(); }
 
  private:
+  // Draws the next view offset of the shake.
+  void Shake();
+
   bool continuous_;
   std::vector<std::uint8_t> frame_;  // kCcsFrameSide^2 * 3
   const CropResizer* resizer_;
+  // The shake: its amplitude this episode, its stream, the current view offset.
+  int shake_amplitude_ = 0;
+  Rng shake_rng_{0};
+  int shake_dx_ = 0, shake_dy_ = 0;
 };
 
 // The shared sampling tables for every z in [kCcsMinZoom, kCcsMaxZoom] (built once).
