@@ -34,6 +34,7 @@ void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
 void AddRenderCommand(CLI::App& app);          // common/render: render
 void AddControlCommand(CLI::App& app);         // common/render: control
+void AddClipsCommand(CLI::App& app);           // common/render: clips
 void AddMonitorCommand(CLI::App& app);         // common/monitor: monitor
 void AddReproduceCommand(CLI::App& app);       // common/report: reproduce
 void AddExportCommand(CLI::App& app);          // learner: export (ONNX)

@@ -65,6 +65,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddPlotCommand(app);
   camrl::cli::AddRenderCommand(app);
   camrl::cli::AddControlCommand(app);
+  camrl::cli::AddClipsCommand(app);
   camrl::cli::AddExportCommand(app);
   camrl::cli::AddMonitorCommand(app);
   camrl::cli::AddReproduceCommand(app);

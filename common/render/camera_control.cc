@@ -132,9 +132,11 @@ StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const
   if (!(result.video_fps > 0 && result.video_fps <= 1000)) result.video_fps = 25;
   CAMRL_ASSIGN_OR_RETURN(result.letterbox, FitToCcsFrame(raw.cols, raw.rows));
   const Letterbox& box = result.letterbox;
-  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<VideoFile> out,
-                         VideoFile::Create(out_path, result.video_fps,
-                                           cv::Size(2 * kSide, kSide + kCaptionHeight)));
+  std::unique_ptr<VideoFile> out;
+  if (!out_path.empty()) {
+    CAMRL_ASSIGN_OR_RETURN(out, VideoFile::Create(out_path, result.video_fps,
+                                                  cv::Size(2 * kSide, kSide + kCaptionHeight)));
+  }
 
   std::vector<std::uint8_t> frame(std::size_t{kSide} * kSide * 3 + env::kCropResizeReadAhead);
   cv::Mat frame512(kSide, kSide, CV_8UC3, frame.data());
@@ -156,6 +158,15 @@ StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const
       cv::resize(raw, raw, cv::Size(result.video_width, result.video_height));
     }
     LetterboxInto(AsBgr(raw), box, frame.data());
+    if (options.truth != nullptr) {
+      if (result.frames >= static_cast<int>(options.truth->size())) {
+        return InvalidArgumentError(in_path + ": the truth has " + std::to_string(options.truth->size()) +
+                                    " frames and the video more");
+      }
+      const FaceTruth& t = (*options.truth)[result.frames];
+      s.fx = static_cast<float>(t.x * box.scale + box.offset_x);
+      s.fy = static_cast<float>(t.y * box.scale + box.offset_y);
+    }
     const Clock::time_point agent_start = Clock::now();
     for (int k = 0; k < options.actions_per_frame; ++k) {
       const std::uint8_t* origin = frame.data() + ((s.cy - s.z) * kSide + (s.cx - s.z)) * 3;
@@ -178,26 +189,37 @@ StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const
     w.video_cy = (s.cy - box.offset_y) / box.scale;
     w.video_half = s.z / box.scale;
     result.track.push_back(w);
-    CAMRL_RETURN_IF_ERROR(
-        out->Write(DrawControlFrame(frame512, observation.data(), s, result.frames, action_label, w)));
+    if (out != nullptr) {
+      CAMRL_RETURN_IF_ERROR(
+          out->Write(DrawControlFrame(frame512, observation.data(), s, result.frames, action_label, w)));
+    }
     ++result.frames;
     if (options.max_frames > 0 && result.frames >= options.max_frames) break;
   } while (capture.read(raw) && !raw.empty());
-  out->Close();
+  if (out != nullptr) out->Close();
   result.total_seconds = Seconds(start, Clock::now());
-  if (!options.track_csv.empty()) CAMRL_RETURN_IF_ERROR(WriteTrackCsv(options.track_csv, result.track));
+  if (!options.track_csv.empty()) {
+    CAMRL_RETURN_IF_ERROR(WriteTrackCsv(options.track_csv, result.track, options.truth));
+  }
   return result;
 }
 
-Status WriteTrackCsv(const std::string& path, const std::vector<WindowAtFrame>& track) {
+Status WriteTrackCsv(const std::string& path, const std::vector<WindowAtFrame>& track,
+                     const std::vector<FaceTruth>* truth) {
   std::ofstream f(path);
   if (!f) return UnavailableError(path + ": cannot create the track file (is the directory writable?)");
-  f << "frame,cx,cy,z,video_cx,video_cy,video_half\n";
-  char line[160];
+  f << "frame,cx,cy,z,video_cx,video_cy,video_half"
+    << (truth != nullptr ? ",face_x,face_y,face_width,position_error,zoom_error\n" : "\n");
+  char line[256];
   for (const WindowAtFrame& w : track) {
-    std::snprintf(line, sizeof line, "%d,%d,%d,%d,%.2f,%.2f,%.2f\n", w.frame, w.cx, w.cy, w.z, w.video_cx,
-                  w.video_cy, w.video_half);
-    f << line;
+    int n = std::snprintf(line, sizeof line, "%d,%d,%d,%d,%.2f,%.2f,%.2f", w.frame, w.cx, w.cy, w.z, w.video_cx,
+                          w.video_cy, w.video_half);
+    if (truth != nullptr && w.frame < static_cast<int>(truth->size())) {
+      const FaceTruth& t = (*truth)[w.frame];
+      std::snprintf(line + n, sizeof line - n, ",%.2f,%.2f,%.2f,%.2f,%d", t.x, t.y, t.width,
+                    std::abs(w.video_cx - t.x) + std::abs(w.video_cy - t.y), std::abs(w.z - env::kCcsTargetZoom));
+    }
+    f << line << "\n";
   }
   f.flush();
   if (!f) return UnavailableError(path + ": write failed (disk full?)");

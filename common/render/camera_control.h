@@ -38,6 +38,13 @@ StatusOr<Letterbox> FitToCcsFrame(int video_width, int video_height);
 // 512*512*3 + kCropResizeReadAhead bytes, for the crop kernel). `video_frame` is 8-bit BGR.
 void LetterboxInto(const cv::Mat& video_frame, const Letterbox& box, std::uint8_t* ccs_frame);
 
+// The face in one video frame, video pixels: its box centre and width (a generated clip's
+// truth, clip_suite.h).
+struct FaceTruth {
+  int frame = 0;
+  double x = 0, y = 0, width = 0;
+};
+
 struct ControlOptions {
   // Initial window, clamped as CCS clamps (z to [64, 192], then the centre to the margin).
   // Default: the widest view, centred, which is what the trained agents start by doing.
@@ -45,6 +52,10 @@ struct ControlOptions {
   int actions_per_frame = 1;   // agent steps per video frame (>= 1)
   int max_frames = 0;          // stop after this many frames (0: the whole video)
   std::string track_csv;       // if set: one line per frame with the window (see below)
+  // If not null: the face per frame (at least as many as the frames run). The state's face
+  // centre (fx, fy) is then the truth's, so the oracle agent can run, and the track CSV has
+  // the truth and the errors beside the window.
+  const std::vector<FaceTruth>* truth = nullptr;
 };
 
 // One line of the track: the window after the frame's actions, in the 512x512 frame and in
@@ -67,12 +78,16 @@ struct ControlResult {
 };
 
 // Runs `agent` (acting on `kind`, ccs or ccs-cont) over the video `in_path`, writing `out_path`
-// (.avi or .mp4). Errors name the file: unreadable video, no frames, output not writable.
+// (.avi or .mp4; "" writes no video). Errors name the file: unreadable video, no frames,
+// output not writable, fewer truth lines than frames.
 StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const std::string& in_path,
                                      const std::string& out_path, const ControlOptions& options);
 
-// "frame,cx,cy,z,video_cx,video_cy,video_half\n" then one line per frame.
-Status WriteTrackCsv(const std::string& path, const std::vector<WindowAtFrame>& track);
+// "frame,cx,cy,z,video_cx,video_cy,video_half\n" then one line per frame; with `truth`, also
+// face_x,face_y,face_width (video px), position_error (|dx| + |dy|, video px) and zoom_error
+// (|z - 96|, frame px).
+Status WriteTrackCsv(const std::string& path, const std::vector<WindowAtFrame>& track,
+                     const std::vector<FaceTruth>* truth = nullptr);
 
 }  // namespace camrl::render
 
