@@ -32,6 +32,13 @@ TEST(ActorOptions, EnvSettingsReachTheActorsSimulators) {
   EXPECT_TRUE(nearest->env.round_to_nearest);
   EXPECT_FLOAT_EQ(nearest->env.max_continuous_action, env::kMaxUnclippedAction);
   EXPECT_FLOAT_EQ(nearest->env.reward.a_p, 0.7f);
+
+  auto randomised = ActorOptionsFromConfig(
+      Parse(ddpg + "env { kind: \"ccs-cont\" randomise { brightness: 20 colour: 0.1 shake_px: 3 } }"), 0, 1, 0);
+  ASSERT_TRUE(randomised.ok()) << randomised.status().ToString();
+  EXPECT_FLOAT_EQ(randomised->env.scenery.brightness, 20.f);
+  EXPECT_FLOAT_EQ(randomised->env.scenery.colour, 0.1f);
+  EXPECT_EQ(randomised->env.scenery.shake_px, 3);
 }
 
 // The actor's simulator data takes env.face_centre, as the learner's evaluation data does

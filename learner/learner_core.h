@@ -29,9 +29,11 @@ void TerminalsToDiscounts(const std::vector<std::uint8_t>& terminals, float gamm
 StatusOr<nn::DdqnOptions> DdqnOptionsFromConfig(const ExperimentConfig& config);
 StatusOr<nn::DdpgOptions> DdpgOptionsFromConfig(const ExperimentConfig& config);
 // Env kind of the config (env.kind); its reward and dynamics options are
-// env::EnvOptionsFromConfig, the same function the actors build their simulators with.
+// env::EnvOptionsFromConfig, the same function the actors build their simulators with; the
+// learner evaluates with env::EvaluationEnvOptionsFromConfig (the same without env.randomise).
 StatusOr<env::EnvKind> EnvKindFromConfig(const ExperimentConfig& config);
 using env::EnvOptionsFromConfig;
+using env::EvaluationEnvOptionsFromConfig;
 
 // learner.threads resolved: the count itself, or for 0 (auto) the cores this process may
 // use (`cores`) less one per actor that runs unthrottled (replay.samples_per_insert 0),

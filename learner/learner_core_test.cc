@@ -69,6 +69,22 @@ TEST(LearnerOptions, EvaluationEnvTakesTheConfigsDynamics) {
   EXPECT_TRUE(nearest->round_to_nearest);
 }
 
+// The actors train on env.randomise's frames; the learner evaluates on the paper's.
+TEST(LearnerOptions, EvaluationEnvLeavesOutTheRandomisation) {
+  const ExperimentConfig c = TestConfig(
+      "env { kind: \"ccs\" a_p: 0.6 randomise { background_prob: 0.5 face_width_min: 30 face_width_max: 90 "
+      "shake_px: 2 } }");
+  auto training = EnvOptionsFromConfig(c);
+  ASSERT_TRUE(training.ok()) << training.status().ToString();
+  EXPECT_TRUE(training->scenery.Any());
+  EXPECT_FLOAT_EQ(training->scenery.face_width_max, 90.f);
+  EXPECT_EQ(training->scenery.shake_px, 2);
+  auto evaluation = EvaluationEnvOptionsFromConfig(c);
+  ASSERT_TRUE(evaluation.ok()) << evaluation.status().ToString();
+  EXPECT_FALSE(evaluation->scenery.Any());
+  EXPECT_FLOAT_EQ(evaluation->reward.a_p, 0.6f);
+}
+
 // env.face_centre reaches the evaluation data the learner selects models on: "code" gives
 // every CCS face centre as a whole pixel, "box" the fractional scaled box centre.
 TEST(LearnerSplits, FaceCentreOfTheConfigReachesTheEvaluationData) {

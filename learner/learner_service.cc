@@ -60,10 +60,9 @@ StatusOr<std::unique_ptr<LearnerService>> LearnerService::Create(const Experimen
   s->splits_ = std::move(splits);
   s->options_ = options;
   CAMRL_ASSIGN_OR_RETURN(s->core_, LearnerCore::Create(config));
-  CAMRL_ASSIGN_OR_RETURN(s->eval_options_.env, EnvOptionsFromConfig(config));
   // Randomised frames are for training; best-model selection and the final table use the
   // paper's frames, so they stay comparable with the paper and with unrandomised runs.
-  s->eval_options_.env.scenery = env::SceneryOptions();
+  CAMRL_ASSIGN_OR_RETURN(s->eval_options_.env, EvaluationEnvOptionsFromConfig(config));
   s->eval_options_.episodes = static_cast<int>(config.learner().eval_episodes());
   s->eval_options_.seed = config.learner().eval_seed();
   s->eval_options_.batch = std::max(1, options.eval_batch);

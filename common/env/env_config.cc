@@ -34,6 +34,12 @@ StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config) {
   return o;
 }
 
+StatusOr<EnvOptions> EvaluationEnvOptionsFromConfig(const ExperimentConfig& config) {
+  CAMRL_ASSIGN_OR_RETURN(EnvOptions o, EnvOptionsFromConfig(config));
+  o.scenery = SceneryOptions();
+  return o;
+}
+
 StatusOr<EnvDataOptions> EnvDataOptionsFromConfig(const ExperimentConfig& config) {
   EnvDataOptions o;
   o.dcs = config.env().kind() == "dcs";

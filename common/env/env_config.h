@@ -14,6 +14,10 @@ namespace camrl::env {
 // continuous action is clamped to). Errors name the field.
 StatusOr<EnvOptions> EnvOptionsFromConfig(const ExperimentConfig& config);
 
+// The options the learner evaluates with: EnvOptionsFromConfig without env.randomise, so
+// model selection and the final table run on the paper's frames whatever the actors train on.
+StatusOr<EnvOptions> EvaluationEnvOptionsFromConfig(const ExperimentConfig& config);
+
 // The simulators' data options of the config: the images env.kind needs and env.face_centre.
 StatusOr<EnvDataOptions> EnvDataOptionsFromConfig(const ExperimentConfig& config);
 
