@@ -34,6 +34,7 @@ void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
 void AddRenderCommand(CLI::App& app);          // tools/render: render
 void AddControlCommand(CLI::App& app);         // tools/render: control
+void AddClipsCommand(CLI::App& app);           // tools/render: clips
 void AddMonitorCommand(CLI::App& app);         // tools/monitor: monitor
 void AddReproduceCommand(CLI::App& app);       // tools/report: reproduce
 void AddKfoldCommand(CLI::App& app);           // tools/report: kfold
