@@ -19,8 +19,16 @@ option(CAMRL_PYTHON "Build the Python module (common/python) when pybind11 and P
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 add_compile_options(-Wall -Wextra -Wno-unused-parameter)
+# Targets with the property CAMRL_GENERIC_ISA (the kernels of common/nn/kernels.h and the
+# choice of their path, common/cpu) are compiled for the x86-64 baseline in every build:
+# they choose their instruction set at run time.
 if(NOT CAMRL_PORTABLE)
-  add_compile_options(-march=native)
+  add_compile_options($<$<NOT:$<BOOL:$<TARGET_PROPERTY:CAMRL_GENERIC_ISA>>>:-march=native>)
+else()
+  # Eigen's heap alignment as an AVX-512 build has it (64 bytes; SSE2 alone gives 16), so
+  # the engine's buffers sit at one alignment whichever path runs on them: the kernels'
+  # reductions peel by alignment, and results would otherwise depend on malloc.
+  add_compile_definitions(EIGEN_MAX_ALIGN_BYTES=64)
 endif()
 set(CMAKE_CXX_FLAGS_RELEASE "-O3 -DNDEBUG")
 # Every library is position-independent so the Python module (common/python) can link the

@@ -12,6 +12,11 @@ add_library(camrl_process_cpu process_cpu.cc)
 target_include_directories(camrl_process_cpu PUBLIC ${CMAKE_SOURCE_DIR})
 camrl_add_test(process_cpu_test SOURCES process_cpu_test.cc LIBS camrl_process_cpu Threads::Threads LABELS unit)
 
+# The instruction-set path of the hot kernels (cpu/cpu_isa.h), baseline code in every build.
+add_library(camrl_cpu_isa cpu/cpu_isa.cc)
+target_include_directories(camrl_cpu_isa PUBLIC ${CMAKE_SOURCE_DIR})
+set_target_properties(camrl_cpu_isa PROPERTIES CAMRL_GENERIC_ISA ON)
+
 add_library(camrl_cli_base cli/exit.cc)
 target_link_libraries(camrl_cli_base PUBLIC camrl_status CLI11::CLI11)
 

@@ -19,6 +19,7 @@
 #include "common/nn/augment.h"
 #include "common/nn/ddpg_learner.h"
 #include "common/nn/ddqn_learner.h"
+#include "common/nn/kernels.h"
 #include "common/nn/layers.h"
 
 namespace camrl::cli {
@@ -73,9 +74,15 @@ Rates GemmRoofUpdatesPerSecond(double seconds) {
   return Rate(seconds, [&] {
     for (int l = 0; l < 3; ++l)
       for (int b = 0; b < 32; ++b) {
-        for (int pass = 0; pass < 3; ++pass) y[l].noalias() = w[l] * cols[l];
-        w[l].noalias() += 1e-9f * y[l] * cols[l].transpose();
-        if (shapes[l].dx) dcols[l].noalias() = w[l].transpose() * y[l];
+        const Shape& s = shapes[l];
+        for (int pass = 0; pass < 3; ++pass)
+          nn::kernels::Gemm(false, false, s.cout, s.pix, s.patch, 1.f, w[l].data(), s.cout,
+                            cols[l].data(), s.patch, 0.f, y[l].data(), s.cout);
+        nn::kernels::Gemm(false, true, s.cout, s.patch, s.pix, 1e-9f, y[l].data(), s.cout,
+                          cols[l].data(), s.patch, 1.f, w[l].data(), s.cout);
+        if (s.dx)
+          nn::kernels::Gemm(true, false, s.patch, s.pix, s.cout, 1.f, w[l].data(), s.cout,
+                            y[l].data(), s.cout, 0.f, dcols[l].data(), s.patch);
       }
   });
 }
@@ -235,8 +242,8 @@ Status Run(const Options& opts) {
   getrusage(RUSAGE_SELF, &ru);
   const double rss_mb = ru.ru_maxrss / 1024.0;
 
-  std::printf("camrl bench nn: %d thread(s), batch %d, Q net 7 actions (load average %.2f)\n",
-              o.threads, batch, load);
+  std::printf("camrl bench nn: %d thread(s), batch %d, Q net 7 actions, %s kernels (load average %.2f)\n",
+              o.threads, batch, nn::kernels::Active().isa, load);
   std::printf("                          per wall s   per CPU s%s\n",
               o.threads > 1 ? " (of the calling thread only)" : "");
   std::printf("  DDQN updates            %10.1f  %10.1f\n", ddqn_rate.wall, ddqn_rate.cpu);
@@ -254,7 +261,7 @@ Status Run(const Options& opts) {
               keras_rate.wall, keras_rate.cpu, 100.0 * (keras_rate.cpu / ddpg_rate.cpu - 1));
   std::printf("  inferences, batch 1     %10.0f  %10.0f\n", infer1.wall, infer1.cpu);
   std::printf("  inferences, batch 32    %10.0f  %10.0f\n", infer32.wall, infer32.cpu);
-  std::printf("  baseline: conv GEMMs alone of one DDQN update (plain Eigen, same shapes)\n");
+  std::printf("  baseline: conv GEMMs alone of one DDQN update (the kernels' GEMM, same shapes)\n");
   std::printf("  DDQN GEMM roof          %10.1f  %10.1f   (engine reaches %.0f%% of it)\n",
               roof.wall, roof.cpu, 100.0 * ddqn_rate.cpu / roof.cpu);
   std::printf("  PyTorch 1.13, 1 thread, this machine: 28 DDQN/s, 10-13 DDPG/s, 3,400 inf/s\n");
@@ -288,10 +295,12 @@ Status Run(const Options& opts) {
                 "\"ddqn_dueling_updates_per_cpu_s\": %.2f, "
                 "\"ddqn_augment_updates_per_cpu_s\": %.2f, \"shift_batches_per_cpu_s\": %.0f, "
                 "\"ddpg_actor_trunk_updates_per_cpu_s\": %.2f, "
-                "\"ddpg_authors_updates_per_cpu_s\": %.2f, \"threads\": %d, \"scaling\": %s}\n",
+                "\"ddpg_authors_updates_per_cpu_s\": %.2f, \"threads\": %d, \"isa\": \"%s\", "
+                "\"scaling\": %s}\n",
                 ddqn_rate.wall, ddpg_rate.wall, infer1.wall, infer32.wall, rss_mb, ddqn_rate.cpu,
                 ddpg_rate.cpu, infer1.cpu, infer32.cpu, roof.cpu, load, dueling_rate.cpu,
                 augment_rate.cpu, shift_rate.cpu, trunk_rate.cpu, keras_rate.cpu, o.threads,
+                nn::kernels::Active().isa,
                 scaling_json.c_str());
   }
   return Status::Ok();

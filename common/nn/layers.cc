@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 
+#include "common/nn/kernels.h"
 #include "common/status.h"
 
 namespace camrl::nn {
@@ -44,12 +45,13 @@ void SplitInts(ThreadPool* pool, int n, const std::function<void(int, int)>& fn)
 
 void Dense::Forward(const ParamSet& params, const Matrix& x, Matrix* y) const {
   CAMRL_CHECK(x.rows() == in_);
-  ConstMatrixMap w(params.data(w_), out_, in_);
+  const float* w = params.data(w_);
   ConstVectorMap b(params.data(b_), out_);
   y->resize(out_, x.cols());
   SplitInts(pool_, int(x.cols()), [&](int begin, int end) {
     auto ys = y->middleCols(begin, end - begin);
-    ys.noalias() = w * x.middleCols(begin, end - begin);
+    kernels::Gemm(false, false, out_, end - begin, in_, 1.f, w, out_,
+                  x.data() + std::size_t(begin) * in_, in_, 0.f, ys.data(), out_);
     ys.colwise() += b;
   });
 }
@@ -58,19 +60,22 @@ void Dense::Backward(ParamSet* params, const Matrix& x, const Matrix& dy, Matrix
                      bool accumulate_params) const {
   CAMRL_CHECK(dy.rows() == out_ && dy.cols() == x.cols());
   if (accumulate_params) {
-    MatrixMap dw(params->grad(w_), out_, in_);
+    float* dw = params->grad(w_);
     VectorMap db(params->grad(b_), out_);
     SplitInts(pool_, out_, [&](int begin, int end) {
       const int rows = end - begin;
-      dw.middleRows(begin, rows).noalias() += dy.middleRows(begin, rows) * x.transpose();
+      kernels::Gemm(false, true, rows, in_, int(x.cols()), 1.f, dy.data() + begin, out_, x.data(),
+                    in_, 1.f, dw + begin, out_);
       db.segment(begin, rows) += dy.middleRows(begin, rows).rowwise().sum();
     });
   }
   if (dx != nullptr) {
-    ConstMatrixMap w(params->data(w_), out_, in_);
+    const float* w = params->data(w_);
     dx->resize(in_, dy.cols());
     SplitInts(pool_, int(dy.cols()), [&](int begin, int end) {
-      dx->middleCols(begin, end - begin).noalias() = w.transpose() * dy.middleCols(begin, end - begin);
+      kernels::Gemm(true, false, in_, end - begin, out_, 1.f, w, out_,
+                    dy.data() + std::size_t(begin) * out_, out_, 0.f,
+                    dx->data() + std::size_t(begin) * in_, in_);
     });
   }
 }
@@ -79,15 +84,11 @@ void Dense::Backward(ParamSet* params, const Matrix& x, const Matrix& dy, Matrix
 
 Act ToAct(Activation a) { return a == Activation::kElu ? Act::kElu : Act::kRelu; }
 
+static_assert(int(Act::kElu) == kernels::kActElu && int(Act::kRelu) == kernels::kActRelu &&
+              int(Act::kTanh) == kernels::kActTanh && int(Act::kLinear) == kernels::kActLinear);
+
 void ActivationForward(Act act, float* x, std::size_t n) {
-  Eigen::Map<Eigen::ArrayXf> a(x, static_cast<Eigen::Index>(n));
-  switch (act) {
-    // max(x, 0) + expm1(min(x, 0)): no select(), which Eigen 3.4 does not vectorise.
-    case Act::kElu: a = a.max(0.f) + (a.min(0.f).exp() - 1.f); break;
-    case Act::kRelu: a = a.max(0.f); break;
-    case Act::kTanh: a = a.tanh(); break;
-    case Act::kLinear: break;
-  }
+  kernels::Active().activation_forward(int(act), x, n);
 }
 
 void ActivationForward(Act act, Matrix* x) {
@@ -96,14 +97,7 @@ void ActivationForward(Act act, Matrix* x) {
 
 void ActivationBackward(Act act, const Matrix& y, Matrix* dy) {
   CAMRL_CHECK(y.size() == dy->size());
-  auto d = dy->array();
-  auto a = y.array();
-  switch (act) {
-    case Act::kElu: d *= a.min(0.f) + 1.f; break;
-    case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
-    case Act::kTanh: d = d * (1.f - a * a); break;
-    case Act::kLinear: break;
-  }
+  kernels::Active().activation_backward(int(act), y.data(), dy->data(), std::size_t(y.size()));
 }
 
 // ---------------- max pooling ----------------

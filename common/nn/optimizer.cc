@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 
+#include "common/nn/kernels.h"
 #include "common/nn/thread_pool.h"
 #include "common/status.h"
 
@@ -20,15 +21,14 @@ Optimizer::Optimizer(const OptimizerOptions& options, std::size_t begin, std::si
 }
 
 float GradNorm(const ParamSet& params, std::size_t begin, std::size_t end) {
-  Eigen::Map<const Eigen::ArrayXf> g(params.grads().data() + begin, Eigen::Index(end - begin));
-  return std::sqrt(g.square().sum());
+  return std::sqrt(kernels::Active().sum_squares(params.grads().data() + begin, end - begin));
 }
 
 float Optimizer::Step(ParamSet* params, ThreadPool* pool) {
   CAMRL_CHECK(end_ <= params->size());
   const Eigen::Index n = Eigen::Index(end_ - begin_);
-  const float norm = std::sqrt(
-      Eigen::Map<const Eigen::ArrayXf>(params->grads().data() + begin_, n).square().sum());
+  const kernels::KernelTable& k = kernels::Active();
+  const float norm = std::sqrt(k.sum_squares(params->grads().data() + begin_, std::size_t(n)));
   const float clip = options_.clip_norm > 0.f && norm > options_.clip_norm
                          ? options_.clip_norm / norm
                          : 0.f;
@@ -40,20 +40,13 @@ float Optimizer::Step(ParamSet* params, ThreadPool* pool) {
                          ? lr * std::sqrt(1.f - std::pow(b2, t)) / (1.f - std::pow(b1, t))
                          : 0.f;
   SplitRange(pool, std::size_t(n), 16, 8192, [&](std::size_t begin, std::size_t end) {
-    const Eigen::Index len = Eigen::Index(end - begin);
-    Eigen::Map<Eigen::ArrayXf> p(params->values().data() + begin_ + begin, len);
-    Eigen::Map<Eigen::ArrayXf> g(params->grads().data() + begin_ + begin, len);
-    if (clip > 0.f) g *= clip;
-    Eigen::Map<Eigen::ArrayXf> s1(s1_.data() + begin, len);
-    if (options_.kind == OptimizerKind::kRmsProp) {
-      s1 = rho * s1 + (1.f - rho) * g.square();
-      p -= lr * g / (s1.sqrt() + eps);
-    } else {
-      Eigen::Map<Eigen::ArrayXf> s2(s2_.data() + begin, len);
-      s1 = b1 * s1 + (1.f - b1) * g;
-      s2 = b2 * s2 + (1.f - b2) * g.square();
-      p -= lr_t * s1 / (s2.sqrt() + eps);
-    }
+    float* p = params->values().data() + begin_ + begin;
+    float* g = params->grads().data() + begin_ + begin;
+    if (options_.kind == OptimizerKind::kRmsProp)
+      k.rmsprop_step(p, g, s1_.data() + begin, end - begin, clip, rho, lr, eps);
+    else
+      k.adam_step(p, g, s1_.data() + begin, s2_.data() + begin, end - begin, clip, b1, b2, lr_t,
+                  eps);
   });
   return norm;
 }

@@ -4,29 +4,10 @@
 #include <cstring>
 
 #include "common/frame.h"
+#include "common/nn/kernels.h"
 #include "common/status.h"
 
 namespace camrl::nn {
-
-namespace {
-// One 2x2 window across all channels: signed max (see trunk.h) and its index. Branch-free
-// with restrict pointers so the channel loop vectorises; the first maximum wins ties.
-void PoolChannels(const float* __restrict y0, int c, std::int32_t row, std::int32_t p00,
-                  const float* __restrict scale, const float* __restrict shift,
-                  std::int32_t* __restrict am, float* __restrict ao) {
-  for (int ch = 0; ch < c; ++ch) {
-    const float sc = scale[ch];
-    const float v0 = sc * y0[ch], v1 = sc * y0[ch + c];
-    const float v2 = sc * y0[ch + row], v3 = sc * y0[ch + row + c];
-    const bool up1 = v1 > v0, up3 = v3 > v2;
-    const float b01 = up1 ? v1 : v0, b23 = up3 ? v3 : v2;
-    const std::int32_t o01 = up1 ? c : 0, o23 = up3 ? row + c : row;
-    const bool hi = b23 > b01;
-    am[ch] = p00 + ch + (hi ? o23 : o01);
-    ao[ch] = (hi ? b23 : b01) + shift[ch];
-  }
-}
-}  // namespace
 
 ConvBlock::ConvBlock(ParamSet* params, ParamSet* buffers, const std::string& name,
                      const ConvGeometry& geometry, const TrunkOptions& options)
@@ -75,8 +56,9 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   x_ = x;
   frames_ = frames;
   y_.resize(std::size_t(c) * n * opix);
-  ConstMatrixMap w(params->data(w_), c, g.patch());
+  const float* w = params->data(w_);
   ConstVectorMap b(params->data(b_), c);
+  const kernels::KernelTable& k = kernels::Active();
   const bool batch_stats = bn_ && mode == Mode::kTrain;
   // Batch statistics accumulate while each sample's output is still in cache: per-sample
   // float sums about the bias (a per-channel shift against cancellation), then doubles.
@@ -85,23 +67,13 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
     MatrixMap cols(sc->cols.data(), g.patch(), opix);
     sc->sum.setZero(c);
     sc->sumsq.setZero(c);
-    Vector s1(c), s2(c);
     for (int s = begin; s < end; ++s) {
       SampleIm2Col(s, sc);
       MatrixMap ys(y_.data() + std::size_t(s) * c * opix, c, opix);
-      ys.setZero();
-      ys.noalias() += w * cols;  // bias added below (or cancelled by BN)
-      if (batch_stats) {
-        s1.setZero();
-        s2.setZero();
-        for (int j = 0; j < opix; ++j) {
-          s1 += ys.col(j);
-          s2.array() += ys.col(j).array().square();
-        }
-        sc->sum += s1.cast<double>();
-        sc->sumsq += s2.cast<double>();
-      }
-      ys.colwise() += b;
+      ys.setZero();  // bias added below (or cancelled by BN)
+      k.gemm(false, false, c, opix, g.patch(), 1.f, w, c, cols.data(), g.patch(), 1.f, ys.data(), c);
+      if (batch_stats) k.channel_sums(ys.data(), c, opix, sc->sum.data(), sc->sumsq.data());
+      k.add_bias(ys.data(), c, opix, params->data(b_));
     }
   });
   Eigen::VectorXd sum = Eigen::VectorXd::Zero(c), sumsq = Eigen::VectorXd::Zero(c);
@@ -143,18 +115,13 @@ void ConvBlock::Forward(ParamSet* params, ParamSet* buffers, const float* x,
   const float* yd = y_.data();
   const float* scale = scale_.data();
   const float* shift = shift_.data();
-  const std::int32_t row = ow * c;
   RunSamples(n, [&](Scratch*, int begin, int end) {
     for (int s = begin; s < end; ++s) {
-      for (int py = 0; py < ph; ++py)
-        for (int px = 0; px < pw; ++px) {
-          const std::size_t o = (std::size_t(s) * ph * pw + std::size_t(py) * pw + px) * c;
-          const std::int32_t p00 =
-              std::int32_t((std::size_t(s) * opix + std::size_t(2 * py) * ow + 2 * px) * c);
-          PoolChannels(yd + p00, c, row, p00, scale, shift, argmax_.data() + o, a_.data() + o);
-        }
       const std::size_t first = std::size_t(s) * pooled_per_sample;
-      ActivationForward(act_, a_.data() + first, pooled_per_sample);
+      const std::int32_t base = std::int32_t(std::size_t(s) * opix * c);
+      k.pool_affine(yd + base, c, ow, ph, pw, base, scale, shift, argmax_.data() + first,
+                    a_.data() + first);
+      k.activation_forward(int(act_), a_.data() + first, pooled_per_sample);
       std::memcpy(out + first, a_.data() + first, sizeof(float) * pooled_per_sample);
     }
   });
@@ -193,6 +160,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   const std::size_t total = std::size_t(c) * n * opix;
   const std::size_t in_size = std::size_t(g.h) * g.w * g.cin;
   const bool batch_stats = bn_ && mode_ == Mode::kTrain;
+  const kernels::KernelTable& k = kernels::Active();
 
   // dz on the pooled elements, through dropout and the activation; with batch norm, each
   // worker also sums dz and dz * xhat over its samples (added below in worker order).
@@ -206,13 +174,7 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
     if (dropout_ && mode_ == Mode::kTrain) {
       for (std::size_t i = 0; i < count; ++i) dz[i] *= mask_[first + i];
     }
-    Eigen::Map<Eigen::ArrayXf> d(dz, Eigen::Index(count));
-    Eigen::Map<const Eigen::ArrayXf> a(a_.data() + first, Eigen::Index(count));
-    switch (act_) {
-      case Act::kElu: d *= a.min(0.f) + 1.f; break;  // select() does not vectorise
-      case Act::kRelu: d = (a > 0.f).select(d, 0.f); break;
-      default: break;
-    }
+    k.activation_backward(int(act_), a_.data() + first, dz, count);
     if (!bn_) return;
     sc->sum_dz.setZero(c);
     sc->sum_dz_xhat.setZero(c);
@@ -250,20 +212,18 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
   // Conv backward, one sample at a time (im2col recomputed, stays in cache); each worker
   // sums its samples' weight gradients, then the sums are added in worker order.
   dy_.resize(total);
-  ConstMatrixMap w(params->data(w_), c, g.patch());
+  const float* w = params->data(w_);
   RunSamples(n, [&](Scratch* sc, int begin, int end) {
     sc->cols.resize(std::size_t(g.patch()) * opix + kSlack);
     sc->dcols.resize(std::size_t(g.patch()) * opix);
-    MatrixMap cols(sc->cols.data(), g.patch(), opix);
-    MatrixMap dcols(sc->dcols.data(), g.patch(), opix);
     sc->dw.setZero(c, g.patch());
     sc->db.setZero(c);
     for (int s = begin; s < end; ++s) {
       float* dys_data = dy_.data() + std::size_t(s) * c * opix;
       MatrixMap dys(dys_data, c, opix);
       if (batch_stats) {
-        ConstMatrixMap ys(yd + std::size_t(s) * c * opix, c, opix);
-        dys = (ys.array().colwise() * slope.array()).colwise() + offset.array();
+        k.channel_affine(yd + std::size_t(s) * c * opix, c, opix, slope.data(), offset.data(),
+                         dys_data);
       } else {
         dys.setZero();
       }
@@ -271,12 +231,14 @@ void ConvBlock::Backward(ParamSet* params, const float* d_out, float* dx) {
       for (std::size_t i = first; i < first + pooled_per_sample; i += c)
         for (int ch = 0; ch < c; ++ch) dy_[argmax_[i + ch]] += scale_[ch] * dz_[i + ch];
       SampleIm2Col(s, sc);
-      sc->dw.noalias() += dys * cols.transpose();
-      sc->db += dys.rowwise().sum();
+      k.gemm(false, true, c, g.patch(), opix, 1.f, dys_data, c, sc->cols.data(), g.patch(), 1.f,
+             sc->dw.data(), c);
+      k.add_row_sums(dys_data, c, opix, sc->db.data());
       if (dx != nullptr) {
         float* dxs = dx + s * in_size;
         std::fill(dxs, dxs + in_size, 0.f);
-        dcols.noalias() = w.transpose() * dys;
+        k.gemm(true, false, g.patch(), opix, c, 1.f, w, c, dys_data, c, 0.f, sc->dcols.data(),
+               g.patch());
         Col2ImAdd(g, sc->dcols.data(), dxs);
       }
     }
