@@ -81,4 +81,4 @@ target_link_libraries(camrl_cli_commands INTERFACE
   camrl_data_cli camrl_env_cli camrl_nn_cli camrl_transport_cli
   camrl_replay_cli camrl_learner_cli camrl_actor_cli camrl_run_cli camrl_pose_cli camrl_export_cli camrl_plot_cli camrl_render_cli camrl_monitor_cli camrl_report_cli)
 add_executable(camrl common/cli/main.cc)
-target_link_libraries(camrl PRIVATE camrl_cli_commands)
+target_link_libraries(camrl PRIVATE camrl_cli_commands camrl_cpu_isa)

@@ -19,6 +19,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev
   libcli11-dev nlohmann-json3-dev
   iproute2 openssl procps
+  qemu-user                   # isa_dispatch_test: the kernels on CPUs without AVX / AVX-512
   python3                     # deploy/soak.sh report
   python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
   clang libclang-rt-14-dev

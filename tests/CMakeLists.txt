@@ -115,3 +115,14 @@ target_link_libraries(camrl_onnx_probe PRIVATE camrl_network_agents camrl_onnx_a
   camrl_checkpoint CLI11::CLI11)
 set_target_properties(camrl_onnx_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 endif()
+
+# The kernels' instruction-set path from outside: the selftest on this CPU and on QEMU CPU
+# models (skipped without qemu-user), CAMRL_ISA's refusals, and the binaries' disassembly.
+camrl_add_test(isa_dispatch_test SOURCES isa_dispatch_test.cc LIBS camrl_cpu_isa LABELS unit)
+if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(isa_dispatch_test PRIVATE
+    CAMRL_KERNELS_SELFTEST_BIN="$<TARGET_FILE:camrl_kernels_selftest>"
+    CAMRL_TEST_CAMRL_BIN="$<TARGET_FILE:camrl>"
+    CAMRL_PORTABLE_BUILD=$<BOOL:${CAMRL_PORTABLE}>)
+  add_dependencies(isa_dispatch_test camrl camrl_kernels_selftest)
+endif()

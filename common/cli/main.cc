@@ -2,9 +2,11 @@
 #include <malloc.h>
 
 #include <cstdio>
+#include <cstring>
 #include <string>
 
 #include "common/cli/commands.h"
+#include "common/cpu/cpu_isa.h"
 
 namespace {
 
@@ -75,6 +77,16 @@ int main(int argc, char** argv) {
   camrl::cli::AddBenchTransportCommand(*bench);
 
   if (const int code = RejectUnknownCommand(app, argc, argv); code >= 0) return code;
+  // A CAMRL_ISA this CPU cannot run (or a misspelt one) stops every command up front, with
+  // the reason, instead of an abort at the first kernel; help and version still answer.
+  bool help = false;
+  for (int i = 1; i < argc; ++i)
+    help = help || !std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h") ||
+           !std::strcmp(argv[i], "--version");
+  if (const char* error = camrl::cpu::CheckIsaEnvironment(); error != nullptr && !help) {
+    std::fprintf(stderr, "camrl: %s\n", error);
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -3,7 +3,13 @@
 add_library(camrl_env
   reward.cc env_data.cc env.cc dcs_env.cc ccs_env.cc crop_resize.cc vec_env.cc agent.cc
   evaluate.cc)
-target_link_libraries(camrl_env PUBLIC camrl_status camrl_data PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(camrl_env PUBLIC camrl_status camrl_data camrl_cpu_isa
+  PRIVATE camrl_crop_resize_vbmi nlohmann_json::nlohmann_json)
+# The crop-resize's AVX-512 VBMI path (crop_resize_vbmi.cc), taken at run time.
+add_library(camrl_crop_resize_vbmi crop_resize_vbmi.cc)
+target_include_directories(camrl_crop_resize_vbmi PRIVATE ${CMAKE_SOURCE_DIR})
+target_compile_options(camrl_crop_resize_vbmi PRIVATE -mavx512f -mavx512bw -mavx512vl -mavx512vbmi)
+set_target_properties(camrl_crop_resize_vbmi PROPERTIES CAMRL_GENERIC_ISA ON)
 
 # env.* of a config -> EnvOptions, shared by the actor and the learner's evaluation.
 add_library(camrl_env_config env_config.cc)

@@ -11,6 +11,7 @@
 
 #include "common/cli/commands.h"
 #include "common/cli/progress.h"
+#include "common/cpu/cpu_isa.h"
 #include "common/data/dataset.h"
 #include "common/env/crop_resize.h"
 #include "common/env/env.h"
@@ -97,7 +98,8 @@ Status RunBench(const BenchArgs& args) {
   bar.set_done(4.0 * args.steps);
   bar.Finish();
 
-  std::printf("camrl bench env: one thread, %d steps per kind, frame + tensor every step\n", args.steps);
+  std::printf("camrl bench env: one thread, %d steps per kind, frame + tensor every step, %s path\n",
+              args.steps, cpu::IsaName(cpu::ActiveIsa()));
   std::printf("data: %s\n", source.c_str());
   std::printf("  %-34s %12.0f steps/s\n", "dcs", rate[0]);
   std::printf("  %-34s %12.0f steps/s  (%s)\n", "ccs (precomputed bilinear, fused)", rate[1],
@@ -113,6 +115,7 @@ Status RunBench(const BenchArgs& args) {
     j["ccs_opencv_baseline_steps_per_s"] = baseline;
     j["steps"] = args.steps;
     j["ccs_kernel"] = env::CropResizer::Vectorised() ? "avx512vbmi" : "scalar";
+    j["isa"] = cpu::IsaName(cpu::ActiveIsa());
     std::printf("%s\n", j.dump().c_str());
   }
   return Status::Ok();

@@ -5,7 +5,8 @@
 // computed once per side; the crop origin is a plain pointer offset.
 //
 // Two implementations give the same frame up to weight rounding (<= 2 levels):
-//  - AVX-512 VBMI (when compiled for it): per 16 output bytes, two byte permutes gather
+//  - AVX-512 VBMI (crop_resize_vbmi.cc, taken at run time on the AVX-512 path of
+//    common/cpu/cpu_isa.h when the CPU has VBMI): per 16 output bytes, two byte permutes gather
 //    the taps of both source rows, one maddubs does the horizontal blend, a mulhrs the
 //    vertical one; the tensor is written from the same registers.
 //  - portable scalar: a vectorisable vertical blend of the two rows, then the taps.
@@ -36,7 +37,6 @@ class CropResizer {
   // True when Run uses the AVX-512 VBMI path.
   static bool Vectorised();
 
- private:
   struct alignas(64) Table {
     // Vector path: output row bytes [16 g, 16 g + 16) of every row come from 128 source
     // bytes starting at base[g]; idx picks (tap0, tap1) byte pairs, w their 1/64 weights.
@@ -50,9 +50,18 @@ class CropResizer {
     std::int32_t w1x[64];     // right-tap weight in 1/2048
     std::int32_t w1y[64];     // lower-tap weight in 1/2048
   };
+
+ private:
   int min_half_;
   std::vector<Table> tables_;  // index side/2 - min_half
 };
+
+namespace isa_avx512vbmi {
+// The vector path of Run for one side's table (crop_resize_vbmi.cc, compiled for AVX-512
+// VBMI alone: call it only when CropResizer::Vectorised()).
+void CropResize(const CropResizer::Table& t, const std::uint8_t* src, int stride,
+                std::uint8_t* frame, float* tensor);
+}  // namespace isa_avx512vbmi
 
 }  // namespace camrl::env
 
