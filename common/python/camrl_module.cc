@@ -19,9 +19,11 @@
 #include <memory>
 #include <mutex>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "common/cpu/cpu_isa.h"
 #include "common/data/dataset.h"
 #include "common/data/synth.h"
 #include "common/env/agent.h"
@@ -778,6 +780,11 @@ PYBIND11_MODULE(_camrl, m) {
   using namespace camrl;
   using namespace camrl::python;
   m.doc() = "camrl's simulators, agents and evaluation protocol (the C++ of build/bin/camrl)";
+  // A CAMRL_ISA this CPU cannot run fails the import with its reason, instead of an abort
+  // at the first kernel call.
+  if (const char* error = cpu::CheckIsaEnvironment()) throw std::runtime_error(error);
+  m.def("isa", [] { return cpu::IsaName(cpu::ActiveIsa()); },
+        "the instruction-set path of the NN kernels: baseline, avx2 or avx512 (CAMRL_ISA forces one)");
 
   m.attr("FRAME_SIDE") = kFrameSide;
   m.attr("FRAME_CHANNELS") = kFrameChannels;
