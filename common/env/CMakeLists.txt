@@ -3,8 +3,10 @@
 add_library(camrl_env
   reward.cc env_data.cc env.cc dcs_env.cc ccs_env.cc crop_resize.cc vec_env.cc agent.cc
   evaluate.cc)
+# The observation tensor's conversion comes from the NN kernels' table (its per-CPU path);
+# camrl_kernels is a leaf (no Eigen in its header), not the NN engine.
 target_link_libraries(camrl_env PUBLIC camrl_status camrl_data camrl_cpu_isa
-  PRIVATE camrl_crop_resize_vbmi nlohmann_json::nlohmann_json)
+  PRIVATE camrl_kernels camrl_crop_resize_vbmi nlohmann_json::nlohmann_json)
 # The crop-resize's AVX-512 VBMI path (crop_resize_vbmi.cc), taken at run time.
 add_library(camrl_crop_resize_vbmi crop_resize_vbmi.cc)
 target_include_directories(camrl_crop_resize_vbmi PRIVATE ${CMAKE_SOURCE_DIR})

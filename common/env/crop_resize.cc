@@ -4,6 +4,7 @@
 
 #include "common/cpu/cpu_isa.h"
 #include "common/frame.h"
+#include "common/nn/kernels.h"
 #include "common/status.h"
 
 namespace camrl::env {
@@ -96,7 +97,7 @@ void CropResizer::RunScalar(const std::uint8_t* src, int stride, int side, std::
       out[3 * x + 2] = static_cast<std::uint8_t>((a[2] * w0 + a[5] * w1 + (1u << 13)) >> 14);
     }
   }
-  if (tensor != nullptr) FrameToTensor(frame, tensor);
+  if (tensor != nullptr) nn::kernels::Active().frame_to_tensor(frame, tensor);
 }
 
 void CropResizer::Run(const std::uint8_t* src, int stride, int side, std::uint8_t* frame,

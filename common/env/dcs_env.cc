@@ -2,6 +2,7 @@
 
 #include "common/env/rng.h"
 #include "common/env/simulators.h"
+#include "common/nn/kernels.h"
 
 namespace camrl::env {
 namespace {
@@ -38,7 +39,7 @@ void DcsEnv::Observe(std::uint8_t* frame, float* tensor) const {
   const int t = IndexOf(kDcsTilts, kDcsNumTilts, state_.tilt);
   const int p = IndexOf(kDcsPans, kDcsNumPans, state_.pan);
   std::memcpy(frame, data_->subjects[state_.subject].Face(t, p), kFrameBytes);
-  if (tensor != nullptr) FrameToTensor(frame, tensor);
+  if (tensor != nullptr) nn::kernels::Active().frame_to_tensor(frame, tensor);
 }
 
 }  // namespace camrl::env

@@ -54,6 +54,10 @@ struct KernelTable {
   void (*adam_step)(float* p, float* g, float* m, float* v, std::size_t n, float g_scale,
                     float b1, float b2, float lr_t, float eps);
 
+  // out[i] = frame[i] - the common/frame.h mean of i's channel, for one uint8 BGR frame
+  // (kFrameBytes values): an observation's float tensor (DCS, CCS's scalar path).
+  void (*frame_to_tensor)(const std::uint8_t* frame, float* out);
+
   // ---- The convolution block's passes (trunk.h), NHWC images, `w` pixels a row. ----
   // im2col of a uint8 BGR frame for a k x k kernel (3 k <= 16) of stride `stride`, the
   // common/frame.h channel mean subtracted: every kernel row is written as 16 floats, the

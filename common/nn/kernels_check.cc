@@ -6,6 +6,8 @@
 #include <random>
 #include <vector>
 
+#include "common/frame.h"
+
 namespace camrl::nn::kernels {
 namespace {
 
@@ -163,11 +165,105 @@ int CheckElementwise(const KernelTable& t, std::mt19937& rng, int rounds, std::F
   return failures;
 }
 
+// The conv block's passes on the engine's three shapes plus odd ones, against loops.
+int CheckConvPasses(const KernelTable& t, std::mt19937& rng, std::FILE* log) {
+  int failures = 0;
+  auto fail = [&](const char* what, int a, int b) {
+    if (log && failures < 10) std::fprintf(log, "%s %s: case %d, element %d differs\n", t.isa, what, a, b);
+    ++failures;
+  };
+  // frame_to_tensor and frame_cols (conv1: 64 x 64 x 3, k 5, stride 2).
+  std::vector<std::uint8_t> frame(kFrameBytes + 16);
+  for (auto& v : frame) v = std::uint8_t(rng());
+  std::vector<float> tensor(kFrameBytes);
+  t.frame_to_tensor(frame.data(), tensor.data());
+  for (int i = 0; i < int(kFrameBytes); ++i)
+    if (tensor[i] != float(frame[i]) - kChannelMean[i % 3]) { fail("frame_to_tensor", 0, i); break; }
+  const int k1 = 5, s1 = 2, o1 = (kFrameSide - k1) / s1 + 1, patch1 = k1 * k1 * 3;
+  std::vector<float> cols(std::size_t(patch1) * o1 * o1 + 16);
+  t.frame_cols(frame.data(), kFrameSide, k1, s1, o1, o1, cols.data());
+  for (int p = 0; p < o1 * o1; ++p)
+    for (int e = 0; e < patch1; ++e) {
+      const int ky = e / (3 * k1), r = e % (3 * k1);
+      const int at = ((p / o1 * s1 + ky) * kFrameSide + p % o1 * s1) * 3 + r;
+      if (cols[std::size_t(p) * patch1 + e] != float(frame[at]) - kChannelMean[r % 3]) {
+        fail("frame_cols", p, e);
+        p = o1 * o1;
+        break;
+      }
+    }
+  // image_cols and cols_add_image: runs of 48, 96 (padded copies), 15 and 12 (exact).
+  const int shapes[][4] = {{15, 16, 3, 1}, {6, 32, 3, 1}, {9, 5, 3, 2}, {7, 4, 3, 1}};
+  for (const auto& sh : shapes) {
+    const int w = sh[0], cin = sh[1], k = sh[2], stride = sh[3], o = (w - k) / stride + 1;
+    const int patch = k * k * cin;
+    std::vector<float> x = RandomVector(rng, std::size_t(w) * w * cin + 16, -1.f, 1.f);
+    std::vector<float> c(std::size_t(patch) * o * o + 16);
+    t.image_cols(x.data(), w, cin, k, stride, o, o, c.data());
+    std::vector<double> dx(std::size_t(w) * w * cin, 0.0);
+    for (int p = 0; p < o * o; ++p)
+      for (int e = 0; e < patch; ++e) {
+        const int ky = e / (k * cin), r = e % (k * cin);
+        const int at = ((p / o * stride + ky) * w + p % o * stride) * cin + r;
+        if (c[std::size_t(p) * patch + e] != x[at]) fail("image_cols", w, e);
+        dx[at] += c[std::size_t(p) * patch + e];
+      }
+    std::vector<float> got(dx.size(), 0.f);
+    t.cols_add_image(c.data(), w, cin, k, stride, o, o, got.data());
+    for (std::size_t i = 0; i < dx.size(); ++i)
+      if (std::fabs(got[i] - dx[i]) > 1e-5 * (1 + std::fabs(dx[i]))) { fail("cols_add_image", w, int(i)); break; }
+  }
+  // Per-channel passes on c x cols, c of the engine (16, 32, 64) and an odd one.
+  for (int c : {16, 32, 64, 7}) {
+    const int ow = 2 * (1 + int(rng() % 6)), oh = 2 * (1 + int(rng() % 6)), n = ow * oh;
+    const std::vector<float> y = RandomVector(rng, std::size_t(c) * ow * oh, -2.f, 2.f);
+    const std::vector<float> b = RandomVector(rng, c, -1.f, 1.f), sl = RandomVector(rng, c, -1.f, 1.f);
+    std::vector<float> yb = y;
+    t.add_bias(yb.data(), c, n, b.data());
+    std::vector<double> sum(c, 1.0), sumsq(c, 2.0);
+    t.channel_sums(y.data(), c, n, sum.data(), sumsq.data());
+    std::vector<float> aff(std::size_t(c) * n), rows(c, 0.5f);
+    t.channel_affine(y.data(), c, n, sl.data(), b.data(), aff.data());
+    t.add_row_sums(y.data(), c, n, rows.data());
+    for (int ch = 0; ch < c; ++ch) {
+      double s = 0, q = 0;
+      for (int j = 0; j < n; ++j) {
+        const double v = y[std::size_t(j) * c + ch];
+        s += v;
+        q += v * v;
+        if (std::fabs(yb[std::size_t(j) * c + ch] - (v + b[ch])) > 1e-6) fail("add_bias", c, ch);
+        if (std::fabs(aff[std::size_t(j) * c + ch] - (v * sl[ch] + b[ch])) > 1e-5) fail("channel_affine", c, ch);
+      }
+      if (std::fabs(sum[ch] - 1.0 - s) > 1e-5 * (1 + q) || std::fabs(sumsq[ch] - 2.0 - q) > 1e-5 * (1 + q))
+        fail("channel_sums", c, ch);
+      if (std::fabs(rows[ch] - 0.5 - s) > 1e-5 * (1 + q)) fail("add_row_sums", c, ch);
+    }
+    // pool_affine: signed 2x2 max of scale * y, its index, plus shift.
+    const int ph = oh / 2, pw = ow / 2;
+    std::vector<std::int32_t> am(std::size_t(c) * ph * pw);
+    std::vector<float> ao(am.size());
+    t.pool_affine(y.data(), c, ow, ph, pw, 1000, sl.data(), b.data(), am.data(), ao.data());
+    for (int py = 0; py < ph; ++py)
+      for (int px = 0; px < pw; ++px)
+        for (int ch = 0; ch < c; ++ch) {
+          int best = -1;
+          for (int q : {0, 1, 2, 3}) {
+            const int at = ((2 * py + q / 2) * ow + 2 * px + q % 2) * c + ch;
+            if (best < 0 || sl[ch] * y[at] > sl[ch] * y[best]) best = at;
+          }
+          const std::size_t o = (std::size_t(py) * pw + px) * c + ch;
+          if (am[o] != 1000 + best || ao[o] != sl[ch] * y[best] + b[ch]) fail("pool_affine", c, int(o));
+        }
+  }
+  return failures;
+}
+
 }  // namespace
 
 int CheckAgainstReference(const KernelTable& table, unsigned seed, int rounds, std::FILE* log) {
   std::mt19937 rng(seed);
-  return CheckGemm(table, rng, rounds, log) + CheckElementwise(table, rng, rounds, log);
+  return CheckGemm(table, rng, rounds, log) + CheckElementwise(table, rng, rounds, log) +
+         CheckConvPasses(table, rng, log);
 }
 
 }  // namespace camrl::nn::kernels

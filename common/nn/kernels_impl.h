@@ -103,6 +103,16 @@ void AdamStep(float* p, float* g, float* m, float* v, std::size_t n, float g_sca
   pa -= lr_t * ma / (va.sqrt() + eps);
 }
 
+void FrameToTensor(const std::uint8_t* frame, float* out) {
+  // frame.h's loop, written out here: its inline original, emitted from this unit, would be
+  // one more symbol the linker could share with baseline callers.
+  for (int p = 0; p < kFramePixels; ++p) {
+    out[3 * p + 0] = static_cast<float>(frame[3 * p + 0]) - kChannelMean[0];
+    out[3 * p + 1] = static_cast<float>(frame[3 * p + 1]) - kChannelMean[1];
+    out[3 * p + 2] = static_cast<float>(frame[3 * p + 2]) - kChannelMean[2];
+  }
+}
+
 void FrameCols(const std::uint8_t* frame, int w, int k, int stride, int oh, int ow, float* cols) {
   const int run = 3 * k, patch = k * run;
   // Every run starts at a pixel, so the channel pattern B,G,R,B,... is the same for all.
@@ -245,7 +255,7 @@ void PoolAffine(const float* y, int c, int ow, int ph, int pw, std::int32_t base
 extern const kernels::KernelTable kTable;
 const kernels::KernelTable kTable = {CAMRL_KERNELS_ISA, Gemm,      ActivationForward,
                                      ActivationBackward, SumSquares, RmsPropStep,
-                                     AdamStep,  FrameCols,         ImageCols,
+                                     AdamStep,  FrameToTensor,     FrameCols,         ImageCols,
                                      ColsAddImage, AddBias,    ChannelSums,
                                      ChannelAffine, AddRowSums, PoolAffine};
 
