@@ -165,6 +165,17 @@ TEST(IsaDispatch, TheKernelUnitsDoHoldTheirVectorCode) {
 }
 
 #if CAMRL_PORTABLE_BUILD
+// The whole engine, not only the kernels, on a CPU without AVX: a few DDQN and DDPG updates
+// and inferences (about 25 s under QEMU's emulation).
+TEST(IsaDispatch, PortableCamrlTrainsOnACpuWithoutAvx) {
+  if (!HaveQemu()) GTEST_SKIP() << "qemu-x86_64 not installed (Debian package qemu-user)";
+  const Result r = Shell("env -u CAMRL_ISA qemu-x86_64 -cpu Nehalem " CAMRL_TEST_CAMRL_BIN
+                         " bench nn --seconds 0.05 --json 2>/dev/null | tail -1");
+  // The exit code is tail's; a crash shows as a missing JSON line.
+  EXPECT_NE(r.output.find("\"isa\": \"baseline\""), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("\"ddqn_updates_per_s\""), std::string::npos) << r.output;
+}
+
 TEST(IsaDispatch, PortableCamrlHasNoAvxInstructionsOutsideTheKernelUnits) {
   if (Shell("command -v objdump").code != 0) GTEST_SKIP() << "objdump not installed (binutils)";
   ExpectNoAvxOutsideKernelUnits(CAMRL_TEST_CAMRL_BIN);
