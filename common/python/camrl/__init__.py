@@ -15,7 +15,7 @@ Importing needs no numpy; making arrays (reset, step, spaces) does.
 """
 
 from . import _camrl
-from ._camrl import Data, eval_episode_seed, pattern_data, synthesize
+from ._camrl import Data, eval_episode_seed, isa, pattern_data, synthesize
 from ._envs import ENV_NAMES, GYMNASIUM_IDS, CamrlEnv, CamrlVecEnv, load_data, make, make_vec
 from ._agents import BUILTIN_AGENTS, DEFAULT_EVAL_SEED, Agent, EvalResult, evaluate
 from . import spaces
@@ -34,5 +34,5 @@ def num_actions(name):
 __all__ = [
     "Agent", "BUILTIN_AGENTS", "CHANNEL_MEAN_BGR", "CHANNEL_ORDER", "CamrlEnv", "CamrlVecEnv", "DEFAULT_EVAL_SEED",
     "Data", "ENV_NAMES", "EvalResult", "GYMNASIUM_IDS", "eval_episode_seed", "evaluate", "load_data", "make", "make_vec",
-    "num_actions", "pattern_data", "spaces", "synthesize",
+    "isa", "num_actions", "pattern_data", "spaces", "synthesize",
 ]
