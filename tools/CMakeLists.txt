@@ -35,7 +35,8 @@ camrl_add_test(plot_test SOURCES plot/plot_test.cc LIBS camrl_plot camrl_opencv 
 add_library(camrl_bench_cli bench/bench_nn_command.cc bench/bench_env_command.cc
   bench/bench_transport_command.cc bench/bench_transport.cc)
 target_link_libraries(camrl_bench_cli PUBLIC camrl_cli_base
-  PRIVATE camrl_nn camrl_checkpoint camrl_env camrl_data camrl_opencv camrl_transport camrl_progress
+  PRIVATE camrl_nn camrl_kernels camrl_cpu_isa camrl_checkpoint camrl_env camrl_data camrl_opencv camrl_transport
+          camrl_progress
           nlohmann_json::nlohmann_json)
 
 add_library(camrl_eval_cli eval/eval_command.cc)
@@ -57,4 +58,4 @@ target_link_libraries(camrl_cli_commands INTERFACE
   camrl_run_cli camrl_pose_cli camrl_export_cli camrl_plot_cli camrl_render_cli camrl_monitor_cli
   camrl_report_cli)
 add_executable(camrl main.cc)
-target_link_libraries(camrl PRIVATE camrl_cli_commands)
+target_link_libraries(camrl PRIVATE camrl_cli_commands camrl_cpu_isa)
