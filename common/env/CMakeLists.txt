@@ -11,7 +11,8 @@ target_link_libraries(camrl_env PUBLIC camrl_status camrl_data camrl_cpu_isa
 # The crop-resize's AVX-512 VBMI path (crop_resize_vbmi.cc), taken at run time.
 add_library(camrl_crop_resize_vbmi crop_resize_vbmi.cc)
 target_include_directories(camrl_crop_resize_vbmi PRIVATE ${CMAKE_SOURCE_DIR})
-target_compile_options(camrl_crop_resize_vbmi PRIVATE -mavx512f -mavx512bw -mavx512vl -mavx512vbmi)
+# GCC 12 reports false positives inside its own AVX-512 intrinsics headers.
+target_compile_options(camrl_crop_resize_vbmi PRIVATE -mavx512f -mavx512bw -mavx512vl -mavx512vbmi -Wno-maybe-uninitialized)
 set_target_properties(camrl_crop_resize_vbmi PROPERTIES CAMRL_GENERIC_ISA ON)
 
 # env.* of a config -> EnvOptions, shared by the actor and the learner's evaluation.
