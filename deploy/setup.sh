@@ -6,26 +6,36 @@
 #   deploy/setup.sh              install what is missing, configure, build
 #   CAMRL_PORTABLE=1 deploy/setup.sh   build for a generic x86-64 CPU (no -march=native)
 #   CAMRL_BUILD_DIR=dir deploy/setup.sh  build somewhere else than build/
+#   CAMRL_BINARY_ONLY=1 deploy/setup.sh  only what bin/camrl needs: no tests, no Python
+#                                        module, no fuzz or test tools (the container image)
+#   CAMRL_PACKAGES_ONLY=1 deploy/setup.sh  install the packages, build nothing
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# What building bin/camrl needs.
 PACKAGES=(
   build-essential cmake ninja-build pkg-config git
-  cyclonedds-dev cyclonedds-tools
+  cyclonedds-dev
+  cyclonedds-tools            # idlc, which generates the DDS types; ddsperf for bench transport
   libeigen3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libopencv-dnn-dev           # agent onnx: exported models run by OpenCV DNN
   protobuf-compiler libprotobuf-dev
-  libgtest-dev libgmock-dev
   libcli11-dev nlohmann-json3-dev
-  iproute2 openssl procps
-  python3                     # deploy/soak.sh report
-  python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
-  clang libclang-rt-14-dev
-  # The Python module (common/python) and its tests; python3-torch for examples/torch_dqn.py
-  # (about 390 MB installed with its ~95 dependencies on a fresh machine, 86 MB to download).
-  pybind11-dev python3-dev python3-numpy python3-pytest python3-torch
 )
+# What the tests, the Python module and the scripts beside them need as well.
+if [[ "${CAMRL_BINARY_ONLY:-0}" != 1 ]]; then
+  PACKAGES+=(
+    libgtest-dev libgmock-dev
+    iproute2 openssl procps
+    python3                     # deploy/soak.sh report
+    python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
+    clang libclang-rt-14-dev
+    # The Python module (common/python) and its tests; python3-torch for examples/torch_dqn.py
+    # (about 390 MB installed with its ~95 dependencies on a fresh machine, 86 MB to download).
+    pybind11-dev python3-dev python3-numpy python3-pytest python3-torch
+  )
+fi
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -45,15 +55,22 @@ if ((${#missing[@]})); then
 else
   echo "setup.sh: all ${#PACKAGES[@]} packages present"
 fi
+[[ "${CAMRL_PACKAGES_ONLY:-0}" == 1 ]] && exit 0
 
 BUILD_DIR=${CAMRL_BUILD_DIR:-build}
 PORTABLE=OFF
 [[ "${CAMRL_PORTABLE:-0}" == 1 ]] && PORTABLE=ON
+CONFIGURE=(-DCAMRL_PORTABLE=$PORTABLE)
+TARGETS=()
+if [[ "${CAMRL_BINARY_ONLY:-0}" == 1 ]]; then
+  CONFIGURE+=(-DCAMRL_BUILD_TESTS=OFF -DCAMRL_PYTHON=OFF)
+  TARGETS=(--target camrl)
+fi
 if [[ ! -f "$BUILD_DIR/build.ninja" ]]; then
-  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release -DCAMRL_PORTABLE=$PORTABLE >/dev/null
+  cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${CONFIGURE[@]}" >/dev/null
 fi
 jobs=$(nproc)
 echo "setup.sh: building into $BUILD_DIR/ ($jobs jobs)"
-cmake --build "$BUILD_DIR" -j "$jobs"
+cmake --build "$BUILD_DIR" -j "$jobs" "${TARGETS[@]}"
 echo "setup.sh: done: $BUILD_DIR/bin/camrl"
-deploy/python_path.sh "$BUILD_DIR"
+[[ "${CAMRL_BINARY_ONLY:-0}" == 1 ]] || deploy/python_path.sh "$BUILD_DIR"

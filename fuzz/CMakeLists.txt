@@ -50,6 +50,8 @@ find_file(CAMRL_FUZZED_DATA_PROVIDER_H fuzzer/FuzzedDataProvider.h PATHS ${camrl
 set(CAMRL_FUZZED_DATA_PROVIDER_DIR ${CMAKE_CURRENT_BINARY_DIR}/include)
 if(CAMRL_FUZZED_DATA_PROVIDER_H)
   configure_file(${CAMRL_FUZZED_DATA_PROVIDER_H} ${CAMRL_FUZZED_DATA_PROVIDER_DIR}/fuzzer/FuzzedDataProvider.h COPYONLY)
+elseif(NOT CAMRL_BUILD_TESTS)
+  return()  # without the tests nothing below is built, so the missing header is no news
 else()
   message(WARNING "fuzzer/FuzzedDataProvider.h not found (install libclang-rt-14-dev): "
                   "fuzz_regression_test is not built")
