@@ -39,7 +39,7 @@ add_library(camrl_services_log cli/run_services_log.cc)
 target_link_libraries(camrl_services_log PUBLIC camrl_status camrl_messages PRIVATE camrl_tb)
 
 add_library(camrl_run_cli cli/run_command.cc cli/run_plan.cc cli/run_process.cc
-  cli/run_progress.cc cli/run_orchestrator.cc cli/run_accounting.cc)
+  cli/run_progress.cc cli/run_orchestrator.cc cli/run_accounting.cc cli/accounting_command.cc)
 target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config
   PRIVATE camrl_config camrl_data camrl_progress camrl_transport camrl_services_log nlohmann_json::nlohmann_json)
 add_subdirectory(report)  # after camrl_run_cli, which it uses

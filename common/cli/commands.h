@@ -31,6 +31,7 @@ void AddLearnerCommand(CLI::App& app);         // learner: learner
 void AddActorCommand(CLI::App& app);           // actor: actor
 void AddTrainPoseCommand(CLI::App& app);     // learner: train-pose
 void AddRunCommand(CLI::App& app);             // deploy-side orchestrator: run
+void AddAccountingCommand(CLI::App& app);      // deploy-side: accounting (run's chunk accounting, from files)
 void AddPlotCommand(CLI::App& app);            // common/tb: plot
 void AddRenderCommand(CLI::App& app);          // common/render: render
 void AddControlCommand(CLI::App& app);         // common/render: control

@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "camrl 0.1.0");
 
   camrl::cli::AddRunCommand(app);
+  camrl::cli::AddAccountingCommand(app);
   camrl::cli::AddReplayCommand(app);
   camrl::cli::AddLearnerCommand(app);
   camrl::cli::AddActorCommand(app);
