@@ -27,13 +27,13 @@ target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${
 
 camrl_add_test(distributed_test SOURCES distributed_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess)
-target_compile_definitions(distributed_test PRIVATE
-  CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 camrl_add_test(clean_stop_test SOURCES clean_stop_test.cc LIBS camrl_test_harness LABELS multiprocess)
 # run.lockstep (DDS domains 213, 214 and 217).
 camrl_add_test(lockstep_test SOURCES lockstep_test.cc LIBS camrl_test_harness LABELS multiprocess)
 
 if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(distributed_test PRIVATE
+    CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
   # The processes under test must be built with the tests.
   add_dependencies(distributed_test camrl camrl_test_rogue)
   add_dependencies(clean_stop_test camrl)
@@ -71,8 +71,8 @@ if(CAMRL_BUILD_TESTS)
 endif()
 camrl_add_test(security_test SOURCES security_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS security)
-target_compile_definitions(security_test PRIVATE CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(security_test PRIVATE CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
   add_dependencies(security_test camrl camrl_test_rogue)
 endif()
 
