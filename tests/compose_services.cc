@@ -89,7 +89,9 @@ StatusOr<std::vector<std::string>> ToHostArgv(const ComposeService& service, con
       out.push_back(a);
       continue;
     }
-    bool mounted = UnderPrefix(a, "/opt/camrl");
+    // The image holds /opt/camrl (binary, configs, DDS files) and the state directory
+    // /var/lib/camrl (accounting files), both owned by the image's user.
+    bool mounted = UnderPrefix(a, "/opt/camrl") || UnderPrefix(a, "/var/lib/camrl");
     for (const auto& [target, source] : service.mounts) mounted = mounted || UnderPrefix(a, target);
     if (!mounted) {
       return InvalidArgumentError("service " + service.name + ": '" + a +

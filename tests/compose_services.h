@@ -42,7 +42,7 @@ StatusOr<ComposeFile> LoadCompose(const std::string& path, const std::map<std::s
 
 // Translates the container paths of `argv` by `paths` (container path prefix -> host path).
 // Fails when an absolute path argument is neither under a mount target of `service` nor
-// under /opt/camrl (the image), or has no translation.
+// under /opt/camrl or /var/lib/camrl (the image), or has no translation.
 StatusOr<std::vector<std::string>> ToHostArgv(const ComposeService& service, const std::vector<std::string>& argv,
                                               const std::map<std::string, std::string>& paths);
 

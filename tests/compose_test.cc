@@ -8,10 +8,12 @@
 #include <gtest/gtest.h>
 
 #include <csignal>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
 
+#include "common/cli/run_accounting.h"
 #include "common/cli/run_plan.h"
 #include "tests/compose_services.h"
 #include "tests/harness.h"
@@ -133,8 +135,8 @@ TEST(ComposeFile, HasReplayLearnerAndActorsWithStaticAddressesPeersHealthChecksA
 }
 
 // The containers run exactly what `camrl run` would start (common/cli/run_plan.h), with the
-// config file at its mount point instead of <run_dir>/camrl-run.pbtxt, minus the
-// orchestrator's own bookkeeping files.
+// config file at its mount point instead of <run_dir>/camrl-run.pbtxt and the chunk
+// accounting files in the container's own /var/lib/camrl instead of <run_dir>/accounting.
 TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {
   auto f = LoadCompose(ComposePath(), {{"CAMRL_DOMAIN", "7"}, {"CAMRL_EXPERIMENT", "exp7"}});
   ASSERT_TRUE(f.ok()) << f.status().ToString();
@@ -148,16 +150,17 @@ TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {
   o.run_dir = "/runs/exp7";
   auto plan = cli::MakeRunPlan(TestConfig("tiny_dcs.pbtxt"), o, "camrl");
   ASSERT_TRUE(plan.ok()) << plan.status().ToString();
-  // Files only the orchestrator reads (its chunk accounting: --accounting, --ledger) have no
-  // reader in a container deployment and are left out there.
+  const std::string accounting = cli::AccountingDir(*plan) + "/";
   auto container = [&](const std::vector<std::string>& argv) {
     std::vector<std::string> out;
     for (std::size_t i = 1; i < argv.size(); ++i) {
-      if (argv[i] == "--accounting" || argv[i] == "--ledger") {
-        ++i;
-        continue;
+      if (argv[i] == plan->child_config_path) {
+        out.push_back("/etc/camrl/experiment.pbtxt");
+      } else if (argv[i].rfind(accounting, 0) == 0) {
+        out.push_back("/var/lib/camrl/" + argv[i].substr(accounting.size()));
+      } else {
+        out.push_back(argv[i]);
       }
-      out.push_back(argv[i] == plan->child_config_path ? "/etc/camrl/experiment.pbtxt" : argv[i]);
     }
     return out;
   };
@@ -170,9 +173,12 @@ TEST(ComposeFile, CommandsAreTheOnesCamrlRunGivesItsChildren) {
   }
 }
 
-TEST(Dockerfile, BuildsDebian12WithSetupShAndRunsCamrlAsANonRootUser) {
+// Two stages: the build stage runs deploy/setup.sh on the copied repository; the runtime
+// stage starts again from Debian 12 and takes only the binary from it, so the compiler,
+// the -dev packages and the sources stay behind.
+TEST(Dockerfile, BuildsWithSetupShAndRunsOnlyTheBinaryAsANonRootUser) {
   std::istringstream in(ReadFile(SourceDir() + "/deploy/docker/Dockerfile"));
-  std::vector<std::string> instr;
+  std::vector<std::vector<std::string>> stages;
   std::string line, current;
   while (std::getline(in, line)) {
     if (line.empty() || line[0] == '#') continue;
@@ -181,31 +187,51 @@ TEST(Dockerfile, BuildsDebian12WithSetupShAndRunsCamrlAsANonRootUser) {
       current.pop_back();
       continue;
     }
-    instr.push_back(current);
+    if (current.rfind("FROM ", 0) == 0) stages.emplace_back();
+    ASSERT_FALSE(stages.empty()) << "an instruction before the first FROM: " << current;
+    stages.back().push_back(current);
     current.clear();
   }
-  ASSERT_FALSE(instr.empty());
-  EXPECT_EQ(instr[0], "FROM debian:12");
-  int copy = -1, setup = -1, user = -1, entry = -1;
-  for (int i = 0; i < static_cast<int>(instr.size()); ++i) {
-    const std::string& s = instr[i];
-    if (s.rfind("COPY . ", 0) == 0) copy = i;
-    if (s.rfind("RUN ", 0) == 0 && s.find("deploy/setup.sh") != std::string::npos) setup = i;
-    if (s.rfind("USER ", 0) == 0) user = i;
-    if (s.rfind("ENTRYPOINT ", 0) == 0) entry = i;
-  }
-  ASSERT_GE(copy, 0) << "the repository is not copied in";
+  ASSERT_EQ(stages.size(), 2u) << "a build stage and a runtime stage";
+  auto find = [](const std::vector<std::string>& stage, const std::string& prefix, const std::string& part) {
+    int at = -1;
+    for (int i = 0; i < static_cast<int>(stage.size()); ++i) {
+      if (stage[i].rfind(prefix, 0) == 0 && stage[i].find(part) != std::string::npos) at = i;
+    }
+    return at;
+  };
+
+  const auto& build = stages[0];
+  EXPECT_EQ(build[0], "FROM debian:12 AS build");
+  const int copy = find(build, "COPY . ", "/opt/camrl");
+  const int setup = find(build, "RUN ", "deploy/setup.sh");
+  ASSERT_GE(copy, 0) << "the repository is not copied into the build stage";
   ASSERT_GT(setup, copy) << "deploy/setup.sh must run after the copy";
-  ASSERT_GT(user, setup);
-  const std::string who = instr[user].substr(5);
+  EXPECT_NE(build[setup].find("CAMRL_PORTABLE=1"), std::string::npos) << "the image may run on another CPU";
+  EXPECT_NE(build[setup].find("CAMRL_BINARY_ONLY=1"), std::string::npos) << "the image needs no tests";
+  // setup.sh builds into build/ by default: the runtime stage copies what it produces.
+  EXPECT_NE(ReadFile(SourceDir() + "/deploy/setup.sh").find("BUILD_DIR=${CAMRL_BUILD_DIR:-build}"), std::string::npos);
+
+  const auto& run = stages[1];
+  EXPECT_EQ(run[0], "FROM debian:12");
+  EXPECT_LT(find(run, "COPY . ", ""), 0) << "the runtime stage must not take the sources";
+  EXPECT_LT(find(run, "RUN ", "setup.sh"), 0) << "the runtime stage must not install the build packages";
+  EXPECT_GE(find(run, "COPY --from=build ", "/opt/camrl/build/bin/camrl /opt/camrl/build/bin/camrl"), 0);
+  EXPECT_GE(find(run, "COPY ", "deploy/configs /opt/camrl/deploy/configs"), 0);
+  EXPECT_GE(find(run, "COPY ", "deploy/cyclonedds-hosts.xml"), 0);
+  const int user = find(run, "USER ", "");
+  const int add = find(run, "RUN ", "useradd");
+  ASSERT_GE(add, 0) << "no user is created";
+  ASSERT_GT(user, add);
+  const std::string who = run[user].substr(5);
   EXPECT_NE(who, "root");
   EXPECT_NE(who, "0");
-  EXPECT_NE(instr[setup].find("useradd"), std::string::npos);
-  EXPECT_NE(instr[setup].find(who), std::string::npos) << "USER " << who << " is never created";
-  EXPECT_EQ(instr[entry], "ENTRYPOINT [\"/opt/camrl/build/bin/camrl\"]");
-  // setup.sh builds into build/ by default: the entry point is what it produces.
-  EXPECT_NE(ReadFile(SourceDir() + "/deploy/setup.sh").find("BUILD_DIR=${CAMRL_BUILD_DIR:-build}"), std::string::npos);
-  EXPECT_NE(instr[copy].find("/opt/camrl"), std::string::npos);
+  EXPECT_NE(run[add].find(who), std::string::npos) << "USER " << who << " is never created";
+  // The accounting files of the compose file's commands go there, written as that user.
+  EXPECT_NE(run[add].find("/var/lib/camrl"), std::string::npos);
+  EXPECT_NE(run[add].find("chown " + who + ":" + who), std::string::npos);
+  EXPECT_EQ(run.back(), "CMD [\"--help\"]");
+  EXPECT_GE(find(run, "ENTRYPOINT [\"/opt/camrl/build/bin/camrl\"]", ""), 0);
 }
 
 // Every command line and health check of the compose file, run outside containers: replay,
@@ -222,14 +248,18 @@ TEST(ComposeCommands, EveryServiceCommandAndHealthCheckRunsOutsideContainers) {
   const std::map<std::string, std::string> paths = {{"/etc/camrl/experiment.pbtxt", config},
                                                     {"/data", TinyData()},
                                                     {"/runs", dir + "/runs"},
-                                                    {"/opt/camrl/build/bin/camrl", CamrlBin()}};
+                                                    {"/opt/camrl/build/bin/camrl", CamrlBin()},
+                                                    {"/var/lib/camrl", dir + "/state"}};
+  std::filesystem::create_directories(dir + "/state");
   StatsWatch w(221, experiment);
   ASSERT_TRUE(w.ok());
   std::map<std::string, std::unique_ptr<cli::ChildProcess>> procs;
+  int actors_started = 0;
   for (const auto& s : f->services) {
     auto argv = ToHostArgv(s, s.command, paths);
     ASSERT_TRUE(argv.ok()) << argv.status().ToString();
     procs[s.name] = StartCamrl(*argv, dir + "/" + s.name + ".log");
+    actors_started += s.command[0] == "actor";
   }
   auto logs = [&] {
     std::string out;
@@ -283,6 +313,13 @@ TEST(ComposeCommands, EveryServiceCommandAndHealthCheckRunsOutsideContainers) {
     ASSERT_TRUE(p->WaitFor(seconds(60))) << name << " ignored SIGTERM\n" << logs();
     EXPECT_EQ(p->exit_code(), 0) << name << " " << p->DescribeExit() << "\n" << logs();
   }
+  // The replay's and the actors' accounting files are where `camrl accounting` looks for
+  // them once gathered (here the services shared one state directory). Every process was
+  // stopped at once, so chunks in flight may be unaccounted; deploy/docker/test.sh checks
+  // that figure after the learner's own stop.
+  const cli::RunAccount account = cli::ComputeRunAccount(dir + "/state", actors_started);
+  EXPECT_TRUE(account.complete) << (account.problems.empty() ? "" : account.problems[0]);
+  EXPECT_GT(account.total.stored, 0u);
 }
 
 }  // namespace

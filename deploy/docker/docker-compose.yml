@@ -1,7 +1,10 @@
 # camrl across containers: replay, learner and N actors, DDS on unicast peers (no broker).
 #
 #   cd deploy/docker
-#   CAMRL_CONFIG=../configs/dcs_hint.pbtxt CAMRL_DATA=/path/to/hpid docker compose up --build
+#   CAMRL_CONFIG=../configs/dcs_hint.pbtxt CAMRL_DATA=/path/to/hpid docker-compose up --build
+#
+# (`docker compose` with Compose v2.) Written to the keys Debian 12's docker-compose 1.29 and
+# Compose v2 both accept (docs/DEPLOY.md lists them); deploy/docker/test.sh runs it.
 #
 # Variables (shell or .env beside this file): CAMRL_CONFIG (experiment config, default
 # ../configs/default.pbtxt), CAMRL_DATA (HPID-layout directory, mounted read-only; the
@@ -22,6 +25,11 @@
 # tests/compose_test.cc runs every command and health check below outside containers.
 # It has no top-level `name:`, which Debian 12's docker-compose 1.29 refuses; the project
 # name comes from COMPOSE_PROJECT_NAME in .env beside it, which 1.29 and Compose v2 both read.
+#
+# Chunk accounting: the replay (--accounting) and each actor (--ledger) keep their counts in
+# /var/lib/camrl inside their own container, which survives a restart of that container;
+# gathered into one directory, `camrl accounting --dir DIR --actors N` says where every
+# chunk went, as `camrl run` does at its end.
 
 networks:
   camrl:
@@ -39,7 +47,7 @@ services:
     build:
       context: ../..
       dockerfile: deploy/docker/Dockerfile
-    command: ["replay", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}"]
+    command: ["replay", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--accounting", "/var/lib/camrl/replay.json"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
@@ -133,7 +141,7 @@ services:
 
   actor-1:
     image: camrl:latest
-    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data"]
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "0", "--actors", "2", "--data", "/data", "--ledger", "/var/lib/camrl/actor-0.ledger"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
@@ -160,7 +168,7 @@ services:
 
   actor-2:
     image: camrl:latest
-    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "1", "--actors", "2", "--data", "/data"]
+    command: ["actor", "--config", "/etc/camrl/experiment.pbtxt", "--domain", "${CAMRL_DOMAIN:-0}", "--experiment", "${CAMRL_EXPERIMENT:-camrl}", "--id", "1", "--actors", "2", "--data", "/data", "--ledger", "/var/lib/camrl/actor-1.ledger"]
     environment:
       CYCLONEDDS_URI: "file:///etc/camrl/cyclonedds.xml"
       CAMRL_DDS_IFACE: "eth0"
