@@ -115,3 +115,11 @@ target_link_libraries(camrl_onnx_probe PRIVATE camrl_network_agents camrl_onnx_a
   camrl_checkpoint CLI11::CLI11)
 set_target_properties(camrl_onnx_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 endif()
+
+# The container deployment end to end (deploy/docker/test.sh: image build, the compose stack
+# to the end, then again with an actor killed; DDS domain 228 inside the stack's own
+# network). Skipped (exit 77) where no Docker daemon answers.
+if(CAMRL_BUILD_TESTS)
+  add_test(NAME docker_deploy COMMAND ${CMAKE_SOURCE_DIR}/deploy/docker/test.sh)
+  set_tests_properties(docker_deploy PROPERTIES SKIP_RETURN_CODE 77 LABELS docker TIMEOUT 5400)
+endif()
