@@ -28,6 +28,7 @@ if [[ "${CAMRL_BINARY_ONLY:-0}" != 1 ]]; then
   PACKAGES+=(
     libgtest-dev libgmock-dev
     iproute2 openssl procps
+    qemu-user                   # isa_dispatch_test: the kernels on CPUs without AVX / AVX-512
     python3                     # deploy/soak.sh report
     python3-onnx                # onnx_checker_test: ONNX's own checker on exported models
     clang libclang-rt-14-dev
