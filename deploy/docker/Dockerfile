@@ -21,11 +21,19 @@ RUN CAMRL_PORTABLE=1 CAMRL_BINARY_ONLY=1 deploy/setup.sh \
 
 FROM debian:12
 ENV DEBIAN_FRONTEND=noninteractive
-# Documentation, manual pages and translations of the runtime packages stay out of the
-# image (the copyright files stay).
+# Files of the runtime packages that bin/camrl never reads stay out of the image (dpkg's
+# path-exclude): documentation, manual pages and translations (the copyright files stay);
+# Mesa's DRI drivers and the LLVM and Z3 they load, which only an OpenGL context would
+# open (OpenCV's image and video libraries link libGLX, camrl draws nothing with OpenGL);
+# GDAL's projection grids (proj-data) and GStreamer's language-name tables (iso-codes),
+# read only when reprojecting or naming a language. The last RUN checks that every library
+# the binary needs is still there.
 COPY --from=build /opt/camrl/runtime-packages.txt /opt/camrl/runtime-packages.txt
 RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-include=/usr/share/doc/*/copyright' \
       'path-exclude=/usr/share/man/*' 'path-exclude=/usr/share/info/*' 'path-exclude=/usr/share/locale/*' \
+      'path-exclude=/usr/lib/x86_64-linux-gnu/dri/*' 'path-exclude=/usr/lib/x86_64-linux-gnu/libLLVM-15.so*' \
+      'path-exclude=/usr/lib/x86_64-linux-gnu/libz3.so*' 'path-exclude=/usr/share/proj/*' \
+      'path-exclude=/usr/share/iso-codes/*' 'path-exclude=/usr/share/xml/iso-codes/*' \
       > /etc/dpkg/dpkg.cfg.d/camrl-slim \
  && apt-get update -qq \
  && xargs -a /opt/camrl/runtime-packages.txt apt-get install -y -qq --no-install-recommends >/dev/null \
@@ -36,6 +44,7 @@ RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-include=/usr/share/doc/*
 COPY --from=build /opt/camrl/build/bin/camrl /opt/camrl/build/bin/camrl
 COPY deploy/configs /opt/camrl/deploy/configs
 COPY deploy/cyclonedds.xml deploy/cyclonedds-hosts.xml /opt/camrl/deploy/
+RUN ! ldd /opt/camrl/build/bin/camrl | grep 'not found' && /opt/camrl/build/bin/camrl --version
 
 # DDS across containers: unicast peers, multicast off (docker-compose.yml sets the peers).
 ENV CYCLONEDDS_URI=file:///opt/camrl/deploy/cyclonedds-hosts.xml \
