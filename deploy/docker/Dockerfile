@@ -37,7 +37,7 @@ RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-include=/usr/share/doc/*
       > /etc/dpkg/dpkg.cfg.d/camrl-slim \
  && apt-get update -qq \
  && xargs -a /opt/camrl/runtime-packages.txt apt-get install -y -qq --no-install-recommends >/dev/null \
- && rm -rf /var/lib/apt/lists/* /var/cache/apt/*.bin \
+ && apt-get clean && rm -rf /var/lib/apt/lists/* \
  && useradd --create-home --uid 10001 --shell /usr/sbin/nologin camrl \
  && mkdir -p /runs /data /var/lib/camrl \
  && chown camrl:camrl /runs /var/lib/camrl
