@@ -71,6 +71,9 @@ step() {  # step NAME: ends the previous step's timing
 }
 fail() {
   echo "docker/test.sh: FAILED: $*" >&2
+  # The logs go with the stack at exit: their ends here.
+  dc logs --no-color --tail 15 >&2 2>&1 || true
+  echo "docker/test.sh: FAILED: $*" >&2
   exit 1
 }
 
@@ -108,12 +111,10 @@ wait_all_exited() {
 # The checks of a finished run. $1: pass name; $2: the actor service that was killed, or "".
 check_run() {
   local pass=$1 killed=$2 s st out
-  dc logs --no-color >"$tmp/$pass.log" 2>&1 || true
   for s in "${services[@]}"; do
     st=$(state "$s")
     read -r _ code restarts <<<"$st"
-    [[ $code == 0 ]] || fail "$pass: $s exited with code $code (log: see below)
-$(dc logs --no-color --tail 30 "$s" 2>&1)"
+    [[ $code == 0 ]] || fail "$pass: $s exited with code $code"
     if [[ $s == "$killed" ]]; then
       ((restarts >= 1)) || fail "$pass: $s was killed but never restarted"
     else
@@ -168,8 +169,8 @@ fi
 echo "  $($DOCKER images camrl:latest --format '{{.Repository}}:{{.Tag}} {{.Size}}')"
 
 mkdir -p "$CAMRL_DATA"
-$DOCKER run --rm -u "$(id -u):$(id -g)" -v "$CAMRL_DATA:/data" camrl:latest \
-  dataset synth --out /data --persons 5 --seed 1 >/dev/null
+out=$($DOCKER run --rm -u "$(id -u):$(id -g)" -v "$CAMRL_DATA:/data" camrl:latest \
+  dataset synth --out /data --persons 5 --seed 1 2>&1) || fail "camrl dataset synth: $out"
 chmod -R a+rX "$CAMRL_DATA"
 step "synthetic data (5 persons)"
 
