@@ -27,13 +27,13 @@ target_compile_definitions(camrl_test_harness PRIVATE CAMRL_TESTS_SOURCE_DIR="${
 
 camrl_add_test(distributed_test SOURCES distributed_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS multiprocess)
-target_compile_definitions(distributed_test PRIVATE
-  CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 camrl_add_test(clean_stop_test SOURCES clean_stop_test.cc LIBS camrl_test_harness LABELS multiprocess)
 # run.lockstep (DDS domains 213, 214 and 217).
 camrl_add_test(lockstep_test SOURCES lockstep_test.cc LIBS camrl_test_harness LABELS multiprocess)
 
 if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(distributed_test PRIVATE
+    CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
   # The processes under test must be built with the tests.
   add_dependencies(distributed_test camrl camrl_test_rogue)
   add_dependencies(clean_stop_test camrl)
@@ -71,8 +71,8 @@ if(CAMRL_BUILD_TESTS)
 endif()
 camrl_add_test(security_test SOURCES security_test.cc
                LIBS camrl_test_harness nlohmann_json::nlohmann_json LABELS security)
-target_compile_definitions(security_test PRIVATE CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
 if(CAMRL_BUILD_TESTS)
+  target_compile_definitions(security_test PRIVATE CAMRL_ROGUE_BIN="$<TARGET_FILE:camrl_test_rogue>")
   add_dependencies(security_test camrl camrl_test_rogue)
 endif()
 
@@ -131,4 +131,12 @@ if(CAMRL_BUILD_TESTS)
     CAMRL_TEST_CAMRL_BIN="$<TARGET_FILE:camrl>"
     CAMRL_PORTABLE_BUILD=$<BOOL:${CAMRL_PORTABLE}>)
   add_dependencies(isa_dispatch_test camrl camrl_kernels_selftest)
+endif()
+
+# The container deployment end to end (deploy/docker/test.sh: image build, the compose stack
+# to the end, then again with an actor killed; DDS domain 228 inside the stack's own
+# network). Skipped (exit 77) where no Docker daemon answers.
+if(CAMRL_BUILD_TESTS)
+  add_test(NAME docker_deploy COMMAND ${CMAKE_SOURCE_DIR}/deploy/docker/test.sh)
+  set_tests_properties(docker_deploy PROPERTIES SKIP_RETURN_CODE 77 LABELS docker TIMEOUT 5400)
 endif()

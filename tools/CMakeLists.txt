@@ -21,7 +21,7 @@ add_library(camrl_services_log run/run_services_log.cc)
 target_link_libraries(camrl_services_log PUBLIC camrl_status camrl_messages PRIVATE camrl_tb)
 
 add_library(camrl_run_cli run/run_command.cc run/run_plan.cc run/run_process.cc
-  run/run_progress.cc run/run_orchestrator.cc run/run_accounting.cc run/run_in_process.cc)
+  run/run_progress.cc run/run_orchestrator.cc run/run_accounting.cc run/run_in_process.cc run/accounting_command.cc)
 target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_proto_config
   PRIVATE camrl_config camrl_data camrl_progress camrl_transport camrl_services_log nlohmann_json::nlohmann_json
           camrl_actor_inproc camrl_replay_inproc camrl_learner_inproc camrl_inproc_hub)
