@@ -91,12 +91,22 @@ StatusOr<std::unique_ptr<NetnsLab>> NetnsLab::Create(const std::string& tag, int
     lab->names_.push_back("camrl_" + tag + "_" + id + "_h" + std::to_string(h));
     lab->links_.push_back("cv" + id + "h" + std::to_string(h));
   }
+  if (::access("/usr/sbin/iptables", X_OK) == 0) {  // decided before the janitor copies the cleanup
+    auto [code, rules] = RunCapture({"/usr/sbin/iptables", "-S", "FORWARD"});
+    lab->forward_rule_ = code == 0 && rules.rfind("-P FORWARD DROP", 0) == 0;
+  }
   lab->StartJanitor();
   const std::string ip = IpTool();
   auto ok = [&](const std::vector<std::string>& argv) { return Run(argv); };
   CAMRL_RETURN_IF_ERROR(ok({ip, "link", "add", lab->bridge_, "type", "bridge"}));
   CAMRL_RETURN_IF_ERROR(ok({ip, "addr", "add", lab->bridge_address() + "/24", "dev", lab->bridge_}));
   CAMRL_RETURN_IF_ERROR(ok({ip, "link", "set", lab->bridge_, "up"}));
+  // Where Docker runs, it loads br_netfilter (bridged frames then pass iptables' FORWARD
+  // chain) and sets FORWARD's policy to DROP, which cuts the lab's hosts off from each other.
+  // Let frames within this bridge through for the lab's life (the janitor takes it out).
+  if (lab->forward_rule_) {
+    CAMRL_RETURN_IF_ERROR(ok({"/usr/sbin/iptables", "-I", "FORWARD", "-i", lab->bridge_, "-o", lab->bridge_, "-j", "ACCEPT"}));
+  }
   for (int h = 0; h < hosts; ++h) {
     const std::string& ns = lab->names_[h];
     const std::string& link = lab->links_[h];
@@ -132,6 +142,7 @@ std::vector<std::vector<std::string>> NetnsLab::CleanupCommands() const {
   for (const auto& l : links_) cmds.push_back({ip, "link", "del", l});  // deletes both ends
   cmds.push_back({ip, "link", "del", bridge_});
   for (const auto& n : names_) cmds.push_back({ip, "netns", "del", n});
+  if (forward_rule_) cmds.push_back({"/usr/sbin/iptables", "-D", "FORWARD", "-i", bridge_, "-o", bridge_, "-j", "ACCEPT"});
   return cmds;
 }
 

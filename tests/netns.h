@@ -68,6 +68,7 @@ class NetnsLab {
 
   std::string prefix_;  // octets "S.T" of 10.S.T.0/24
   std::string bridge_;
+  bool forward_rule_ = false;  // an iptables FORWARD ACCEPT for the bridge, taken out at cleanup
   std::vector<std::string> names_, links_;
   pid_t janitor_ = -1;
   int janitor_fd_ = -1;  // write end of the janitor's pipe
