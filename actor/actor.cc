@@ -21,6 +21,7 @@
 #include "common/env/env_config.h"
 #include "common/env/vec_env.h"
 #include "common/frame.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::actor {
 namespace {
@@ -281,10 +282,10 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     bool any = false;
     for (const auto& r : stats->Latest()) {
       if (r.role == "replay") {
-        global.OnReplayInserted(std::uint64_t(r.Get(kReplayInsertedStat)), own);
+        global.OnReplayInserted(std::uint64_t(r.Get(camrl::stats::replay::kTransitionsInserted)), own);
         any = true;
       } else if (r.role == "learner") {
-        global.OnReplayInserted(std::uint64_t(r.Get("env_steps")), own);
+        global.OnReplayInserted(std::uint64_t(r.Get(camrl::stats::learner::kEnvSteps)), own);
         any = true;
       }
     }
@@ -346,24 +347,24 @@ Status RunActor(const ActorOptions& o, std::shared_ptr<const env::EnvData> data,
     s.weights_version = policy->version();
     s.weights_rejected = rc.rejected + rejected_loads;
     Status st = stats->Publish({
-        {"env_steps", double(s.env_steps)},
-        {"episodes", double(s.episodes)},
-        {"mean_final_error", window.mean_final_error()},
-        {"mean_episode_reward", window.mean_reward()},
-        {"steps_per_s", steps_per_s},
-        {"weights_version", double(policy->version())},
-        {"weights_received", double(rc.received)},
-        {"weights_rejected", double(s.weights_rejected)},
-        {continuous ? "noise_sigma" : "epsilon", exploration},
-        {"global_steps", double(global.Estimate(s.env_steps))},
-        {"chunks_written", double(wc.chunks_written)},
-        {"write_timeouts", double(wc.write_timeouts)},
-        {"flow_blocked_s", fc.blocked_ns * 1e-9},
-        {"flow_bypassed", static_cast<double>(fc.bypassed)},
-        {"first_weights_s", first_weights_s},
-        {"lockstep_wait_s", lockstep_wait_s},
-        {"lockstep_exits", double(s.lockstep_exits)},
-        {"final", final ? 1.0 : 0.0},
+        {stats::actor::kEnvSteps.name, double(s.env_steps)},
+        {stats::actor::kEpisodes.name, double(s.episodes)},
+        {stats::actor::kMeanFinalError.name, window.mean_final_error()},
+        {stats::actor::kMeanEpisodeReward.name, window.mean_reward()},
+        {stats::actor::kStepsPerS.name, steps_per_s},
+        {stats::actor::kWeightsVersion.name, double(policy->version())},
+        {stats::actor::kWeightsReceived.name, double(rc.received)},
+        {stats::actor::kWeightsRejected.name, double(s.weights_rejected)},
+        {continuous ? stats::actor::kNoiseSigma.name : stats::actor::kEpsilon.name, exploration},
+        {stats::actor::kGlobalSteps.name, double(global.Estimate(s.env_steps))},
+        {stats::actor::kChunksWritten.name, double(wc.chunks_written)},
+        {stats::actor::kWriteTimeouts.name, double(wc.write_timeouts)},
+        {stats::actor::kFlowBlockedS.name, fc.blocked_ns * 1e-9},
+        {stats::actor::kFlowBypassed.name, static_cast<double>(fc.bypassed)},
+        {stats::actor::kFirstWeightsS.name, first_weights_s},
+        {stats::actor::kLockstepWaitS.name, lockstep_wait_s},
+        {stats::actor::kLockstepExits.name, double(s.lockstep_exits)},
+        {stats::actor::kFinal.name, final ? 1.0 : 0.0},
     });
     if (!st.ok() && !o.quiet) std::fprintf(stderr, "actor %u: stats: %s\n", o.id, st.ToString().c_str());
   };

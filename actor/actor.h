@@ -38,8 +38,6 @@
 
 namespace camrl::actor {
 
-// The replay's stats value this actor reads as the global env-step count.
-inline constexpr const char kReplayInsertedStat[] = "transitions_inserted";
 
 struct ActorOptions {
   std::uint32_t id = 0;      // this actor's index, 0..num_actors-1

@@ -1,4 +1,5 @@
 #include "learner/dds_link.h"
+#include "common/messages/stats_schema.h"
 
 #include <cstdio>
 
@@ -42,11 +43,11 @@ Status DdsBatchSource::Next(transport::SampleBatch* batch, std::chrono::millisec
 
 StatValues DdsBatchSource::Counters() const {
   const transport::SampleClient::Counters c = client_->counters();
-  return {{"wait_ns", static_cast<double>(c.wait_ns)},
-          {"requests_sent", static_cast<double>(c.requests_sent)},
-          {"requests_resent", static_cast<double>(c.requests_resent)},
-          {"replies_received", static_cast<double>(c.replies_received)},
-          {"replies_rejected", static_cast<double>(c.replies_rejected)}};
+  return {{stats::learner::kWaitNs.name, static_cast<double>(c.wait_ns)},
+          {stats::learner::kRequestsSent.name, static_cast<double>(c.requests_sent)},
+          {stats::learner::kRequestsResent.name, static_cast<double>(c.requests_resent)},
+          {stats::learner::kRepliesReceived.name, static_cast<double>(c.replies_received)},
+          {stats::learner::kRepliesRejected.name, static_cast<double>(c.replies_rejected)}};
 }
 
 StatusOr<std::unique_ptr<DdsServiceLink>> DdsServiceLink::Create(

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "common/messages/validate.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::learner {
 
@@ -55,11 +56,11 @@ Status InprocBatchSource::Next(transport::SampleBatch* batch, milliseconds timeo
 }
 
 StatValues InprocBatchSource::Counters() const {
-  return {{"wait_ns", static_cast<double>(wait_ns_)},
-          {"requests_sent", static_cast<double>(requests_sent_)},
-          {"requests_resent", 0.0},
-          {"replies_received", static_cast<double>(replies_received_)},
-          {"replies_rejected", static_cast<double>(replies_rejected_)}};
+  return {{stats::learner::kWaitNs.name, static_cast<double>(wait_ns_)},
+          {stats::learner::kRequestsSent.name, static_cast<double>(requests_sent_)},
+          {stats::learner::kRequestsResent.name, 0.0},
+          {stats::learner::kRepliesReceived.name, static_cast<double>(replies_received_)},
+          {stats::learner::kRepliesRejected.name, static_cast<double>(replies_rejected_)}};
 }
 
 Status InprocServiceLink::PublishWeights(transport::Weights* weights) {

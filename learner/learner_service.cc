@@ -11,6 +11,7 @@
 #include "common/config/config.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::learner {
 namespace {
@@ -235,25 +236,25 @@ MetricsCsv::Row LearnerService::TakeTrainRow() {
 }
 
 StatValues LearnerService::Stats(const BatchSource& source) const {
-  StatValues v = {{"updates", static_cast<double>(core_->step())},
-                  {"updates_per_s", updates_per_s_},
-                  {"loss", last_loss_},
-                  {"mean_q", last_mean_q_},
-                  {"weights_version", static_cast<double>(weights_version_)},
-                  {"replay_size", static_cast<double>(replay_size_)},
-                  {"env_steps", static_cast<double>(env_steps_)},
-                  {"total_updates", static_cast<double>(config_.learner().total_updates())},
-                  {"rejected_batches", static_cast<double>(rejected_batches_)},
-                  {"best_score", best_update_ >= 0 ? best_score_ : -1.0},
-                  {"best_update", static_cast<double>(best_update_)}};
+  StatValues v = {{stats::learner::kUpdates.name, static_cast<double>(core_->step())},
+                  {stats::learner::kUpdatesPerS.name, updates_per_s_},
+                  {stats::learner::kLoss.name, last_loss_},
+                  {stats::learner::kMeanQ.name, last_mean_q_},
+                  {stats::learner::kWeightsVersion.name, static_cast<double>(weights_version_)},
+                  {stats::learner::kReplaySize.name, static_cast<double>(replay_size_)},
+                  {stats::learner::kEnvSteps.name, static_cast<double>(env_steps_)},
+                  {stats::learner::kTotalUpdates.name, static_cast<double>(config_.learner().total_updates())},
+                  {stats::learner::kRejectedBatches.name, static_cast<double>(rejected_batches_)},
+                  {stats::learner::kBestScore.name, best_update_ >= 0 ? best_score_ : -1.0},
+                  {stats::learner::kBestUpdate.name, static_cast<double>(best_update_)}};
   if (last_eval_) {
     double a, b;
     EvalPair(*last_eval_, &a, &b);
     const bool dcs = last_eval_->kind == env::EnvKind::kDcs;
-    v.push_back({"eval_update", static_cast<double>(last_eval_update_)});
-    v.push_back({dcs ? "eval_tilt_deg" : "eval_position_px", a});
-    v.push_back({dcs ? "eval_pan_deg" : "eval_zoom_px", b});
-    v.push_back({"eval_final_error", last_eval_->mean_final_error});
+    v.push_back({stats::learner::kEvalUpdate.name, static_cast<double>(last_eval_update_)});
+    v.push_back({dcs ? stats::learner::kEvalTiltDeg.name : stats::learner::kEvalPositionPx.name, a});
+    v.push_back({dcs ? stats::learner::kEvalPanDeg.name : stats::learner::kEvalZoomPx.name, b});
+    v.push_back({stats::learner::kEvalFinalError.name, last_eval_->mean_final_error});
   }
   for (const auto& kv : source.Counters()) v.push_back(kv);
   return v;

@@ -9,6 +9,7 @@
 #include "common/transport/flow_channel.h"
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::replay {
 namespace {
@@ -66,10 +67,10 @@ class DdsSampleService final : public SampleService {
   StatValues Counters() const override {
     std::lock_guard<std::mutex> lock(mu_);
     const transport::SampleServer::Counters c = server_ ? server_->counters() : last_;
-    return {{"sample_requests", double(c.requests)},
-            {"sample_requests_rejected", double(c.rejected)},
-            {"sample_requests_duplicate", double(c.duplicates)},
-            {"sample_replies", double(c.replies)}};
+    return {{stats::replay::kSampleRequests.name, double(c.requests)},
+            {stats::replay::kSampleRequestsRejected.name, double(c.rejected)},
+            {stats::replay::kSampleRequestsDuplicate.name, double(c.duplicates)},
+            {stats::replay::kSampleReplies.name, double(c.replies)}};
   }
 
  private:

@@ -1,4 +1,5 @@
 #include "replay/inproc_ports.h"
+#include "common/messages/stats_schema.h"
 
 #include <atomic>
 #include <thread>
@@ -76,10 +77,10 @@ class InprocSampleService final : public SampleService {
     if (thread_.joinable()) thread_.join();
   }
   StatValues Counters() const override {
-    return {{"sample_requests", double(requests_.load())},
-            {"sample_requests_rejected", 0.0},
-            {"sample_requests_duplicate", 0.0},
-            {"sample_replies", double(replies_.load())}};
+    return {{stats::replay::kSampleRequests.name, double(requests_.load())},
+            {stats::replay::kSampleRequestsRejected.name, 0.0},
+            {stats::replay::kSampleRequestsDuplicate.name, 0.0},
+            {stats::replay::kSampleReplies.name, double(replies_.load())}};
   }
 
  private:

@@ -18,6 +18,7 @@
 #include "replay/chunk_ledger.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::replay {
 
@@ -396,40 +397,40 @@ StatValues ReplayServer::Stats() const {
   const auto lc = s.limiter->counters();
   const auto tc = s.table->counters();
   std::vector<std::pair<std::string, double>> v = {
-      {"chunks_received", double(s.chunks_received.load())},
-      {"chunks_stored", double(s.chunks_stored.load())},
-      {"chunks_rejected", double(s.chunks_rejected.load())},
-      {"chunks_missing", double(s.chunks_missing.load())},
-      {"transitions_inserted", double(tc.inserted)},
-      {"transitions_evicted", double(tc.evicted)},
-      {"transitions_sampled", double(tc.sampled)},
-      {"size", double(s.table->size())},
-      {"capacity", double(s.table->capacity())},
-      {"insert_waits", double(lc.insert_waits)},
-      {"sample_waits", double(lc.sample_waits)},
-      {"insert_blocked_s", lc.insert_blocked_ns * 1e-9},
-      {"sample_blocked_s", lc.sample_blocked_ns * 1e-9},
-      {"chunks_staged", double(s.staged.load())},
-      {"max_staged", double(s.max_staged.load())},
-      {"staging_capacity", double(s.staging_capacity)},
-      {"staging_full_waits", double(s.staging_full_waits.load())},
-      {"staging_full_blocked_s", s.staging_full_blocked_ns.load() * 1e-9},
-      {"chunks_discarded_at_stop", double(s.chunks_discarded.load())},
-      {"flow_accepting", s.flow_accepting.load() ? 1.0 : 0.0},
-      {"flow_published", double(s.ports.link->flow_published())},
-      {"flow_max_gap_ms", double(s.flow_max_gap_ms.load())},
-      {"snapshots_written", double(s.snapshots_written.load())},
-      {"snapshot_failures", double(s.snapshot_failures.load())},
+      {stats::replay::kChunksReceived.name, double(s.chunks_received.load())},
+      {stats::replay::kChunksStored.name, double(s.chunks_stored.load())},
+      {stats::replay::kChunksRejected.name, double(s.chunks_rejected.load())},
+      {stats::replay::kChunksMissing.name, double(s.chunks_missing.load())},
+      {stats::replay::kTransitionsInserted.name, double(tc.inserted)},
+      {stats::replay::kTransitionsEvicted.name, double(tc.evicted)},
+      {stats::replay::kTransitionsSampled.name, double(tc.sampled)},
+      {stats::replay::kSize.name, double(s.table->size())},
+      {stats::replay::kCapacity.name, double(s.table->capacity())},
+      {stats::replay::kInsertWaits.name, double(lc.insert_waits)},
+      {stats::replay::kSampleWaits.name, double(lc.sample_waits)},
+      {stats::replay::kInsertBlockedS.name, lc.insert_blocked_ns * 1e-9},
+      {stats::replay::kSampleBlockedS.name, lc.sample_blocked_ns * 1e-9},
+      {stats::replay::kChunksStaged.name, double(s.staged.load())},
+      {stats::replay::kMaxStaged.name, double(s.max_staged.load())},
+      {stats::replay::kStagingCapacity.name, double(s.staging_capacity)},
+      {stats::replay::kStagingFullWaits.name, double(s.staging_full_waits.load())},
+      {stats::replay::kStagingFullBlockedS.name, s.staging_full_blocked_ns.load() * 1e-9},
+      {stats::replay::kChunksDiscardedAtStop.name, double(s.chunks_discarded.load())},
+      {stats::replay::kFlowAccepting.name, s.flow_accepting.load() ? 1.0 : 0.0},
+      {stats::replay::kFlowPublished.name, double(s.ports.link->flow_published())},
+      {stats::replay::kFlowMaxGapMs.name, double(s.flow_max_gap_ms.load())},
+      {stats::replay::kSnapshotsWritten.name, double(s.snapshots_written.load())},
+      {stats::replay::kSnapshotFailures.name, double(s.snapshot_failures.load())},
   };
   {
     std::lock_guard<std::mutex> ledger_lock(s.ledger_mu);
     const IncarnationLedger t = s.ledger.Totals();
-    v.push_back({"ledger_numbered", double(t.numbered)});
-    v.push_back({"ledger_stored", double(t.stored)});
-    v.push_back({"ledger_rejected", double(t.rejected)});
-    v.push_back({"ledger_discarded", double(t.discarded)});
-    v.push_back({"chunks_lost_since_snapshot", double(t.lost)});
-    v.push_back({"snapshot_restores", double(s.ledger.restores())});
+    v.push_back({stats::replay::kLedgerNumbered.name, double(t.numbered)});
+    v.push_back({stats::replay::kLedgerStored.name, double(t.stored)});
+    v.push_back({stats::replay::kLedgerRejected.name, double(t.rejected)});
+    v.push_back({stats::replay::kLedgerDiscarded.name, double(t.discarded)});
+    v.push_back({stats::replay::kChunksLostSinceSnapshot.name, double(t.lost)});
+    v.push_back({stats::replay::kSnapshotRestores.name, double(s.ledger.restores())});
   }
   for (const auto& kv : s.ports.samples->Counters()) v.push_back(kv);
   for (int r = 1; r < static_cast<int>(ChunkRejectReason::kCount); ++r) {

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "common/frame.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::transport {
 
@@ -91,6 +92,8 @@ struct RoleStats {
 
   // The value named `name`, or `fallback` when absent.
   double Get(const std::string& name, double fallback = 0.0) const;
+  // The same by the schema's constant (stats_schema.h): how every reader asks.
+  double Get(const stats::Stat& stat, double fallback = 0.0) const { return Get(std::string(stat.name), fallback); }
 };
 
 // replay -> actors: the replay's admission state (flow_channel.h says why).

@@ -3,6 +3,7 @@
 #include <map>
 #include <mutex>
 
+#include "common/messages/stats_schema.h"
 #include "common/process_cpu.h"
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
@@ -48,7 +49,7 @@ Status StatsPublisher::Publish(const std::vector<std::pair<std::string, double>>
   stats.values = values;
   {
     std::lock_guard<std::mutex> lock(impl_->cpu_mu);
-    stats.values.emplace_back("cpu_percent", impl_->cpu.Sample());
+    stats.values.emplace_back(camrl::stats::kCpuPercent.name, impl_->cpu.Sample());
   }
   std::vector<camrl_wire_StatValue> wire_values;
   camrl_wire_RoleStats wire;

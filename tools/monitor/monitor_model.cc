@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "common/cli/progress.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::monitor {
 namespace {
@@ -60,7 +61,7 @@ void MonitorModel::Observe(const std::vector<transport::RoleStats>& stats, doubl
     s.changed_s = now_s;
     if (r.role != "replay") continue;
     // Rate over the publisher's own clock, so it is right across hosts too.
-    const double t = r.time_ns * 1e-9, inserted = r.Get("transitions_inserted");
+    const double t = r.time_ns * 1e-9, inserted = r.Get(stats::replay::kTransitionsInserted);
     if (!s.history.empty() && (inserted < s.history.back().second || t <= s.history.back().first)) {
       s.history.clear();  // the replay restarted
     }
@@ -99,45 +100,45 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
       l.present = true;
       l.age_s = age;
       l.stale = stale;
-      l.updates = r.Get("updates");
-      l.total_updates = r.Get("total_updates");
-      l.updates_per_s = r.Get("updates_per_s");
-      l.loss = r.Get("loss");
-      l.mean_q = r.Get("mean_q");
-      l.weights_version = r.Get("weights_version");
+      l.updates = r.Get(stats::learner::kUpdates);
+      l.total_updates = r.Get(stats::learner::kTotalUpdates);
+      l.updates_per_s = r.Get(stats::learner::kUpdatesPerS);
+      l.loss = r.Get(stats::learner::kLoss);
+      l.mean_q = r.Get(stats::learner::kMeanQ);
+      l.weights_version = r.Get(stats::learner::kWeightsVersion);
       if (l.updates_per_s > 0 && l.total_updates > l.updates) {
         l.eta_s = (l.total_updates - l.updates) / l.updates_per_s;
       }
-      if (r.Get("eval_update", -1) >= 0) {
+      if (r.Get(stats::learner::kEvalUpdate, -1) >= 0) {
         l.has_eval = true;
-        l.eval_update = r.Get("eval_update");
-        l.eval_dcs = r.Get("eval_tilt_deg", -1) >= 0;
-        l.eval_a = l.eval_dcs ? r.Get("eval_tilt_deg") : r.Get("eval_position_px");
-        l.eval_b = l.eval_dcs ? r.Get("eval_pan_deg") : r.Get("eval_zoom_px");
-        l.eval_final_error = r.Get("eval_final_error");
+        l.eval_update = r.Get(stats::learner::kEvalUpdate);
+        l.eval_dcs = r.Get(stats::learner::kEvalTiltDeg, -1) >= 0;
+        l.eval_a = l.eval_dcs ? r.Get(stats::learner::kEvalTiltDeg) : r.Get(stats::learner::kEvalPositionPx);
+        l.eval_b = l.eval_dcs ? r.Get(stats::learner::kEvalPanDeg) : r.Get(stats::learner::kEvalZoomPx);
+        l.eval_final_error = r.Get(stats::learner::kEvalFinalError);
       }
-      l.best_score = r.Get("best_score", -1);
-      l.best_update = r.Get("best_update", -1);
-      l.cpu_percent = r.Get("cpu_percent", -1);
+      l.best_score = r.Get(stats::learner::kBestScore, -1);
+      l.best_update = r.Get(stats::learner::kBestUpdate, -1);
+      l.cpu_percent = r.Get(stats::kCpuPercent, -1);
     } else if (r.role == "replay") {
       ReplayView& p = out.replay;
       p.present = true;
       p.age_s = age;
       p.stale = stale;
-      p.size = r.Get("size");
-      p.capacity = r.Get("capacity");
-      p.inserted = r.Get("transitions_inserted");
-      p.sampled = r.Get("transitions_sampled");
+      p.size = r.Get(stats::replay::kSize);
+      p.capacity = r.Get(stats::replay::kCapacity);
+      p.inserted = r.Get(stats::replay::kTransitionsInserted);
+      p.sampled = r.Get(stats::replay::kTransitionsSampled);
       p.insert_rate = s.insert_rate;
-      p.insert_waits = r.Get("insert_waits");
-      p.insert_blocked_s = r.Get("insert_blocked_s");
-      p.sample_waits = r.Get("sample_waits");
-      p.sample_blocked_s = r.Get("sample_blocked_s");
-      p.staged = r.Get("chunks_staged");
-      p.staging_capacity = r.Get("staging_capacity");
-      p.accepting = r.Get("flow_accepting", 1) > 0.5;
-      p.chunks_rejected = r.Get("chunks_rejected");
-      p.cpu_percent = r.Get("cpu_percent", -1);
+      p.insert_waits = r.Get(stats::replay::kInsertWaits);
+      p.insert_blocked_s = r.Get(stats::replay::kInsertBlockedS);
+      p.sample_waits = r.Get(stats::replay::kSampleWaits);
+      p.sample_blocked_s = r.Get(stats::replay::kSampleBlockedS);
+      p.staged = r.Get(stats::replay::kChunksStaged);
+      p.staging_capacity = r.Get(stats::replay::kStagingCapacity);
+      p.accepting = r.Get(stats::replay::kFlowAccepting, 1) > 0.5;
+      p.chunks_rejected = r.Get(stats::replay::kChunksRejected);
+      p.cpu_percent = r.Get(stats::kCpuPercent, -1);
       if (have_flow_ && !stale) {  // a dead replay's last flow state says nothing
         p.accepting = flow_accepting_;
         p.staged = flow_staged_;
@@ -148,19 +149,19 @@ MonitorSnapshot MonitorModel::Snapshot(double now_s) const {
       a.id = r.id;
       a.age_s = age;
       a.stale = stale;
-      a.env_steps = r.Get("env_steps");
-      a.steps_per_s = r.Get("steps_per_s");
-      a.episodes = r.Get("episodes");
-      a.episode_error = a.episodes > 0 ? r.Get("mean_final_error") : -1;
-      a.episode_reward = r.Get("mean_episode_reward");
-      const double sigma = r.Get("noise_sigma", -1);
+      a.env_steps = r.Get(stats::actor::kEnvSteps);
+      a.steps_per_s = r.Get(stats::actor::kStepsPerS);
+      a.episodes = r.Get(stats::actor::kEpisodes);
+      a.episode_error = a.episodes > 0 ? r.Get(stats::actor::kMeanFinalError) : -1;
+      a.episode_reward = r.Get(stats::actor::kMeanEpisodeReward);
+      const double sigma = r.Get(stats::actor::kNoiseSigma, -1);
       a.continuous = sigma >= 0;
-      a.exploration = a.continuous ? sigma : r.Get("epsilon", -1);
-      a.weights_version = r.Get("weights_version");
-      a.flow_blocked_s = r.Get("flow_blocked_s");
-      a.write_timeouts = r.Get("write_timeouts");
-      a.cpu_percent = r.Get("cpu_percent", -1);
-      a.final = r.Get("final") > 0.5;
+      a.exploration = a.continuous ? sigma : r.Get(stats::actor::kEpsilon, -1);
+      a.weights_version = r.Get(stats::actor::kWeightsVersion);
+      a.flow_blocked_s = r.Get(stats::actor::kFlowBlockedS);
+      a.write_timeouts = r.Get(stats::actor::kWriteTimeouts);
+      a.cpu_percent = r.Get(stats::kCpuPercent, -1);
+      a.final = r.Get(stats::actor::kFinal) > 0.5;
       out.actors.push_back(a);
     }
   }

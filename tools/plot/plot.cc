@@ -12,6 +12,8 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/messages/stats_schema.h"
+
 namespace camrl::tb {
 namespace {
 
@@ -347,7 +349,7 @@ StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::st
     std::size_t e = b;
     while (e < rows.size() && rows[e].wall_s == rows[b].wall_s) ++e;
     for (std::size_t i = b; i < e; ++i) {
-      if (rows[i].role == "learner" && rows[i].key == "updates") {
+      if (rows[i].role == "learner" && rows[i].key == stats::learner::kUpdates.name) {
         updates = rows[i].value;
         s.has_learner = true;
       }

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "common/cli/progress.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::cli {
 
@@ -20,36 +21,36 @@ RunProgress SummarizeStats(const std::vector<transport::RoleStats>& stats, doubl
   for (const transport::RoleStats& r : stats) {
     if (r.role == "learner") {
       p.have_learner = true;
-      p.updates = r.Get("updates");
-      p.updates_per_s = r.Get("updates_per_s");
-      p.loss = r.Get("loss");
-      if (r.Get("total_updates") > 0) p.total_updates = r.Get("total_updates");
-      if (r.Get("eval_update", -1) >= 0) {
+      p.updates = r.Get(stats::learner::kUpdates);
+      p.updates_per_s = r.Get(stats::learner::kUpdatesPerS);
+      p.loss = r.Get(stats::learner::kLoss);
+      if (r.Get(stats::learner::kTotalUpdates) > 0) p.total_updates = r.Get(stats::learner::kTotalUpdates);
+      if (r.Get(stats::learner::kEvalUpdate, -1) >= 0) {
         p.have_eval = true;
-        p.eval_update = r.Get("eval_update");
-        p.eval_dcs = r.Get("eval_tilt_deg", -1) >= 0;
-        p.eval_a = p.eval_dcs ? r.Get("eval_tilt_deg") : r.Get("eval_position_px");
-        p.eval_b = p.eval_dcs ? r.Get("eval_pan_deg") : r.Get("eval_zoom_px");
+        p.eval_update = r.Get(stats::learner::kEvalUpdate);
+        p.eval_dcs = r.Get(stats::learner::kEvalTiltDeg, -1) >= 0;
+        p.eval_a = p.eval_dcs ? r.Get(stats::learner::kEvalTiltDeg) : r.Get(stats::learner::kEvalPositionPx);
+        p.eval_b = p.eval_dcs ? r.Get(stats::learner::kEvalPanDeg) : r.Get(stats::learner::kEvalZoomPx);
       }
-      p.learner_cpu = r.Get("cpu_percent", -1);
+      p.learner_cpu = r.Get(stats::kCpuPercent, -1);
     } else if (r.role == "replay") {
       p.have_replay = true;
-      p.env_steps = r.Get("transitions_inserted");
-      p.chunks_rejected = r.Get("chunks_rejected");
-      p.replay_cpu = r.Get("cpu_percent", -1);
+      p.env_steps = r.Get(stats::replay::kTransitionsInserted);
+      p.chunks_rejected = r.Get(stats::replay::kChunksRejected);
+      p.replay_cpu = r.Get(stats::kCpuPercent, -1);
     } else if (r.role == "actor") {
       ++p.actors_seen;
-      actor_steps += r.Get("env_steps");
-      p.actor_steps_per_s += r.Get("steps_per_s");
-      if (const double cpu = r.Get("cpu_percent", -1); cpu >= 0) p.actors_cpu = std::max(0.0, p.actors_cpu) + cpu;
-      if (r.Get("episodes") > 0) {
-        error_sum += r.Get("mean_final_error");
+      actor_steps += r.Get(stats::actor::kEnvSteps);
+      p.actor_steps_per_s += r.Get(stats::actor::kStepsPerS);
+      if (const double cpu = r.Get(stats::kCpuPercent, -1); cpu >= 0) p.actors_cpu = std::max(0.0, p.actors_cpu) + cpu;
+      if (r.Get(stats::actor::kEpisodes) > 0) {
+        error_sum += r.Get(stats::actor::kMeanFinalError);
         ++error_n;
       }
       if (r.id == 0 || p.epsilon < 0) {
-        const double sigma = r.Get("noise_sigma", -1);
+        const double sigma = r.Get(stats::actor::kNoiseSigma, -1);
         p.continuous = sigma >= 0;
-        p.epsilon = p.continuous ? sigma : r.Get("epsilon", -1);
+        p.epsilon = p.continuous ? sigma : r.Get(stats::actor::kEpsilon, -1);
       }
     }
   }

@@ -9,6 +9,7 @@
 #include "common/tb/csv_tail.h"
 #include "tools/plot/plot.h"  // kServicesCsvHeader, shared with the reader
 #include "common/tb/tb_writer.h"
+#include "common/messages/stats_schema.h"
 
 namespace camrl::cli {
 
@@ -69,7 +70,7 @@ void ServicesLog::NoteError(const std::string& what) {
 std::size_t ServicesLog::Record(const std::vector<transport::RoleStats>& latest, double wall_s) {
   // The learner's update count first, so every service recorded now shares its step.
   for (const transport::RoleStats& r : latest) {
-    if (r.role == "learner") step_ = static_cast<std::int64_t>(r.Get("updates", static_cast<double>(step_)));
+    if (r.role == "learner") step_ = static_cast<std::int64_t>(r.Get(stats::learner::kUpdates, static_cast<double>(step_)));
   }
   std::size_t written = 0;
   for (const transport::RoleStats& r : latest) {
