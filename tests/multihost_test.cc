@@ -15,11 +15,11 @@
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
+#include <filesystem>
+#include <fstream>
 #include <thread>
 
 #include <nlohmann/json.hpp>
-
-#include <fstream>
 
 #include "tests/compose_services.h"
 #include "tests/harness.h"
@@ -72,7 +72,11 @@ class MultiHost : public ::testing::Test {
     paths_ = {{"/etc/camrl/experiment.pbtxt", dir_ + "/experiment.pbtxt"},
               {"/data", TinyData()},
               {"/runs", dir_ + "/runs"},
-              {"/opt/camrl/build/bin/camrl", CamrlBin()}};
+              {"/opt/camrl/build/bin/camrl", CamrlBin()},
+              // Each container's own state directory (the chunk accounting files); the
+              // file names differ by service, so one directory serves the lab's hosts.
+              {"/var/lib/camrl", dir_ + "/state"}};
+    std::filesystem::create_directories(dir_ + "/state");
     // This process joins as the bridge's host (before its first participant), with every
     // host as a peer.
     for (const auto& kv : Environment(*compose_.Find("replay"))) {
