@@ -58,7 +58,6 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", "camrl 0.1.0");
 
   camrl::cli::AddRunCommand(app);
-  camrl::cli::AddAccountingCommand(app);
   camrl::cli::AddReplayCommand(app);
   camrl::cli::AddLearnerCommand(app);
   camrl::cli::AddActorCommand(app);
@@ -71,6 +70,7 @@ int main(int argc, char** argv) {
   camrl::cli::AddClipsCommand(app);
   camrl::cli::AddExportCommand(app);
   camrl::cli::AddMonitorCommand(app);
+  camrl::cli::AddAccountingCommand(app);
   camrl::cli::AddReproduceCommand(app);
   camrl::cli::AddKfoldCommand(app);
   CLI::App* bench = app.add_subcommand("bench", "Benchmarks that print measured figures");
