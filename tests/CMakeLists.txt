@@ -13,7 +13,7 @@ target_link_libraries(camrl_initial_actor_probe PRIVATE camrl_env camrl_data cam
 set_target_properties(camrl_initial_actor_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/tests)
 
 # A trained DDPG checkpoint's actor, critic and simulator at the
-# final states of pinned-zoom episodes (docs/RESULTS.md, "What holds the pin").
+# final states of pinned-zoom episodes (docs/notes/results-history.md, "What holds the pin").
 add_executable(camrl_pin_probe pin_probe.cc)
 target_link_libraries(camrl_pin_probe PRIVATE camrl_network_agents camrl_env camrl_data camrl_nn camrl_checkpoint
   camrl_replay_core CLI11::CLI11)

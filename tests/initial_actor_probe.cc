@@ -1,7 +1,7 @@
 // camrl_initial_actor_probe --data DIR [--seeds N] [--states N]: the untrained DDPG actor's
 // commands on CCS-cont start states of the train split, per learner seed, as the learner
 // builds it (authors'-code settings: ReLU, batch norm, N(0, 0.001) last layers). A
-// diagnostic for docs/RESULTS.md ("When the zoom pins"), not a test.
+// diagnostic for docs/notes/results-history.md ("When the zoom pins"), not a test.
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>

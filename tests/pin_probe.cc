@@ -12,7 +12,7 @@
 // With --replay RUN/replay.snapshot (and the run's --chunk-length) it also draws 20,000
 // transitions from the run's final replay and reports the zoom commands stored there: how
 // many are at or above 0.05, the least that moves the zoom off the clamp.
-// A diagnostic for docs/RESULTS.md ("What holds the pin"), not a test.
+// A diagnostic for docs/notes/results-history.md ("What holds the pin"), not a test.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
