@@ -15,6 +15,7 @@ option(CAMRL_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(CAMRL_FUZZ "Build libFuzzer targets (needs clang)" OFF)
 option(CAMRL_DIAGNOSTICS "Build the diagnostic probes of tests/ (camrl_pin_probe, ...)" OFF)
 option(CAMRL_PYTHON "Build the Python module (tools/python) when pybind11 and Python 3 headers are found" ON)
+option(CAMRL_VIDEO "Read and write video files (OpenCV videoio and FFmpeg); OFF for the container image" ON)
 
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 

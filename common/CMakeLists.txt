@@ -28,6 +28,7 @@ add_library(camrl_progress cli/progress.cc)
 target_include_directories(camrl_progress PUBLIC ${CMAKE_SOURCE_DIR})
 camrl_add_test(progress_test SOURCES cli/progress_test.cc LIBS camrl_progress LABELS cli)
 
+add_subdirectory(image)
 add_subdirectory(data)
 add_subdirectory(env)
 add_subdirectory(nn)

@@ -8,6 +8,8 @@
 #   CAMRL_BUILD_DIR=dir deploy/setup.sh  build somewhere else than build/
 #   CAMRL_BINARY_ONLY=1 deploy/setup.sh  only what bin/camrl needs: no tests, no Python
 #                                        module, no fuzz or test tools (the container image)
+#   CAMRL_VIDEO=0 CAMRL_BINARY_ONLY=1 deploy/setup.sh  and without video files (no OpenCV
+#                                        videoio, no FFmpeg: the container image)
 #   CAMRL_PACKAGES_ONLY=1 deploy/setup.sh  install the packages, build nothing
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -20,6 +22,7 @@ PACKAGES=(
   libeigen3-dev
   libopencv-core-dev libopencv-imgproc-dev libopencv-imgcodecs-dev libopencv-videoio-dev
   libopencv-dnn-dev           # agent onnx: exported models run by OpenCV DNN
+  libjpeg62-turbo-dev libpng-dev  # picture files (common/image)
   protobuf-compiler libprotobuf-dev
   libcli11-dev nlohmann-json3-dev
 )
@@ -66,6 +69,13 @@ TARGETS=()
 if [[ "${CAMRL_BINARY_ONLY:-0}" == 1 ]]; then
   CONFIGURE+=(-DCAMRL_BUILD_TESTS=OFF -DCAMRL_PYTHON=OFF)
   TARGETS=(--target camrl)
+fi
+if [[ "${CAMRL_VIDEO:-1}" == 0 ]]; then
+  if [[ "${CAMRL_BINARY_ONLY:-0}" != 1 ]]; then
+    echo "setup.sh: CAMRL_VIDEO=0 builds bin/camrl alone: set CAMRL_BINARY_ONLY=1 too" >&2
+    exit 1
+  fi
+  CONFIGURE+=(-DCAMRL_VIDEO=OFF)
 fi
 if [[ ! -f "$BUILD_DIR/build.ninja" ]]; then
   cmake -S . -B "$BUILD_DIR" -G Ninja -DCMAKE_BUILD_TYPE=Release "${CONFIGURE[@]}" >/dev/null

@@ -27,10 +27,10 @@ target_link_libraries(camrl_run_cli PUBLIC camrl_cli_base camrl_messages camrl_p
           camrl_actor_inproc camrl_replay_inproc camrl_learner_inproc camrl_inproc_hub)
 
 add_library(camrl_plot plot/plot.cc)
-target_link_libraries(camrl_plot PUBLIC camrl_status PRIVATE camrl_opencv)
+target_link_libraries(camrl_plot PUBLIC camrl_status PRIVATE camrl_image camrl_opencv)
 add_library(camrl_plot_cli plot/plot_command.cc)
 target_link_libraries(camrl_plot_cli PUBLIC camrl_cli_base PRIVATE camrl_plot)
-camrl_add_test(plot_test SOURCES plot/plot_test.cc LIBS camrl_plot camrl_opencv LABELS tb)
+camrl_add_test(plot_test SOURCES plot/plot_test.cc LIBS camrl_plot camrl_opencv_codecs LABELS tb)
 
 add_library(camrl_bench_cli bench/bench_nn_command.cc bench/bench_env_command.cc
   bench/bench_transport_command.cc bench/bench_transport.cc)

@@ -3,10 +3,10 @@
 #include <filesystem>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "common/data/dataset.h"
+#include "common/image/image_codec.h"
 
 namespace camrl::data {
 
@@ -33,8 +33,7 @@ Status WriteContactSheet(const std::string& root, int person, const std::string&
   for (const PoseImage& pose : subject.poses) {
     HpidName n{person, options.series, pose.index, pose.tilt, pose.pan};
     std::string path = (std::filesystem::path(root) / HpidPersonDir(person) / (HpidFileStem(n) + ".jpg")).string();
-    cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
-    if (img.empty()) return DataLossError(path + ": not a decodable JPEG");
+    CAMRL_ASSIGN_OR_RETURN(cv::Mat img, image::ReadImage(path));
     if (options.draw_boxes) {
       const FaceBox& b = pose.box;
       cv::rectangle(img, cv::Rect(b.cx - b.w / 2, b.cy - b.h / 2, b.w, b.h), cv::Scalar(0, 255, 0), 2);
@@ -48,14 +47,7 @@ Status WriteContactSheet(const std::string& root, int person, const std::string&
   std::error_code ec;
   auto parent = std::filesystem::path(out_png).parent_path();
   if (!parent.empty()) std::filesystem::create_directories(parent, ec);
-  bool ok = false;
-  try {
-    ok = cv::imwrite(out_png, sheet);
-  } catch (const cv::Exception& e) {
-    return InvalidArgumentError(out_png + ": cannot write image: " + e.what());
-  }
-  if (!ok) return InvalidArgumentError(out_png + ": cannot write image (is it a .png path?)");
-  return Status::Ok();
+  return image::WriteImage(out_png, sheet);
 }
 
 }  // namespace camrl::data

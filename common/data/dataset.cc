@@ -9,8 +9,9 @@
 #include <thread>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
+
+#include "common/image/image_codec.h"
 
 namespace camrl::data {
 namespace fs = std::filesystem;
@@ -50,13 +51,11 @@ Status LoadPose(const Job& job, const LoadOptions& options, PoseImage* pose) {
   if (!options.faces && !want_scene) return Status::Ok();
 
   CAMRL_ASSIGN_OR_RETURN(std::string bytes, ReadText(jpg_path));
-  cv::Mat image;
-  if (bytes.size() >= 4 && static_cast<unsigned char>(bytes[0]) == 0xFF &&
-      static_cast<unsigned char>(bytes[1]) == 0xD8) {
-    cv::Mat raw(1, static_cast<int>(bytes.size()), CV_8UC1, bytes.data());
-    image = cv::imdecode(raw, cv::IMREAD_COLOR);
+  if (bytes.size() < 3 || static_cast<unsigned char>(bytes[0]) != 0xFF ||
+      static_cast<unsigned char>(bytes[1]) != 0xD8) {
+    return DataLossError(jpg_path + ": not a decodable JPEG (no JPEG signature)");
   }
-  if (image.empty()) return DataLossError(jpg_path + ": not a decodable JPEG");
+  CAMRL_ASSIGN_OR_RETURN(cv::Mat image, image::DecodeImage(bytes, jpg_path));
   if (image.cols != kHpidWidth || image.rows != kHpidHeight) {
     return DataLossError(jpg_path + ": image is " + std::to_string(image.cols) + "x" +
                          std::to_string(image.rows) + ", expected 384x288");

@@ -11,7 +11,8 @@
 #include <thread>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
+
+#include "common/image/image_codec.h"
 
 namespace camrl::data {
 namespace {
@@ -332,7 +333,6 @@ Status WriteSyntheticHpid(const std::string& out_dir, const SynthOptions& option
   std::vector<Status> results(jobs);
   std::atomic<int> written{0};
   auto work = [&](int t) {
-    std::vector<int> params{cv::IMWRITE_JPEG_QUALITY, options.jpeg_quality};
     for (int j = t; j < jobs; j += options.threads) {
       HpidName n;
       n.person = 1 + j / (2 * kPosesPerSeries);
@@ -341,12 +341,15 @@ Status WriteSyntheticHpid(const std::string& out_dir, const SynthOptions& option
       HpidPoseOfIndex(n.index, &n.tilt, &n.pan);
       SynthImage img = RenderSyntheticPose(options.seed, n.person, n.series, n.tilt, n.pan);
       cv::Mat mat(kHpidHeight, kHpidWidth, CV_8UC3, img.bgr.data());
-      std::vector<uchar> jpg;
-      cv::imencode(".jpg", mat, jpg, params);
+      StatusOr<std::string> jpg = image::EncodeJpeg(mat, options.jpeg_quality);
+      if (!jpg.ok()) {
+        results[j] = jpg.status();
+        continue;
+      }
       const std::string stem = HpidFileStem(n);
       const fs::path base = fs::path(out_dir) / HpidPersonDir(n.person) / stem;
       std::ofstream jf(base.string() + ".jpg", std::ios::binary);
-      jf.write(reinterpret_cast<const char*>(jpg.data()), static_cast<std::streamsize>(jpg.size()));
+      jf.write(jpg->data(), static_cast<std::streamsize>(jpg->size()));
       std::ofstream tf(base.string() + ".txt");
       tf << FormatHpidAnnotation(img.box, stem + ".jpg");
       if (!jf || !tf) results[j] = InvalidArgumentError(base.string() + ": cannot write");

@@ -1,6 +1,9 @@
 # camrl in a container, in two stages. The build stage is Debian 12 with the packages
 # building bin/camrl needs (deploy/setup.sh, CAMRL_BINARY_ONLY=1: no tests, no Python
-# module) and a portable Release build (no -march=native: the image may run on another CPU).
+# module) and a portable Release build (no -march=native: the image may run on another CPU;
+# the hot kernels pick their instruction set at start-up). The image trains and evaluates;
+# it reads and writes no video files (CAMRL_VIDEO=0: OpenCV's videoio and FFmpeg would
+# weigh about 280 MB), so `camrl render --video` and `camrl control` need a native build.
 # The runtime stage is Debian 12 with only the binary, the Debian packages that hold the
 # shared libraries it loads (no compiler, no -dev packages), the experiment configs and the
 # Cyclone DDS files, run as a non-root user. Build from the repository root:
@@ -16,7 +19,7 @@ COPY deploy/setup.sh /opt/camrl/deploy/setup.sh
 RUN CAMRL_BINARY_ONLY=1 CAMRL_PACKAGES_ONLY=1 /opt/camrl/deploy/setup.sh
 COPY . /opt/camrl
 WORKDIR /opt/camrl
-RUN CAMRL_PORTABLE=1 CAMRL_BINARY_ONLY=1 deploy/setup.sh \
+RUN CAMRL_PORTABLE=1 CAMRL_BINARY_ONLY=1 CAMRL_VIDEO=0 deploy/setup.sh \
  && deploy/docker/runtime_packages.sh build/bin/camrl > runtime-packages.txt
 
 FROM debian:12
@@ -24,16 +27,13 @@ ENV DEBIAN_FRONTEND=noninteractive
 # Files of the runtime packages that bin/camrl never reads stay out of the image (dpkg's
 # path-exclude): documentation, manual pages and translations (the copyright files stay);
 # Mesa's DRI drivers and the LLVM and Z3 they load, which only an OpenGL context would
-# open (OpenCV's image and video libraries link libGLX, camrl draws nothing with OpenGL);
-# GDAL's projection grids (proj-data) and GStreamer's language-name tables (iso-codes),
-# read only when reprojecting or naming a language. The last RUN checks that every library
-# the binary needs is still there.
+# open (OpenCV's core library links libGLX, camrl draws nothing with OpenGL). The last
+# RUN checks that every library the binary needs is still there.
 COPY --from=build /opt/camrl/runtime-packages.txt /opt/camrl/runtime-packages.txt
 RUN printf '%s\n' 'path-exclude=/usr/share/doc/*' 'path-include=/usr/share/doc/*/copyright' \
       'path-exclude=/usr/share/man/*' 'path-exclude=/usr/share/info/*' 'path-exclude=/usr/share/locale/*' \
       'path-exclude=/usr/lib/x86_64-linux-gnu/dri/*' 'path-exclude=/usr/lib/x86_64-linux-gnu/libLLVM-15.so*' \
-      'path-exclude=/usr/lib/x86_64-linux-gnu/libz3.so*' 'path-exclude=/usr/share/proj/*' \
-      'path-exclude=/usr/share/iso-codes/*' 'path-exclude=/usr/share/xml/iso-codes/*' \
+      'path-exclude=/usr/lib/x86_64-linux-gnu/libz3.so*' \
       > /etc/dpkg/dpkg.cfg.d/camrl-slim \
  && apt-get update -qq \
  && xargs -a /opt/camrl/runtime-packages.txt apt-get install -y -qq --no-install-recommends >/dev/null \

@@ -9,9 +9,9 @@
 #include <sstream>
 
 #include <opencv2/core.hpp>
-#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "common/image/image_codec.h"
 #include "common/messages/stats_schema.h"
 
 namespace camrl::tb {
@@ -295,12 +295,7 @@ Status WritePanelsPng(const std::vector<PlotPanel>& panels, const std::string& t
     DrawPanel(&img, {0, top + static_cast<int>(i) * panel_h, w, panel_h}, panels[i].title, x_lo,
               x_hi, curves, panels[i].allow_log);
   }
-  try {  // imwrite throws on some backend errors; library code reports a Status instead.
-    if (!cv::imwrite(path, img)) return InvalidArgumentError(path + ": cannot write PNG");
-  } catch (const cv::Exception& e) {
-    return InvalidArgumentError(path + ": cannot write PNG: " + e.what());
-  }
-  return Status::Ok();
+  return image::WriteImage(path, img);
 }
 
 StatusOr<ServicesSeries> ParseServicesCsv(const std::string& text, const std::string& source) {

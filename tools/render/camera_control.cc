@@ -8,7 +8,6 @@
 #include <fstream>
 
 #include <opencv2/imgproc.hpp>
-#include <opencv2/videoio.hpp>
 
 #include "common/env/crop_resize.h"
 #include "common/env/simulators.h"
@@ -110,26 +109,14 @@ StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const
   }
   if (options.actions_per_frame < 1) return InvalidArgumentError("--actions-per-frame must be >= 1");
   if (options.max_frames < 0) return InvalidArgumentError("--max-frames must be >= 0");
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(in_path, ec)) {
-    return NotFoundError(in_path + ": no such video file");
-  }
   const Clock::time_point start = Clock::now();
-  cv::VideoCapture capture;
+  CAMRL_ASSIGN_OR_RETURN(std::unique_ptr<VideoReader> video, VideoReader::Open(in_path));
   cv::Mat raw;
-  try {
-    if (!capture.open(in_path, cv::CAP_FFMPEG) || !capture.read(raw) || raw.empty()) {
-      return InvalidArgumentError(in_path + ": OpenCV cannot read a frame from it (not a video, "
-                                  "or a codec this build lacks: try an .avi with Motion-JPEG)");
-    }
-  } catch (const cv::Exception& e) {
-    return InvalidArgumentError(in_path + ": OpenCV cannot read it (" + std::string(e.what()) + ")");
-  }
+  video->Read(&raw);  // Open has read and kept the first frame
   ControlResult result;
   result.video_width = raw.cols;
   result.video_height = raw.rows;
-  result.video_fps = capture.get(cv::CAP_PROP_FPS);
-  if (!(result.video_fps > 0 && result.video_fps <= 1000)) result.video_fps = 25;
+  result.video_fps = video->fps();
   CAMRL_ASSIGN_OR_RETURN(result.letterbox, FitToCcsFrame(raw.cols, raw.rows));
   const Letterbox& box = result.letterbox;
   std::unique_ptr<VideoFile> out;
@@ -195,7 +182,7 @@ StatusOr<ControlResult> ControlVideo(env::EnvKind kind, env::Agent& agent, const
     }
     ++result.frames;
     if (options.max_frames > 0 && result.frames >= options.max_frames) break;
-  } while (capture.read(raw) && !raw.empty());
+  } while (video->Read(&raw));
   if (out != nullptr) out->Close();
   result.total_seconds = Seconds(start, Clock::now());
   if (!options.track_csv.empty()) {
