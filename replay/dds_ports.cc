@@ -4,15 +4,53 @@
 #include <string>
 #include <utility>
 
+#include "common/messages/stats_schema.h"
 #include "common/transport/chunk_channel.h"
 #include "common/transport/control_channel.h"
 #include "common/transport/flow_channel.h"
 #include "common/transport/sample_channel.h"
 #include "common/transport/stats_channel.h"
-#include "common/messages/stats_schema.h"
 
 namespace camrl::replay {
 namespace {
+
+// What both DDS ports share: the endpoint (reader or server) exists from Start to Stop, under
+// a mutex because Stop and the readers of its counters run on other threads than Start.
+template <typename Endpoint>
+class PortEndpoint {
+ public:
+  Status Keep(StatusOr<std::unique_ptr<Endpoint>> created) {
+    if (!created.ok()) return created.status();
+    std::lock_guard<std::mutex> lock(mu_);
+    endpoint_ = std::move(created).value();
+    return Status::Ok();
+  }
+  // Calls last_look(endpoint), then destroys it (which joins its thread) outside mu_, so the
+  // join does not hold up Read.
+  template <typename Fn>
+  void Stop(Fn last_look) {
+    std::unique_ptr<Endpoint> endpoint;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (endpoint_) last_look(*endpoint_);
+      endpoint = std::move(endpoint_);
+    }
+    endpoint.reset();
+  }
+  void Stop() {
+    Stop([](const Endpoint&) {});
+  }
+  // read(endpoint or nullptr after Stop), under mu_.
+  template <typename Fn>
+  auto Read(Fn read) const {
+    std::lock_guard<std::mutex> lock(mu_);
+    return read(endpoint_.get());
+  }
+
+ private:
+  mutable std::mutex mu_;
+  std::unique_ptr<Endpoint> endpoint_;  // guarded by mu_
+};
 
 class DdsChunkSource final : public ChunkSource {
  public:
@@ -20,28 +58,16 @@ class DdsChunkSource final : public ChunkSource {
   Status Start(Handler handler) override {
     transport::ChunkReaderOptions ro;
     ro.max_queued_chunks = 64;
-    CAMRL_ASSIGN_OR_RETURN(auto reader, transport::ChunkReader::Create(participant_, ro, std::move(handler)));
-    std::lock_guard<std::mutex> lock(mu_);
-    reader_ = std::move(reader);
-    return Status::Ok();
+    return reader_.Keep(transport::ChunkReader::Create(participant_, ro, std::move(handler)));
   }
-  void Stop() override {
-    std::unique_ptr<transport::ChunkReader> reader;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      reader = std::move(reader_);
-    }
-    reader.reset();  // joins the reader's thread, outside mu_
-  }
+  void Stop() override { reader_.Stop(); }
   int connected_writers() const override {
-    std::lock_guard<std::mutex> lock(mu_);
-    return reader_ ? reader_->matched_writers() : 0;
+    return reader_.Read([](const transport::ChunkReader* r) { return r ? r->matched_writers() : 0; });
   }
 
  private:
   transport::Participant participant_;
-  mutable std::mutex mu_;
-  std::unique_ptr<transport::ChunkReader> reader_;  // guarded by mu_
+  PortEndpoint<transport::ChunkReader> reader_;
 };
 
 class DdsSampleService final : public SampleService {
@@ -50,23 +76,14 @@ class DdsSampleService final : public SampleService {
   Status Start(Handler handler) override {
     transport::SampleServerOptions so;
     so.max_batch = 4096;
-    CAMRL_ASSIGN_OR_RETURN(auto server, transport::SampleServer::Create(participant_, so, std::move(handler)));
-    std::lock_guard<std::mutex> lock(mu_);
-    server_ = std::move(server);
-    return Status::Ok();
+    return server_.Keep(transport::SampleServer::Create(participant_, so, std::move(handler)));
   }
   void Stop() override {
-    std::unique_ptr<transport::SampleServer> server;
-    {
-      std::lock_guard<std::mutex> lock(mu_);
-      if (server_) last_ = server_->counters();
-      server = std::move(server_);
-    }
-    server.reset();
+    server_.Stop([this](const transport::SampleServer& s) { last_ = s.counters(); });
   }
   StatValues Counters() const override {
-    std::lock_guard<std::mutex> lock(mu_);
-    const transport::SampleServer::Counters c = server_ ? server_->counters() : last_;
+    const transport::SampleServer::Counters c =
+        server_.Read([this](const transport::SampleServer* s) { return s ? s->counters() : last_; });
     return {{stats::replay::kSampleRequests.name, double(c.requests)},
             {stats::replay::kSampleRequestsRejected.name, double(c.rejected)},
             {stats::replay::kSampleRequestsDuplicate.name, double(c.duplicates)},
@@ -75,9 +92,8 @@ class DdsSampleService final : public SampleService {
 
  private:
   transport::Participant participant_;
-  mutable std::mutex mu_;
-  std::unique_ptr<transport::SampleServer> server_;  // guarded by mu_
-  transport::SampleServer::Counters last_;           // at Stop; guarded by mu_
+  PortEndpoint<transport::SampleServer> server_;
+  transport::SampleServer::Counters last_;  // at Stop; written and read under server_'s mutex
 };
 
 class DdsReplayLink final : public ReplayLink {
