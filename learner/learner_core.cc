@@ -27,6 +27,28 @@ StatusOr<nn::OptimizerOptions> OptimizerFromConfig(const LearnerConfig& l, float
   return o;
 }
 
+// The network model selection evaluates: the learner's target or online network, or (ema_tau
+// > 0) a new moving-average copy of the online one, kept in *ema.
+template <typename Learner, typename Network, typename Options>
+Network* EvaluatedNetwork(Learner& learner, const Options& network, std::uint64_t seed, bool eval_target,
+                          float ema_tau, std::unique_ptr<Network>* ema) {
+  if (ema_tau > 0.f) {
+    *ema = std::make_unique<Network>(network, seed);
+    (*ema)->CopyFrom(learner.online());
+    return ema->get();
+  }
+  return eval_target ? &learner.target() : &learner.online();
+}
+
+// The network the actors receive when `network` has a part they do not build (the dueling
+// head, the twin critic): the same options with that part off; nullptr when it is off already.
+template <typename Network, typename Options>
+std::unique_ptr<Network> ActingCopy(Options network, bool Options::*learner_only, std::uint64_t seed) {
+  if (!(network.*learner_only)) return nullptr;
+  network.*learner_only = false;
+  return std::make_unique<Network>(network, seed);
+}
+
 Status CheckBatchSizes(const transport::SampleBatch& b, int action_dim, int num_actions) {
   const std::size_t n = b.batch_size;
   if (n == 0) return InvalidArgumentError("empty sample batch");
@@ -162,33 +184,17 @@ StatusOr<std::unique_ptr<LearnerCore>> LearnerCore::Create(const ExperimentConfi
     }
     CAMRL_ASSIGN_OR_RETURN(nn::DdqnOptions o, DdqnOptionsFromConfig(config));
     core->ddqn_ = std::make_unique<nn::DdqnLearner>(o);
-    nn::QNetwork* evaluated = core->eval_target_ ? &core->ddqn_->target() : &core->ddqn_->online();
-    if (core->ema_tau_ > 0.f) {
-      core->ema_q_ = std::make_unique<nn::QNetwork>(o.network, o.seed);
-      core->ema_q_->CopyFrom(core->ddqn_->online());
-      evaluated = core->ema_q_.get();
-    }
+    nn::QNetwork* evaluated =
+        EvaluatedNetwork(*core->ddqn_, o.network, o.seed, core->eval_target_, core->ema_tau_, &core->ema_q_);
     core->agent_ = std::make_unique<QNetworkAgent>(evaluated, "ddqn");
-    if (o.network.dueling) {
-      nn::QNetworkOptions plain = o.network;
-      plain.dueling = false;
-      core->acting_ = std::make_unique<nn::QNetwork>(plain, o.seed);
-    }
+    core->acting_ = ActingCopy<nn::QNetwork>(o.network, &nn::QNetworkOptions::dueling, o.seed);
   } else if (core->algorithm_ == "ddpg") {
     CAMRL_ASSIGN_OR_RETURN(nn::DdpgOptions o, DdpgOptionsFromConfig(config));
     core->ddpg_ = std::make_unique<nn::DdpgLearner>(o);
-    nn::ActorCritic* evaluated = core->eval_target_ ? &core->ddpg_->target() : &core->ddpg_->online();
-    if (core->ema_tau_ > 0.f) {
-      core->ema_ac_ = std::make_unique<nn::ActorCritic>(o.network, o.seed);
-      core->ema_ac_->CopyFrom(core->ddpg_->online());
-      evaluated = core->ema_ac_.get();
-    }
+    nn::ActorCritic* evaluated =
+        EvaluatedNetwork(*core->ddpg_, o.network, o.seed, core->eval_target_, core->ema_tau_, &core->ema_ac_);
     core->agent_ = std::make_unique<ActorCriticAgent>(evaluated, "ddpg");
-    if (o.network.twin_critic) {
-      nn::ActorCriticOptions plain = o.network;
-      plain.twin_critic = false;
-      core->acting_ac_ = std::make_unique<nn::ActorCritic>(plain, o.seed);
-    }
+    core->acting_ac_ = ActingCopy<nn::ActorCritic>(o.network, &nn::ActorCriticOptions::twin_critic, o.seed);
   } else {
     return InvalidArgumentError("learner.algorithm: unknown value '" + core->algorithm_ +
                                 "' (expected ddqn or ddpg)");
