@@ -325,29 +325,27 @@ class CamrlVecEnv:
         self._spaces = (single_action, batch_action, _observation_space(),
                         _spaces.box(0, 255, (self.num_envs, side, side, ch), np.uint8))
 
-    @property
-    def single_action_space(self):
+    def _space(self, i):
+        # Made on first use, as the views are: the spaces need numpy, imported then.
         if self._spaces is None:
             self._make_spaces()
-        return self._spaces[0]
+        return self._spaces[i]
+
+    @property
+    def single_action_space(self):
+        return self._space(0)
 
     @property
     def action_space(self):
-        if self._spaces is None:
-            self._make_spaces()
-        return self._spaces[1]
+        return self._space(1)
 
     @property
     def single_observation_space(self):
-        if self._spaces is None:
-            self._make_spaces()
-        return self._spaces[2]
+        return self._space(2)
 
     @property
     def observation_space(self):
-        if self._spaces is None:
-            self._make_spaces()
-        return self._spaces[3]
+        return self._space(3)
 
     @property
     def episode_length(self):
