@@ -137,6 +137,7 @@ TEST(EnvKind, NamesParseBackAndDescribeTheActionSpace) {
     EXPECT_EQ(*p, k);
   }
   EXPECT_FALSE(ParseEnvKind("ccs_cont").ok());
+  EXPECT_EQ(ParseEnvKind("ccs_cont").status().message(), "unknown env 'ccs_cont' (expected dcs, ccs or ccs-cont)");
   EXPECT_EQ(NumDiscreteActions(EnvKind::kDcs), 5);
   EXPECT_EQ(NumDiscreteActions(EnvKind::kCcs), 7);
   EXPECT_EQ(ContinuousActionDims(EnvKind::kCcsCont), 3);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "common/env/enum_names.h"
 #include "common/env/simulators.h"
 
 namespace camrl::env {
@@ -15,23 +16,13 @@ int IndexOf(const int* values, int n, int v) {
   return -1;
 }
 
+constexpr EnumName<EnvKind> kEnvKindNames[] = {
+    {EnvKind::kDcs, "dcs"}, {EnvKind::kCcs, "ccs"}, {EnvKind::kCcsCont, "ccs-cont"}};
+
 }  // namespace
 
-StatusOr<EnvKind> ParseEnvKind(const std::string& name) {
-  if (name == "dcs") return EnvKind::kDcs;
-  if (name == "ccs") return EnvKind::kCcs;
-  if (name == "ccs-cont") return EnvKind::kCcsCont;
-  return InvalidArgumentError("unknown env '" + name + "' (expected dcs, ccs or ccs-cont)");
-}
-
-const char* EnvKindName(EnvKind kind) {
-  switch (kind) {
-    case EnvKind::kDcs: return "dcs";
-    case EnvKind::kCcs: return "ccs";
-    case EnvKind::kCcsCont: return "ccs-cont";
-  }
-  return "?";
-}
+StatusOr<EnvKind> ParseEnvKind(const std::string& name) { return ParseEnumName(kEnvKindNames, "env", name); }
+const char* EnvKindName(EnvKind kind) { return EnumNameOf(kEnvKindNames, kind); }
 
 bool IsContinuous(EnvKind kind) { return kind == EnvKind::kCcsCont; }
 int NumDiscreteActions(EnvKind kind) {

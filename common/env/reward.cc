@@ -1,22 +1,18 @@
 #include "common/env/reward.h"
 
+#include "common/env/enum_names.h"
+
 namespace camrl::env {
 
-StatusOr<RewardKind> ParseRewardKind(const std::string& name) {
-  if (name == "plain") return RewardKind::kPlain;
-  if (name == "clipped") return RewardKind::kClipped;
-  if (name == "hint") return RewardKind::kHint;
-  return InvalidArgumentError("unknown reward '" + name + "' (expected plain, clipped or hint)");
-}
+namespace {
+constexpr EnumName<RewardKind> kRewardKindNames[] = {
+    {RewardKind::kPlain, "plain"}, {RewardKind::kClipped, "clipped"}, {RewardKind::kHint, "hint"}};
+}  // namespace
 
-const char* RewardKindName(RewardKind kind) {
-  switch (kind) {
-    case RewardKind::kPlain: return "plain";
-    case RewardKind::kClipped: return "clipped";
-    case RewardKind::kHint: return "hint";
-  }
-  return "?";
+StatusOr<RewardKind> ParseRewardKind(const std::string& name) {
+  return ParseEnumName(kRewardKindNames, "reward", name);
 }
+const char* RewardKindName(RewardKind kind) { return EnumNameOf(kRewardKindNames, kind); }
 
 Status ValidateRewardOptions(const RewardOptions& o) {
   if (!(o.e_thres > 0.f && o.e_thres <= 1.f)) {

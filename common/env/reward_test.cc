@@ -69,6 +69,7 @@ TEST(Reward, KindNamesParseBack) {
     EXPECT_EQ(*p, k);
   }
   EXPECT_FALSE(ParseRewardKind("sparse").ok());
+  EXPECT_EQ(ParseRewardKind("sparse").status().message(), "unknown reward 'sparse' (expected plain, clipped or hint)");
 }
 
 }  // namespace
