@@ -116,45 +116,35 @@ StatusOr<std::size_t> SelectEvalNetwork(const nn::LearnerState& state, const std
                               roles + ")");
 }
 
-QNetworkAgent::QNetworkAgent(nn::QNetwork* net, std::string name)
-    : net_(net), name_(std::move(name)) {}
-QNetworkAgent::QNetworkAgent(std::unique_ptr<nn::QNetwork> net, std::string name)
-    : owned_(std::move(net)), net_(owned_.get()), name_(std::move(name)) {}
-
 Status QNetworkAgent::Act(const env::AgentInput& input, env::Action* actions) {
   CAMRL_RETURN_IF_ERROR(CheckInput(input));
-  const int outputs = net_->options().outputs;
+  const int outputs = net().options().outputs;
   if (env::IsContinuous(input.kind) || env::NumDiscreteActions(input.kind) != outputs) {
     return InvalidArgumentError("a Q network with " + std::to_string(outputs) +
                                 " outputs cannot act in " + env::EnvKindName(input.kind));
   }
   if (input.n == 0) return Status::Ok();
-  q_.resize(static_cast<std::size_t>(input.n) * outputs);
-  net_->Predict(ObservationsOf(input), q_.data());
+  output_buffer().resize(static_cast<std::size_t>(input.n) * outputs);
+  net().Predict(ObservationsOf(input), output_buffer().data());
   for (int i = 0; i < input.n; ++i) {
-    const float* row = q_.data() + static_cast<std::size_t>(i) * outputs;
+    const float* row = output_buffer().data() + static_cast<std::size_t>(i) * outputs;
     actions[i] = env::Action::Discrete(static_cast<int>(std::max_element(row, row + outputs) - row));
   }
   return Status::Ok();
 }
 
-ActorCriticAgent::ActorCriticAgent(nn::ActorCritic* net, std::string name)
-    : net_(net), name_(std::move(name)) {}
-ActorCriticAgent::ActorCriticAgent(std::unique_ptr<nn::ActorCritic> net, std::string name)
-    : owned_(std::move(net)), net_(owned_.get()), name_(std::move(name)) {}
-
 Status ActorCriticAgent::Act(const env::AgentInput& input, env::Action* actions) {
   CAMRL_RETURN_IF_ERROR(CheckInput(input));
-  const int dims = net_->options().action_dims;
+  const int dims = net().options().action_dims;
   if (!env::IsContinuous(input.kind) || env::ContinuousActionDims(input.kind) != dims) {
     return InvalidArgumentError("an actor with " + std::to_string(dims) +
                                 " action dims cannot act in " + env::EnvKindName(input.kind));
   }
   if (input.n == 0) return Status::Ok();
-  a_.resize(static_cast<std::size_t>(input.n) * dims);
-  net_->Act(ObservationsOf(input), a_.data());
+  output_buffer().resize(static_cast<std::size_t>(input.n) * dims);
+  net().Act(ObservationsOf(input), output_buffer().data());
   for (int i = 0; i < input.n; ++i) {
-    const float* a = a_.data() + static_cast<std::size_t>(i) * dims;
+    const float* a = output_buffer().data() + static_cast<std::size_t>(i) * dims;
     actions[i] = env::Action::Continuous(a[0], a[1], a[2]);
   }
   return Status::Ok();

@@ -16,6 +16,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "common/env/agent.h"
@@ -25,38 +26,42 @@
 
 namespace camrl::learner {
 
-class QNetworkAgent final : public env::Agent {
+// What both agents share: the network, borrowed or owned, the agent's name, and the output
+// buffer reused from batch to batch.
+template <typename Network>
+class NetworkAgent : public env::Agent {
  public:
   // Borrows `net` (must outlive the agent).
-  QNetworkAgent(nn::QNetwork* net, std::string name);
+  NetworkAgent(Network* net, std::string name) : net_(net), name_(std::move(name)) {}
   // Owns `net`.
-  QNetworkAgent(std::unique_ptr<nn::QNetwork> net, std::string name);
+  NetworkAgent(std::unique_ptr<Network> net, std::string name)
+      : owned_(std::move(net)), net_(owned_.get()), name_(std::move(name)) {}
 
   std::string name() const override { return name_; }
-  // InvalidArgument when the network's outputs differ from the kind's action count.
-  Status Act(const env::AgentInput& input, env::Action* actions) override;
+
+ protected:
+  Network& net() { return *net_; }
+  std::vector<float>& output_buffer() { return output_buffer_; }  // reused from batch to batch
 
  private:
-  std::unique_ptr<nn::QNetwork> owned_;
-  nn::QNetwork* net_;
+  std::unique_ptr<Network> owned_;  // before net_, which is initialised from it
+  Network* net_;
   std::string name_;
-  std::vector<float> q_;
+  std::vector<float> output_buffer_;
 };
 
-class ActorCriticAgent final : public env::Agent {
+class QNetworkAgent final : public NetworkAgent<nn::QNetwork> {
  public:
-  ActorCriticAgent(nn::ActorCritic* net, std::string name);
-  ActorCriticAgent(std::unique_ptr<nn::ActorCritic> net, std::string name);
+  using NetworkAgent::NetworkAgent;
+  // InvalidArgument when the network's outputs differ from the kind's action count.
+  Status Act(const env::AgentInput& input, env::Action* actions) override;
+};
 
-  std::string name() const override { return name_; }
+class ActorCriticAgent final : public NetworkAgent<nn::ActorCritic> {
+ public:
+  using NetworkAgent::NetworkAgent;
   // InvalidArgument unless the kind is continuous with the network's action dims.
   Status Act(const env::AgentInput& input, env::Action* actions) override;
-
- private:
-  std::unique_ptr<nn::ActorCritic> owned_;
-  nn::ActorCritic* net_;
-  std::string name_;
-  std::vector<float> a_;
 };
 
 // Rebuilds the network described by `weights.signature` (as written by network.cc:
