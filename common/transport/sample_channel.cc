@@ -2,15 +2,16 @@
 
 #include <condition_variable>
 #include <deque>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <random>
 #include <set>
 #include <utility>
 
+#include "common/messages/validate.h"
 #include "common/transport/participant_impl.h"
 #include "common/transport/take.h"
-#include "common/messages/validate.h"
 #include "common/transport/wire_convert.h"
 
 namespace camrl::transport {
@@ -44,6 +45,27 @@ std::uint64_t RandomFirstRequestId() {
   std::uint64_t bits = (std::uint64_t{device()} << 32) ^ device() ^
                        static_cast<std::uint64_t>(Clock::now().time_since_epoch().count());
   return (std::uint64_t{1} << 32) + bits % ((std::uint64_t{1} << 62) - (std::uint64_t{1} << 32));
+}
+
+
+// One of the two topics, with the history each side buffers of it.
+struct SampleTopic {
+  const dds_topic_descriptor_t* desc;
+  const char* name;
+  int history;
+};
+const SampleTopic kRequests{&camrl_wire_SampleRequest_desc, kRequestTopic, kRequestHistory};
+const SampleTopic kReplies{&camrl_wire_SampleReply_desc, kReplyTopic, kReplyHistory};
+
+// Each side's endpoints: a writer of `out` and a reader of `in` (reliable, keep-all up to the
+// topic's history, writes blocking up to 1 s), then `loop` calling on_data as `in` delivers.
+Status OpenEndpoints(Participant::Impl* participant, const SampleTopic& out, Entity* writer, const SampleTopic& in,
+                     Entity* reader, ReaderLoop* loop, std::function<void()> on_data) {
+  Qos wq = ReliableKeepAllQos(std::chrono::milliseconds(1000), out.history);
+  CAMRL_ASSIGN_OR_RETURN(*writer, participant->CreateWriter(out.desc, out.name, wq.get()));
+  Qos rq = ReliableKeepAllQos(std::chrono::milliseconds(1000), in.history);
+  CAMRL_ASSIGN_OR_RETURN(*reader, participant->CreateReader(in.desc, in.name, rq.get()));
+  return loop->Start(participant->participant.get(), reader->get(), std::move(on_data));
 }
 
 }  // namespace
@@ -110,15 +132,9 @@ StatusOr<std::unique_ptr<SampleClient>> SampleClient::Create(const Participant& 
   impl->participant = participant.impl();
   impl->options = options;
   impl->next_request_id = RandomFirstRequestId();
-  Qos wq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kRequestHistory);
-  CAMRL_ASSIGN_OR_RETURN(impl->request_writer, impl->participant->CreateWriter(&camrl_wire_SampleRequest_desc,
-                                                                               kRequestTopic, wq.get()));
-  Qos rq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kReplyHistory);
-  CAMRL_ASSIGN_OR_RETURN(impl->reply_reader,
-                         impl->participant->CreateReader(&camrl_wire_SampleReply_desc, kReplyTopic, rq.get()));
   Impl* raw = impl.get();
-  CAMRL_RETURN_IF_ERROR(
-      impl->loop.Start(impl->participant->participant.get(), impl->reply_reader.get(), [raw] { raw->OnData(); }));
+  CAMRL_RETURN_IF_ERROR(OpenEndpoints(impl->participant.get(), kRequests, &impl->request_writer, kReplies,
+                                      &impl->reply_reader, &impl->loop, [raw] { raw->OnData(); }));
   return std::unique_ptr<SampleClient>(new SampleClient(std::move(impl)));
 }
 
@@ -256,15 +272,9 @@ StatusOr<std::unique_ptr<SampleServer>> SampleServer::Create(const Participant& 
   impl->participant = participant.impl();
   impl->options = options;
   impl->handler = std::move(handler);
-  Qos rq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kRequestHistory);
-  CAMRL_ASSIGN_OR_RETURN(impl->request_reader, impl->participant->CreateReader(&camrl_wire_SampleRequest_desc,
-                                                                               kRequestTopic, rq.get()));
-  Qos wq = ReliableKeepAllQos(std::chrono::milliseconds(1000), kReplyHistory);
-  CAMRL_ASSIGN_OR_RETURN(impl->reply_writer,
-                         impl->participant->CreateWriter(&camrl_wire_SampleReply_desc, kReplyTopic, wq.get()));
   Impl* raw = impl.get();
-  CAMRL_RETURN_IF_ERROR(
-      impl->loop.Start(impl->participant->participant.get(), impl->request_reader.get(), [raw] { raw->OnData(); }));
+  CAMRL_RETURN_IF_ERROR(OpenEndpoints(impl->participant.get(), kReplies, &impl->reply_writer, kRequests,
+                                      &impl->request_reader, &impl->loop, [raw] { raw->OnData(); }));
   return std::unique_ptr<SampleServer>(new SampleServer(std::move(impl)));
 }
 
