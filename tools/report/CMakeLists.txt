@@ -17,6 +17,7 @@ if(CAMRL_BUILD_TESTS)
   target_compile_definitions(kfold_run_test PRIVATE CAMRL_TEST_BIN="${CMAKE_BINARY_DIR}/bin/camrl"
     CAMRL_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(kfold_run_test camrl)
+  target_include_directories(kfold_run_test PRIVATE ${CMAKE_SOURCE_DIR})  # command_test_fixture.h
 endif()
 
 # End to end through bin/camrl (replay, learner and actor processes; DDS domain 196).
@@ -25,4 +26,5 @@ if(CAMRL_BUILD_TESTS)
   target_compile_definitions(reproduce_test PRIVATE CAMRL_TEST_BIN="${CMAKE_BINARY_DIR}/bin/camrl"
     CAMRL_TEST_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   add_dependencies(reproduce_test camrl)
+  target_include_directories(reproduce_test PRIVATE ${CMAKE_SOURCE_DIR})  # command_test_fixture.h
 endif()

@@ -2,52 +2,24 @@
 // 01-03, one tiny run each through the real system (replay + learner + actor processes,
 // DDS domains 228-229), the table, and a second invocation that runs nothing again.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "tools/report/command_test_fixture.h"
 
 namespace {
 
+using camrl::report_test::Shell;
+using camrl::report_test::Slurp;
 namespace fs = std::filesystem;
 
-int Shell(const std::string& cmd, std::string* out) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  std::size_t n;
-  out->clear();
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class KfoldRunTest : public ::testing::Test {
+class KfoldRunTest : public camrl::report_test::CommandTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("camrl_kfold_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-    const char* src = std::getenv("CAMRL_SOURCE_DIR");
-    src_ = src != nullptr ? src : CAMRL_TEST_SOURCE_DIR;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  KfoldRunTest() : CommandTest("camrl_kfold_test_") {}
   std::string Kfold(const std::string& extra) {
     return std::string(CAMRL_TEST_BIN) + " kfold --config " + src_ + "/tests/configs/tiny_synth.pbtxt --runs " +
            (dir_ / "runs").string() + " --out " + (dir_ / "out" / "kfold.md").string() + " " + extra;
   }
-  fs::path dir_;
-  std::string src_;
 };
 
 TEST_F(KfoldRunTest, RunsOneTrainingPerFoldWritesTheTableAndResumes) {

@@ -2,47 +2,20 @@
 // system (replay + learner + actor processes, budget capped), the baselines, the table, and
 // a second invocation that skips what finished. The paper's budgets are scripts, not tests.
 #include <gtest/gtest.h>
-#include <unistd.h>
 
-#include <cstdio>
-#include <cstdlib>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
 #include <string>
+
+#include "tools/report/command_test_fixture.h"
 
 namespace {
 
+using camrl::report_test::Shell;
+using camrl::report_test::Slurp;
 namespace fs = std::filesystem;
 
-// Runs a shell command, returns its exit status and (stdout + stderr).
-int Shell(const std::string& cmd, std::string* out) {
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (p == nullptr) return -1;
-  char buf[4096];
-  std::size_t n;
-  out->clear();
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) out->append(buf, n);
-  const int status = ::pclose(p);
-  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-}
-
-std::string Slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-class ReproduceTest : public ::testing::Test {
+class ReproduceTest : public camrl::report_test::CommandTest {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / ("camrl_reproduce_test_" + std::to_string(::getpid()));
-    fs::create_directories(dir_);
-    const char* src = std::getenv("CAMRL_SOURCE_DIR");
-    src_ = src != nullptr ? src : CAMRL_TEST_SOURCE_DIR;
-  }
-  void TearDown() override { fs::remove_all(dir_); }
+  ReproduceTest() : CommandTest("camrl_reproduce_test_") {}
   // --report-only runs nothing, so it takes none of the options that shape running.
   std::string Reproduce(const std::string& extra) {
     const std::string running = extra == "--report-only" ? "" : " --domain-base 196 --jobs 1";
@@ -50,8 +23,6 @@ class ReproduceTest : public ::testing::Test {
            " --configs " + src_ + "/deploy/configs --data " + (dir_ / "data").string() + " --runs " +
            (dir_ / "runs").string() + " --out " + (dir_ / "results").string() + running + " " + extra;
   }
-  fs::path dir_;
-  std::string src_;
 };
 
 TEST_F(ReproduceTest, RunsThroughTheRealSystemWritesTheTableWithTestRowsAndResumes) {
