@@ -1,7 +1,8 @@
 #include "learner/dds_link.h"
-#include "common/messages/stats_schema.h"
 
 #include <cstdio>
+
+#include "common/messages/stats_schema.h"
 
 namespace camrl::learner {
 

@@ -3,8 +3,8 @@
 #include <algorithm>
 #include <string>
 
-#include "common/messages/validate.h"
 #include "common/messages/stats_schema.h"
+#include "common/messages/validate.h"
 
 namespace camrl::learner {
 

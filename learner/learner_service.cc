@@ -9,9 +9,9 @@
 
 #include "common/cli/progress.h"
 #include "common/config/config.h"
+#include "common/messages/stats_schema.h"
 #include "common/nn/checkpoint/checkpoint.h"
 #include "learner/network_agents.h"
-#include "common/messages/stats_schema.h"
 
 namespace camrl::learner {
 namespace {

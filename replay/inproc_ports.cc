@@ -1,9 +1,10 @@
 #include "replay/inproc_ports.h"
-#include "common/messages/stats_schema.h"
 
 #include <atomic>
 #include <thread>
 #include <utility>
+
+#include "common/messages/stats_schema.h"
 
 namespace camrl::replay {
 namespace {

@@ -13,12 +13,12 @@
 
 #include "common/config/config.h"
 #include "common/env/env.h"  // NoisyActionBound (constexpr; nothing to link)
-#include "common/queue.h"
+#include "common/messages/stats_schema.h"
 #include "common/messages/validate.h"
+#include "common/queue.h"
 #include "replay/chunk_ledger.h"
 #include "replay/rate_limiter.h"
 #include "replay/replay_table.h"
-#include "common/messages/stats_schema.h"
 
 namespace camrl::replay {
 

@@ -6,10 +6,10 @@
 #include <filesystem>
 #include <system_error>
 
-#include "common/tb/csv_tail.h"
-#include "tools/plot/plot.h"  // kServicesCsvHeader, shared with the reader
-#include "common/tb/tb_writer.h"
 #include "common/messages/stats_schema.h"
+#include "common/tb/csv_tail.h"
+#include "common/tb/tb_writer.h"
+#include "tools/plot/plot.h"  // kServicesCsvHeader, shared with the reader
 
 namespace camrl::cli {
 
