@@ -7,8 +7,11 @@
 #include <google/protobuf/stubs/logging.h>
 
 #include <cstring>
+#include <functional>
 #include <limits>
+#include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "camrl.h"
@@ -86,6 +89,24 @@ void Point(FuzzedDataProvider* in, std::vector<T>* v, Seq* seq) {
   seq->_release = false;
 }
 
+// The vectors a wire struct's sequences point into, alive as long as this is. Add keeps a
+// vector at once; PointAll then points each sequence at its vector in the order added (so
+// the input is read as it always was: every vector first, then each sequence's _maximum).
+class WireStorage {
+ public:
+  template <typename T, typename Seq>
+  void Add(std::vector<T> v, Seq* seq) {
+    auto kept = std::make_shared<std::vector<T>>(std::move(v));
+    point_.push_back([kept, seq](FuzzedDataProvider* in) { Point(in, kept.get(), seq); });
+  }
+  void PointAll(FuzzedDataProvider* in) {
+    for (const auto& point : point_) point(in);
+  }
+
+ private:
+  std::vector<std::function<void(FuzzedDataProvider*)>> point_;  // each holds its vector
+};
+
 std::vector<std::uint8_t> Bytes(FuzzedDataProvider* in, std::size_t n) {
   std::vector<std::uint8_t> v(n);
   const std::size_t head = std::min<std::size_t>(n, in->ConsumeIntegralInRange<std::size_t>(0, 64));
@@ -130,19 +151,16 @@ Status Chunk(FuzzedDataProvider* in) {
   w.first_step = Count(in, 1000);
   w.episode_end = in->ConsumeBool();
   w.action_dim = dim;
-  std::vector<std::uint8_t> frames = Bytes(in, Length(in, (n + 1) * kFrameBytes));
+  WireStorage storage;
+  storage.Add(Bytes(in, Length(in, (n + 1) * kFrameBytes)), &w.frames);
   std::vector<std::int32_t> actions(Length(in, continuous ? 0 : n));
   for (auto& a : actions) a = in->ConsumeBool() ? in->ConsumeIntegralInRange<int>(0, 6) : in->ConsumeIntegral<int>();
-  std::vector<float> cont = Floats(in, Length(in, continuous ? n * 3 : 0));
-  std::vector<float> rewards = Floats(in, Length(in, n));
-  std::vector<float> errors = Floats(in, Length(in, n));
-  std::vector<std::uint8_t> terminals = Bytes(in, Length(in, n));
-  Point(in, &frames, &w.frames);
-  Point(in, &actions, &w.actions);
-  Point(in, &cont, &w.continuous_actions);
-  Point(in, &rewards, &w.rewards);
-  Point(in, &errors, &w.errors);
-  Point(in, &terminals, &w.terminals);
+  storage.Add(std::move(actions), &w.actions);
+  storage.Add(Floats(in, Length(in, continuous ? n * 3 : 0)), &w.continuous_actions);
+  storage.Add(Floats(in, Length(in, n)), &w.rewards);
+  storage.Add(Floats(in, Length(in, n)), &w.errors);
+  storage.Add(Bytes(in, Length(in, n)), &w.terminals);
+  storage.PointAll(in);
 
   TrajectoryChunk c;
   FromWire(w, &c);
@@ -196,19 +214,16 @@ Status Reply(FuzzedDataProvider* in) {
   w.action_dim = in->ConsumeBool() ? (continuous ? 3 : 0) : Count(in, 8);
   w.replay_size = in->ConsumeIntegral<std::uint64_t>();
   w.inserted_total = in->ConsumeIntegral<std::uint64_t>();
-  std::vector<std::uint8_t> obs = Bytes(in, Length(in, n * kFrameBytes));
-  std::vector<std::uint8_t> next_obs = Bytes(in, Length(in, n * kFrameBytes));
+  WireStorage storage;
+  storage.Add(Bytes(in, Length(in, n * kFrameBytes)), &w.obs);
+  storage.Add(Bytes(in, Length(in, n * kFrameBytes)), &w.next_obs);
   std::vector<std::int32_t> actions(Length(in, continuous ? 0 : n));
   for (auto& a : actions) a = in->ConsumeIntegral<int>();
-  std::vector<float> cont = Floats(in, Length(in, continuous ? n * 3 : 0));
-  std::vector<float> rewards = Floats(in, Length(in, n));
-  std::vector<std::uint8_t> terminals = Bytes(in, Length(in, n));
-  Point(in, &obs, &w.obs);
-  Point(in, &next_obs, &w.next_obs);
-  Point(in, &actions, &w.actions);
-  Point(in, &cont, &w.continuous_actions);
-  Point(in, &rewards, &w.rewards);
-  Point(in, &terminals, &w.terminals);
+  storage.Add(std::move(actions), &w.actions);
+  storage.Add(Floats(in, Length(in, continuous ? n * 3 : 0)), &w.continuous_actions);
+  storage.Add(Floats(in, Length(in, n)), &w.rewards);
+  storage.Add(Bytes(in, Length(in, n)), &w.terminals);
+  storage.PointAll(in);
 
   SampleBatch b;
   FromWire(w, &b);
