@@ -37,9 +37,7 @@ class PortEndpoint {
     }
     endpoint.reset();
   }
-  void Stop() {
-    Stop([](const Endpoint&) {});
-  }
+  void Stop() { Stop([](const Endpoint&) {}); }
   // read(endpoint or nullptr after Stop), under mu_.
   template <typename Fn>
   auto Read(Fn read) const {
