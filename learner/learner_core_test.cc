@@ -309,7 +309,9 @@ TEST(LearnerThreads, TwoThreadsStayWithinRoundingOfOne) {
       std::printf("%s: after %d update(s), threads 2 vs 1 apart by %.3g of the distance moved\n",
                   name, updates, r);
       EXPECT_LT(r, updates == 1 ? 1e-4 : ddpg ? 0.45 : 0.15) << name << " after " << updates;
-      if (updates == 100) EXPECT_FALSE(one == two) << name << ": the two-thread path did not run";
+      if (updates == 100) {
+        EXPECT_FALSE(one == two) << name << ": the two-thread path did not run";
+      }
     }
   }
 }

@@ -149,7 +149,9 @@ TEST(ReplayServerInproc, AStalledSamplerLeavesTheReplayAcceptingUpToItsLimitsAnd
   EXPECT_FALSE(actor->ports().flow->WaitUntilAccepting(milliseconds(1)));
 
   // The stop inserts what is staged without the limiter: every chunk written is stored.
-  if (!lagged) ASSERT_TRUE(actor->ports().chunks->Flush(milliseconds(1000)).ok());
+  if (!lagged) {
+    ASSERT_TRUE(actor->ports().chunks->Flush(milliseconds(1000)).ok());
+  }
   actor.reset();  // the actor leaves, so the drain does not wait for it
   ASSERT_TRUE(replay.Stop().ok());
   v = replay.Stats();

@@ -86,7 +86,9 @@ TEST(TransportTest, LateJoinerGetsNewestWeightsOnly) {
   }
   std::this_thread::sleep_for(milliseconds(200));
   Participant actor = Join(Experiment("a"));
-  auto sub = Must(WeightsSubscriber::Create(actor, {99}));
+  WeightsSubscriberOptions opts;
+  opts.expected_architecture_hash = 99;
+  auto sub = Must(WeightsSubscriber::Create(actor, opts));
   auto w = sub->WaitForNewer(0, milliseconds(5000));
   ASSERT_NE(w, nullptr);
   EXPECT_EQ(w->version, 3u);
@@ -140,7 +142,9 @@ TEST(TransportTest, EveryStatsMessageCarriesThePublishersCpuUse) {
 
 TEST(TransportTest, SubscriberRejectsWrongArchitecture) {
   Participant a = Join(Experiment("a")), b = Join(Experiment("a"));
-  auto sub = Must(WeightsSubscriber::Create(b, {1234}));
+  WeightsSubscriberOptions opts;
+  opts.expected_architecture_hash = 1234;
+  auto sub = Must(WeightsSubscriber::Create(b, opts));
   auto pub = Must(WeightsPublisher::Create(a));
   ASSERT_TRUE(WaitFor([&] { return pub->matched_subscribers() > 0; }));
   Weights bad = MakeWeights(1, 999);
@@ -274,7 +278,9 @@ TEST(TransportTest, RestartedClientIsServedDespiteTheAnsweredIds) {
       ASSERT_TRUE(s.ok()) << "life " << life << ": " << s.ToString();
     }
     if (life == 0) first_life_id = b.request_id;
-    if (life == 1) EXPECT_NE(b.request_id, first_life_id);
+    if (life == 1) {
+      EXPECT_NE(b.request_id, first_life_id);
+    }
   }
   EXPECT_EQ(server->counters().duplicates, 0u);
 }
