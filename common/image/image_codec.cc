@@ -41,71 +41,73 @@ void InitErrors(JpegErrors* errors) {
   errors->message[0] = '\0';
 }
 
-// The decoding proper, apart so that no C++ object with a destructor lives across the
-// jump. Fills `out` (allocated once the size is known) or `message`.
+// Runs `body` on a libjpeg object that `create` has set up, with libjpeg's errors ending
+// the work: false, and `message` filled, on an error. The jump lands in this frame, so the
+// callers' lambdas must hold no C++ object with a destructor.
+template <typename Cinfo, typename Create, typename Body>
+bool RunJpeg(Cinfo* cinfo, Create create, Body body, char* message) {
+  JpegErrors errors;
+  InitErrors(&errors);
+  cinfo->err = &errors.mgr;
+  if (setjmp(errors.jump)) {
+    std::memcpy(message, errors.message, JMSG_LENGTH_MAX);
+    jpeg_destroy(reinterpret_cast<j_common_ptr>(cinfo));
+    return false;
+  }
+  create(cinfo);
+  const bool ok = body(cinfo);
+  jpeg_destroy(reinterpret_cast<j_common_ptr>(cinfo));
+  return ok;
+}
+
+// Fills `out` (allocated once the size is known) or `message`.
 bool DecodeJpegInto(const unsigned char* data, unsigned long size, cv::Mat* out,
                     char* message) {
   jpeg_decompress_struct cinfo;
-  JpegErrors errors;
-  InitErrors(&errors);
-  cinfo.err = &errors.mgr;
-  if (setjmp(errors.jump)) {
-    std::memcpy(message, errors.message, JMSG_LENGTH_MAX);
-    jpeg_destroy_decompress(&cinfo);
-    return false;
-  }
-  jpeg_create_decompress(&cinfo);
-  jpeg_mem_src(&cinfo, data, size);
-  jpeg_read_header(&cinfo, TRUE);
-  if (cinfo.num_components == 4) {
-    std::snprintf(message, JMSG_LENGTH_MAX, "CMYK JPEG files are not supported");
-    jpeg_destroy_decompress(&cinfo);
-    return false;
-  }
-  cinfo.out_color_space = JCS_EXT_BGR;
-  cinfo.out_color_components = 3;
-  jpeg_start_decompress(&cinfo);
-  out->create(static_cast<int>(cinfo.output_height), static_cast<int>(cinfo.output_width),
-              CV_8UC3);
-  while (cinfo.output_scanline < cinfo.output_height) {
-    JSAMPROW row = out->ptr<unsigned char>(static_cast<int>(cinfo.output_scanline));
-    jpeg_read_scanlines(&cinfo, &row, 1);
-  }
-  jpeg_finish_decompress(&cinfo);
-  jpeg_destroy_decompress(&cinfo);
-  return true;
+  auto create = [](jpeg_decompress_struct* c) { jpeg_create_decompress(c); };
+  return RunJpeg(&cinfo, create, [&](jpeg_decompress_struct* c) {
+    jpeg_mem_src(c, data, size);
+    jpeg_read_header(c, TRUE);
+    if (c->num_components == 4) {
+      std::snprintf(message, JMSG_LENGTH_MAX, "CMYK JPEG files are not supported");
+      return false;
+    }
+    c->out_color_space = JCS_EXT_BGR;
+    c->out_color_components = 3;
+    jpeg_start_decompress(c);
+    out->create(static_cast<int>(c->output_height), static_cast<int>(c->output_width), CV_8UC3);
+    while (c->output_scanline < c->output_height) {
+      JSAMPROW row = out->ptr<unsigned char>(static_cast<int>(c->output_scanline));
+      jpeg_read_scanlines(c, &row, 1);
+    }
+    jpeg_finish_decompress(c);
+    return true;
+  }, message);
 }
 
 bool EncodeJpegInto(const cv::Mat& image, int quality, unsigned char** buffer,
                     unsigned long* size, char* message) {
   jpeg_compress_struct cinfo;
-  JpegErrors errors;
-  InitErrors(&errors);
-  cinfo.err = &errors.mgr;
-  if (setjmp(errors.jump)) {
-    std::memcpy(message, errors.message, JMSG_LENGTH_MAX);
-    jpeg_destroy_compress(&cinfo);
-    return false;
-  }
-  jpeg_create_compress(&cinfo);
-  jpeg_mem_dest(&cinfo, buffer, size);
-  cinfo.image_width = static_cast<JDIMENSION>(image.cols);
-  cinfo.image_height = static_cast<JDIMENSION>(image.rows);
-  const bool colour = image.channels() == 3;
-  cinfo.input_components = colour ? 3 : 1;
-  cinfo.in_color_space = colour ? JCS_EXT_BGR : JCS_GRAYSCALE;
-  jpeg_set_defaults(&cinfo);
-  jpeg_set_quality(&cinfo, quality, TRUE);  // TRUE: baseline quantisation tables
-  jpeg_start_compress(&cinfo, TRUE);
-  while (cinfo.next_scanline < cinfo.image_height) {
-    // libjpeg's row type is not const; it only reads the input rows.
-    JSAMPROW row = const_cast<unsigned char*>(image.ptr<unsigned char>(
-        static_cast<int>(cinfo.next_scanline)));
-    jpeg_write_scanlines(&cinfo, &row, 1);
-  }
-  jpeg_finish_compress(&cinfo);
-  jpeg_destroy_compress(&cinfo);
-  return true;
+  auto create = [](jpeg_compress_struct* c) { jpeg_create_compress(c); };
+  return RunJpeg(&cinfo, create, [&](jpeg_compress_struct* c) {
+    jpeg_mem_dest(c, buffer, size);
+    c->image_width = static_cast<JDIMENSION>(image.cols);
+    c->image_height = static_cast<JDIMENSION>(image.rows);
+    const bool colour = image.channels() == 3;
+    c->input_components = colour ? 3 : 1;
+    c->in_color_space = colour ? JCS_EXT_BGR : JCS_GRAYSCALE;
+    jpeg_set_defaults(c);
+    jpeg_set_quality(c, quality, TRUE);  // TRUE: baseline quantisation tables
+    jpeg_start_compress(c, TRUE);
+    while (c->next_scanline < c->image_height) {
+      // libjpeg's row type is not const; it only reads the input rows.
+      JSAMPROW row =
+          const_cast<unsigned char*>(image.ptr<unsigned char>(static_cast<int>(c->next_scanline)));
+      jpeg_write_scanlines(c, &row, 1);
+    }
+    jpeg_finish_compress(c);
+    return true;
+  }, message);
 }
 
 bool IsJpeg(std::string_view b) {
