@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -136,6 +137,20 @@ TEST_F(BadInputTest, UnknownCommandIsNamedWithTheCommandsThereAre) {
   ExpectOneClearLine(RunCamrl({"bench", "speed"}), {"camrl bench: unknown command 'speed'", "nn"});
   ExpectOneClearLine(RunCamrl({"dataset", "synthetic", "--out", dir_ + "/d"}),
                      {"unknown command 'synthetic'", "synth, sheet"});
+}
+
+// --version says what the build can do (the container image has no video files), and still
+// answers when CAMRL_ISA names a path this CPU cannot run.
+TEST_F(BadInputTest, VersionNamesTheBuildsVideoAndKernels) {
+  std::string out;
+  EXPECT_EQ(RunCamrlStdout({"--version"}, &out).exit_code, 0);
+  EXPECT_EQ(out.rfind("camrl 0.1.0 (video files: yes; kernels: ", 0), 0u) << out;  // tests need video
+  out.clear();
+  ::setenv("CAMRL_ISA", "no-such-isa", 1);
+  const int code = RunCamrlStdout({"--version"}, &out).exit_code;
+  ::unsetenv("CAMRL_ISA");
+  EXPECT_EQ(code, 0);
+  EXPECT_NE(out.find("kernels: none: CAMRL_ISA is not usable here"), std::string::npos) << out;
 }
 
 TEST_F(BadInputTest, MissingDataDirectoryIsNamedByEveryCommandThatReadsImages) {

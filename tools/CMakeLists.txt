@@ -58,4 +58,4 @@ target_link_libraries(camrl_cli_commands INTERFACE
   camrl_run_cli camrl_pose_cli camrl_export_cli camrl_plot_cli camrl_render_cli camrl_monitor_cli
   camrl_report_cli)
 add_executable(camrl main.cc)
-target_link_libraries(camrl PRIVATE camrl_cli_commands camrl_cpu_isa)
+target_link_libraries(camrl PRIVATE camrl_cli_commands camrl_cpu_isa camrl_video)

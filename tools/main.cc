@@ -55,7 +55,15 @@ int main(int argc, char** argv) {
       "camrl: deep RL for frontal close-up shooting with a camera drone\n"
       "(Passalis & Tefas 2019) on a distributed actor-learner system over DDS."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "camrl 0.1.0");
+  // What this build can do beside its version: a container image is built without video
+  // files, and the kernels' instruction set is chosen at start-up from the CPU.
+  app.set_version_flag("--version", [] {
+    const char* kernels = camrl::cpu::CheckIsaEnvironment() == nullptr
+                              ? camrl::cpu::IsaName(camrl::cpu::ActiveIsa())
+                              : "none: CAMRL_ISA is not usable here";
+    return std::string("camrl 0.1.0 (video files: ") + (CAMRL_VIDEO ? "yes" : "no") +
+           "; kernels: " + kernels + ")";
+  });
 
   camrl::cli::AddRunCommand(app);
   camrl::cli::AddReplayCommand(app);

@@ -167,6 +167,10 @@ if ((build)); then
   step "image camrl:latest built"
 fi
 echo "  $($DOCKER images camrl:latest --format '{{.Repository}}:{{.Tag}} {{.Size}}')"
+# The image is built without video files (the Dockerfile says why); its binary says so.
+version=$($DOCKER run --rm camrl:latest --version 2>&1) || fail "camrl --version: $version"
+[[ $version == *"video files: no"* ]] || fail "the image's camrl has video files: $version"
+echo "  $version"
 
 mkdir -p "$CAMRL_DATA"
 out=$($DOCKER run --rm -u "$(id -u):$(id -g)" -v "$CAMRL_DATA:/data" camrl:latest \
