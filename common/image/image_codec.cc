@@ -5,8 +5,9 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <sstream>
+#include <iterator>
 
 #include <jpeglib.h>
 #include <png.h>
@@ -140,13 +141,11 @@ StatusOr<cv::Mat> DecodePng(std::string_view bytes, const std::string& what) {
   return out;
 }
 
-std::string Lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
-
-bool EndsWith(const std::string& s, const std::string& tail) {
-  return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
+// The path's extension in lower case (".png"), or "".
+std::string Extension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return ext;
 }
 
 }  // namespace
@@ -166,10 +165,8 @@ StatusOr<cv::Mat> DecodeImage(std::string_view bytes, const std::string& what) {
 StatusOr<cv::Mat> ReadImage(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) return NotFoundError(path + ": cannot open");
-  std::stringstream ss;
-  ss << in.rdbuf();
+  const std::string bytes{std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
   if (in.bad()) return DataLossError(path + ": read error");
-  const std::string bytes = ss.str();
   return DecodeImage(bytes, path);
 }
 
@@ -219,11 +216,11 @@ StatusOr<std::string> EncodePng(const cv::Mat& image) {
 }
 
 Status WriteImage(const std::string& path, const cv::Mat& image) {
-  const std::string lower = Lower(path);
+  const std::string ext = Extension(path);
   StatusOr<std::string> bytes = InvalidArgumentError("");
-  if (EndsWith(lower, ".png")) {
+  if (ext == ".png") {
     bytes = EncodePng(image);
-  } else if (EndsWith(lower, ".jpg") || EndsWith(lower, ".jpeg")) {
+  } else if (ext == ".jpg" || ext == ".jpeg") {
     bytes = EncodeJpeg(image, 95);
   } else {
     return InvalidArgumentError(path + ": picture files must end in .png or .jpg");
